@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(earshot
+  VERSION 0.1.0
+  DESCRIPTION "Real-time multi-speaker detection and localization for robot microphone arrays"
+  LANGUAGES CXX)
+
+# What to build. A cross build for the robot (toolchains/) usually wants the
+# computation and its tests only; the command line needs libsndfile and CLI11.
+option(EARSHOT_BUILD_IO "Build earshot::io (audio files, .npy, geometry files)" ON)
+option(EARSHOT_BUILD_TOOLS "Build the earshot command line" ON)
+option(EARSHOT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(EARSHOT_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(EARSHOT_STATIC_RUNTIME "Link libstdc++ and libgcc statically (older robot systems)" OFF)
+
+if(EARSHOT_BUILD_TOOLS AND NOT EARSHOT_BUILD_IO)
+  message(FATAL_ERROR "EARSHOT_BUILD_TOOLS needs EARSHOT_BUILD_IO")
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(EarshotTargetDefaults)
+include(GNUInstallDirs)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+
+add_subdirectory(core)
+if(EARSHOT_BUILD_IO)
+  pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+  # Debian's toml++ is header-only but installs its CMake package under the build
+  # machine's multiarch folder, out of a cross build's sight: fall back to the header.
+  find_package(tomlplusplus QUIET)
+  if(NOT TARGET tomlplusplus::tomlplusplus)
+    find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
+    add_library(tomlplusplus::tomlplusplus INTERFACE IMPORTED)
+    target_include_directories(tomlplusplus::tomlplusplus INTERFACE ${TOMLPP_INCLUDE_DIR})
+  endif()
+  add_subdirectory(io)
+endif()
+if(EARSHOT_BUILD_TOOLS)
+  find_package(CLI11 QUIET)
+  if(NOT TARGET CLI11::CLI11)
+    find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+    add_library(CLI11::CLI11 INTERFACE IMPORTED)
+    target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
+  endif()
+  add_subdirectory(tools)
+endif()
+if(EARSHOT_BUILD_TESTS OR EARSHOT_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,17 @@
+# earshot::core — pure computation: no I/O, no threads, no clocks (DESIGN.md).
+add_library(earshot_core
+  src/array_geometry.cpp
+  src/feature_config.cpp
+  src/mel_filterbank.cpp
+  src/steering_table.cpp
+  src/stft.cpp
+  src/feature_kernels_scalar.cpp
+  src/feature_extractor.cpp
+  src/framing.cpp)
+add_library(earshot::core ALIAS earshot_core)
+target_include_directories(earshot_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(earshot_core PUBLIC PkgConfig::FFTW3F)
+target_compile_features(earshot_core PUBLIC cxx_std_20)
+earshot_target_defaults(earshot_core)

@@ -1,0 +1,67 @@
+#pragma once
+// Microphone array geometry in the array frame of DESIGN.md (REP 103: x forward,
+// y left, z up, metres) and the pair/TDOA conventions shared by every feature.
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace earshot {
+
+struct Vec3 {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+};
+
+double dot(const Vec3& a, const Vec3& b);
+Vec3 operator-(const Vec3& a, const Vec3& b);
+
+struct Microphone {
+  Vec3 position;
+  // Axis of a directional microphone (unit vector); empty for an omnidirectional one.
+  std::optional<Vec3> look;
+};
+
+// A microphone pair (i < j). Its delay is positive when the sound reaches j after i.
+struct MicPair {
+  std::size_t i = 0;
+  std::size_t j = 0;
+};
+
+class ArrayGeometry {
+ public:
+  // Throws std::invalid_argument for fewer than two microphones, non-finite
+  // coordinates, coincident microphones or a look vector that is not unit length.
+  ArrayGeometry(std::string name, std::vector<Microphone> microphones);
+
+  // The Pepper head array of DESIGN.md (ODAS's positions, looking forward).
+  static ArrayGeometry pepper();
+
+  const std::string& name() const { return name_; }
+  std::size_t size() const { return microphones_.size(); }
+  const std::vector<Microphone>& microphones() const { return microphones_; }
+  const Microphone& microphone(std::size_t m) const { return microphones_.at(m); }
+  Vec3 centroid() const;
+
+  // All pairs i < j in lexicographic order: (0,1), (0,2), (0,3), (1,2), (1,3), (2,3).
+  const std::vector<MicPair>& pairs() const { return pairs_; }
+
+  // Far-field time difference of arrival of `pair`, in seconds, for a source in the
+  // unit direction `toward_source` (seen from the array): t_j - t_i.
+  double far_field_tdoa(const MicPair& pair, const Vec3& toward_source,
+                        double speed_of_sound) const;
+
+ private:
+  std::string name_;
+  std::vector<Microphone> microphones_;
+  std::vector<MicPair> pairs_;
+};
+
+// Unit vector for an azimuth (atan2(y, x), counter-clockwise from +x) and an
+// elevation above the x-y plane, both in radians.
+Vec3 direction_from_angles(double azimuth_rad, double elevation_rad);
+
+}  // namespace earshot

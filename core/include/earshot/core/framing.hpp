@@ -1,0 +1,17 @@
+#pragma once
+// Frame k covers samples [k * hop, k * hop + window) (DESIGN.md); a frame's time is
+// the time of its last sample.
+
+#include <cstddef>
+
+#include "earshot/core/feature_config.hpp"
+
+namespace earshot {
+
+// Whole frames in a signal of `samples` samples per channel (0 if shorter than a window).
+std::size_t frame_count(std::size_t samples, const FeatureConfig& config);
+std::size_t frame_start(std::size_t frame, const FeatureConfig& config);
+// Time of the frame's last sample, in seconds from the first sample.
+double frame_time_s(std::size_t frame, const FeatureConfig& config);
+
+}  // namespace earshot

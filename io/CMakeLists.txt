@@ -1,0 +1,13 @@
+# earshot::io — everything that touches files and devices.
+add_library(earshot_io
+  src/audio_file.cpp
+  src/npy_file.cpp
+  src/geometry_file.cpp)
+add_library(earshot::io ALIAS earshot_io)
+target_include_directories(earshot_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(earshot_io
+  PUBLIC earshot::core
+  PRIVATE PkgConfig::SNDFILE tomlplusplus::tomlplusplus)
+earshot_target_defaults(earshot_io)

@@ -1,0 +1,104 @@
+#include "earshot/io/audio_file.hpp"
+
+#include <sndfile.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <string>
+
+namespace earshot::io {
+
+namespace {
+
+struct SndfileCloser {
+  void operator()(SNDFILE* f) const { sf_close(f); }
+};
+
+std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+
+// libsndfile opens a WAV/AIFF whose data chunk is cut short and quietly reads what is
+// there; only its header log says so ("data : 1152000 (should be 599920)").
+struct ChunkShortfall {
+  unsigned long long declared_bytes = 0;
+  unsigned long long present_bytes = 0;
+};
+
+std::optional<ChunkShortfall> truncated_data_chunk(SNDFILE* file) {
+  char log[8192] = {};
+  sf_command(file, SFC_GET_LOG_INFO, log, sizeof log);
+  static const std::regex data_line(R"((?:^|\n)(?:data|SSND)\s*:\s*(\d+)\s*\(should be (\d+)\))");
+  std::cmatch m;
+  if (!std::regex_search(log, m, data_line)) return std::nullopt;
+  ChunkShortfall shortfall{std::stoull(m[1].str()), std::stoull(m[2].str())};
+  if (shortfall.present_bytes >= shortfall.declared_bytes) return std::nullopt;
+  return shortfall;
+}
+
+}  // namespace
+
+AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirements& required) {
+  SF_INFO info{};
+  std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_READ, &info));
+  if (!file) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      throw FileError(quoted(path) + ": no such file");
+    }
+    throw FileError(quoted(path) + ": cannot read as audio: " + sf_strerror(nullptr) +
+                    " (expected a WAV or FLAC file)");
+  }
+  if (info.samplerate != required.sample_rate_hz) {
+    throw FileError(quoted(path) + ": sample rate " + std::to_string(info.samplerate) +
+                    " Hz, expected " + std::to_string(required.sample_rate_hz) + " Hz");
+  }
+  if (info.channels != required.channels) {
+    throw FileError(quoted(path) + ": " + std::to_string(info.channels) +
+                    " channel(s), expected " + std::to_string(required.channels));
+  }
+  if (info.frames <= 0) {
+    throw FileError(quoted(path) + ": holds no samples (empty file), expected at least " +
+                    std::to_string(required.min_frames) + " frames");
+  }
+  if (const auto cut = truncated_data_chunk(file.get())) {
+    const unsigned long long declared_frames =
+        static_cast<unsigned long long>(info.frames) * cut->declared_bytes / cut->present_bytes;
+    throw FileError(quoted(path) + ": truncated: the header declares " +
+                    std::to_string(declared_frames) + " frames (" +
+                    std::to_string(cut->declared_bytes) + " data bytes), the file holds " +
+                    std::to_string(info.frames) + " (" + std::to_string(cut->present_bytes) +
+                    " bytes); expected a complete file (was the recording closed properly?)");
+  }
+  const auto declared = static_cast<std::size_t>(info.frames);
+  if (declared < required.min_frames) {
+    throw FileError(quoted(path) + ": " + std::to_string(declared) + " frames, expected at least " +
+                    std::to_string(required.min_frames));
+  }
+
+  AudioClip clip;
+  clip.sample_rate_hz = info.samplerate;
+  clip.channels = info.channels;
+  clip.interleaved.resize(declared * static_cast<std::size_t>(info.channels));
+  const sf_count_t got = sf_readf_float(file.get(), clip.interleaved.data(), info.frames);
+  const int decode_error = sf_error(file.get());
+  if (got != info.frames || decode_error != SF_ERR_NO_ERROR) {
+    std::string why = decode_error != SF_ERR_NO_ERROR
+                          ? std::string(": ") + sf_strerror(file.get())
+                          : std::string();
+    throw FileError(quoted(path) + ": truncated or corrupt: header declares " +
+                    std::to_string(declared) + " frames, " + std::to_string(got < 0 ? 0 : got) +
+                    " could be read" + why);
+  }
+  for (std::size_t n = 0; n < clip.interleaved.size(); ++n) {
+    if (!std::isfinite(clip.interleaved[n])) {
+      throw FileError(quoted(path) + ": non-finite sample at frame " +
+                      std::to_string(n / static_cast<std::size_t>(info.channels)) +
+                      ", expected finite values");
+    }
+  }
+  clip.frames = declared;
+  return clip;
+}
+
+}  // namespace earshot::io

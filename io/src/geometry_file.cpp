@@ -1,0 +1,110 @@
+#include "earshot/io/geometry_file.hpp"
+
+#include <optional>
+#include <stdexcept>
+#include <toml++/toml.h>
+#include <vector>
+
+namespace earshot::io {
+
+namespace {
+
+class GeometryParser {
+ public:
+  explicit GeometryParser(const std::filesystem::path& path) : path_(path) {}
+
+  ArrayGeometry parse() {
+    toml::table root;
+    try {
+      root = toml::parse_file(path_.string());
+    } catch (const toml::parse_error& e) {
+      throw FileError(where(e.source().begin.line) + ": " + std::string(e.description()));
+    }
+    for (const auto& [key, node] : root) {
+      if (key.str() != "name" && key.str() != "microphones") {
+        fail(key.str(), "unknown key (expected 'name' and [[microphones]])", node);
+      }
+    }
+    std::string name = path_.stem().string();
+    if (const toml::node* node = root.get("name")) {
+      if (!node->is_string()) fail("name", "expected a string", *node);
+      name = **node->as_string();
+    }
+    const toml::array* mics = root["microphones"].as_array();
+    if (mics == nullptr || mics->empty()) {
+      throw FileError(quoted() + ": key 'microphones': expected one [[microphones]] table per "
+                                 "channel, found none");
+    }
+    std::vector<Microphone> microphones;
+    for (std::size_t m = 0; m < mics->size(); ++m) {
+      const std::string prefix = "microphones[" + std::to_string(m) + "]";
+      const toml::table* table = (*mics)[m].as_table();
+      if (table == nullptr) fail(prefix, "expected a table", (*mics)[m]);
+      for (const auto& [key, node] : *table) {
+        if (key.str() != "position" && key.str() != "look") {
+          fail(prefix + "." + std::string(key.str()), "unknown key (expected 'position', 'look')",
+               node);
+        }
+      }
+      Microphone mic;
+      const toml::node* position = table->get("position");
+      if (position == nullptr) {
+        fail(prefix + ".position", "missing; expected [x, y, z] in metres", *table);
+      }
+      mic.position = vec3(prefix + ".position", *position);
+      if (const toml::node* look = table->get("look")) mic.look = vec3(prefix + ".look", *look);
+      microphones.push_back(mic);
+    }
+    try {
+      return ArrayGeometry(name, std::move(microphones));
+    } catch (const std::invalid_argument& e) {
+      throw FileError(quoted() + ": " + e.what());
+    }
+  }
+
+ private:
+  std::string quoted() const { return "'" + path_.string() + "'"; }
+  std::string where(std::uint32_t line) const {
+    return quoted() + (line > 0 ? ":" + std::to_string(line) : std::string());
+  }
+
+  [[noreturn]] void fail(std::string_view key, std::string_view what,
+                         const toml::node& node) const {
+    throw FileError(where(node.source().begin.line) + ": key '" + std::string(key) + "': " +
+                    std::string(what));
+  }
+
+  Vec3 vec3(const std::string& key, const toml::node& node) const {
+    const toml::array* values = node.as_array();
+    if (values == nullptr || values->size() != 3) {
+      fail(key, "expected an array of 3 numbers [x, y, z]", node);
+    }
+    double xyz[3] = {};
+    for (std::size_t c = 0; c < 3; ++c) {
+      std::optional<double> v = (*values)[c].value<double>();
+      if (!v) fail(key, "expected an array of 3 numbers [x, y, z]", node);
+      xyz[c] = *v;
+    }
+    return {xyz[0], xyz[1], xyz[2]};
+  }
+
+  std::filesystem::path path_;
+};
+
+}  // namespace
+
+ArrayGeometry load_geometry_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw FileError("'" + path.string() + "': no such geometry file (expected 'pepper' or the "
+                    "path of a TOML geometry file)");
+  }
+  return GeometryParser(path).parse();
+}
+
+ArrayGeometry resolve_array(const std::string& name_or_path) {
+  if (name_or_path == "pepper") return ArrayGeometry::pepper();
+  return load_geometry_file(name_or_path);
+}
+
+}  // namespace earshot::io

@@ -1,0 +1,67 @@
+# GoogleTest suites and Google Benchmark targets. Under a cross toolchain every test
+# runs through CMAKE_CROSSCOMPILING_EMULATOR (qemu-user), discovery included.
+include(GoogleTest)
+
+set(EARSHOT_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(EARSHOT_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
+
+if(EARSHOT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+
+  add_library(earshot_test_support STATIC support/test_support.cpp)
+  target_include_directories(earshot_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(earshot_test_support PUBLIC earshot::core GTest::gmock GTest::gtest)
+  target_compile_definitions(earshot_test_support PUBLIC
+    EARSHOT_TEST_DATA_DIR="${EARSHOT_TEST_DATA_DIR}"
+    EARSHOT_SOURCE_DIR="${EARSHOT_SOURCE_DIR}")
+  earshot_target_defaults(earshot_test_support)
+
+  # Emulated runs (qemu) are slower: give discovery and each test room.
+  set(discovery_timeout 60)
+
+  add_executable(earshot_core_tests
+    core/array_geometry_test.cpp
+    core/framing_test.cpp
+    core/mel_filterbank_test.cpp
+    core/synthetic_features_test.cpp
+    core/feature_robustness_test.cpp
+    core/feature_kernels_test.cpp)
+  target_link_libraries(earshot_core_tests PRIVATE earshot_test_support GTest::gtest_main)
+  earshot_target_defaults(earshot_core_tests)
+  gtest_discover_tests(earshot_core_tests DISCOVERY_TIMEOUT ${discovery_timeout}
+                       PROPERTIES LABELS core)
+
+  if(EARSHOT_BUILD_IO)
+    # The reference features need the audio reader, so they live with the io tests.
+    add_executable(earshot_io_tests
+      io/audio_file_test.cpp
+      io/npy_file_test.cpp
+      io/geometry_file_test.cpp
+      io/reference_features_test.cpp)
+    target_link_libraries(earshot_io_tests PRIVATE earshot_test_support earshot::io
+                                                   PkgConfig::SNDFILE GTest::gtest_main)
+    earshot_target_defaults(earshot_io_tests)
+    gtest_discover_tests(earshot_io_tests DISCOVERY_TIMEOUT ${discovery_timeout}
+                         PROPERTIES LABELS io)
+  endif()
+
+  if(EARSHOT_BUILD_TOOLS)
+    add_executable(earshot_cli_tests tools/features_cli_test.cpp)
+    target_link_libraries(earshot_cli_tests PRIVATE earshot_test_support earshot::io
+                                                    PkgConfig::SNDFILE GTest::gtest_main)
+    target_compile_definitions(earshot_cli_tests PRIVATE
+      EARSHOT_CLI="$<TARGET_FILE:earshot>"
+      EARSHOT_EMULATOR="${CMAKE_CROSSCOMPILING_EMULATOR}")
+    add_dependencies(earshot_cli_tests earshot)
+    earshot_target_defaults(earshot_cli_tests)
+    gtest_discover_tests(earshot_cli_tests DISCOVERY_TIMEOUT ${discovery_timeout}
+                         PROPERTIES LABELS cli)
+  endif()
+endif()
+
+if(EARSHOT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(earshot_features_bench bench/features_bench.cpp)
+  target_link_libraries(earshot_features_bench PRIVATE earshot::core benchmark::benchmark)
+  earshot_target_defaults(earshot_features_bench)
+endif()

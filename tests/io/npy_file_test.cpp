@@ -1,0 +1,103 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "earshot/io/npy_file.hpp"
+#include "support/test_support.hpp"
+
+namespace earshot::io {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string error_of(const std::filesystem::path& path) {
+  try {
+    read_npy(path);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Npy, RoundTripsShapesAndValues) {
+  testing::TempDir dir;
+  for (const std::vector<std::size_t>& shape :
+       {std::vector<std::size_t>{7}, {3, 6, 51}, {2, 6, 40, 51}, {0, 6, 51}}) {
+    std::size_t n = 1;
+    for (std::size_t d : shape) n *= d;
+    std::vector<float> values(n);
+    for (std::size_t i = 0; i < n; ++i) values[i] = static_cast<float>(i) * 0.5f - 3.0f;
+    const auto path = dir / "a.npy";
+    write_npy(path, shape, values);
+    const NpyArray back = read_npy(path);
+    EXPECT_EQ(back.shape, shape);
+    EXPECT_EQ(back.values, values);
+    // numpy aligns the data to 64 bytes; so do we.
+    EXPECT_EQ((std::filesystem::file_size(path) - n * 4) % 64, 0u);
+  }
+}
+
+TEST(Npy, HeaderIsWhatNumpyWrites) {
+  testing::TempDir dir;
+  const auto path = dir / "h.npy";
+  const std::vector<std::size_t> shape{2, 3};
+  write_npy(path, shape, std::vector<float>(6, 1.0f));
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
+  EXPECT_THAT(bytes, HasSubstr("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }"));
+  // The header ends with '\n' where the data's 64-byte-aligned start begins.
+  const std::size_t end = bytes.find('\n');
+  EXPECT_EQ((end + 1) % 64, 0u);
+  EXPECT_EQ(bytes.size(), end + 1 + 6 * 4);
+}
+
+TEST(Npy, ReadsNumpysOwnFiles) {
+  const NpyArray reference = read_npy(testing::test_data("ref_one_speaker_gcc.npy"));
+  EXPECT_EQ(reference.shape, (std::vector<std::size_t>{34, 6, 51}));
+}
+
+TEST(Npy, RejectsTruncatedAndForeignFiles) {
+  testing::TempDir dir;
+  const auto path = dir / "t.npy";
+  const std::vector<std::size_t> shape{100};
+  write_npy(path, shape, std::vector<float>(100, 2.0f));
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 10);
+  EXPECT_THAT(error_of(path), HasSubstr("truncated"));
+  const auto text = dir / "x.npy";
+  std::ofstream(text) << "hello";
+  EXPECT_THAT(error_of(text), HasSubstr("not a .npy file"));
+  const auto doubles = dir / "d.npy";
+  {
+    std::ofstream out(doubles, std::ios::binary);
+    std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }";
+    header.resize(117, ' ');
+    header.push_back('\n');
+    out.write("\x93NUMPY\x01\x00\x76\x00", 10);
+    out << header;
+    out.write("\0\0\0\0\0\0\0\0", 8);
+  }
+  EXPECT_THAT(error_of(doubles), HasSubstr("dtype <f8, expected float32"));
+  EXPECT_THAT(error_of(dir / "missing.npy"), HasSubstr("cannot open"));
+}
+
+TEST(Npy, FailedWriteLeavesNothingBehind) {
+  testing::TempDir dir;
+  const std::vector<std::size_t> shape{1};
+  EXPECT_THROW(write_npy(dir / "no/such/dir/out.npy", shape, std::vector<float>(1)), FileError);
+  // An existing file is replaced only by a complete one.
+  const auto path = dir / "keep.npy";
+  write_npy(path, shape, std::vector<float>{42.0f});
+  EXPECT_THROW(write_npy(path, shape, std::vector<float>(2)), std::invalid_argument);
+  EXPECT_EQ(read_npy(path).values, std::vector<float>{42.0f});
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1u);
+}
+
+}  // namespace
+}  // namespace earshot::io

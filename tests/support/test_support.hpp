@@ -1,0 +1,51 @@
+#pragma once
+// Helpers shared by the test suites: data paths, reproducible random signals and a
+// readable comparison of feature tensors.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "earshot/core/feature_config.hpp"
+
+namespace earshot::testing {
+
+std::filesystem::path test_data(const std::string& name);  // tests/data/<name>
+std::filesystem::path source_tree(const std::string& relative);
+
+// A fresh folder under $TMPDIR, removed with its contents at the end of the scope.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A seeded generator; the seed is printed on failure by the tests that use it.
+std::mt19937 seeded_rng(std::uint32_t seed);
+std::vector<float> white_noise(std::size_t n, std::uint32_t seed, float amplitude = 0.3f);
+
+// Largest |a - b| over a frame, relative to the largest |b| of that frame.
+struct FrameComparison {
+  double worst_relative_error = 0.0;
+  std::size_t worst_frame = 0;
+  std::size_t worst_index = 0;  // within the frame
+  float value = 0.0f;
+  float reference = 0.0f;
+};
+FrameComparison compare_frames(const std::vector<float>& values,
+                               const std::vector<float>& reference, std::size_t frame_size);
+
+// Index of the largest value in [first, first + n).
+std::size_t argmax(const float* first, std::size_t n);
+
+}  // namespace earshot::testing

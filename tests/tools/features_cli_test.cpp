@@ -1,0 +1,145 @@
+// `earshot features` end to end, as a user runs it: the real binary, real files.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sndfile.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+#include "earshot/io/npy_file.hpp"
+#include "support/test_support.hpp"
+
+namespace earshot {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+CliRun run_cli(const std::string& arguments, const testing::TempDir& dir) {
+  const std::string emulator = EARSHOT_EMULATOR;
+  std::string command;
+  for (char ch : emulator) command += ch == ';' ? ' ' : ch;  // CMake list -> words
+  command += std::string(command.empty() ? "" : " ") + EARSHOT_CLI + " " + arguments + " >" +
+             (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+  const int status = std::system(command.c_str());
+  CliRun run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.out = slurp(dir / "stdout");
+  run.err = slurp(dir / "stderr");
+  return run;
+}
+
+TEST(FeaturesCli, ReproducesTheReferenceFeatures) {
+  testing::TempDir dir;
+  for (const std::string kind : {"gccfb", "gcc"}) {
+    const auto out = dir / ("f_" + kind + ".npy");
+    const CliRun run = run_cli("features --kind " + kind + " " +
+                                testing::test_data("ref_two_speakers.wav").string() + " --out " +
+                                out.string(),
+                            dir);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_THAT(run.out, HasSubstr("ref_two_speakers.wav: 4 channels, 48000 Hz, 3.000 s"));
+    const io::NpyArray ours = io::read_npy(out);
+    const io::NpyArray reference =
+        io::read_npy(testing::test_data("ref_two_speakers_" + kind + ".npy"));
+    ASSERT_EQ(ours.shape, reference.shape);
+    const std::size_t per_frame = ours.values.size() / ours.shape[0];
+    EXPECT_LE(testing::compare_frames(ours.values, reference.values, per_frame)
+                  .worst_relative_error,
+              1e-4);
+  }
+}
+
+TEST(FeaturesCli, CustomArrayFile) {
+  testing::TempDir dir;
+  const auto out = dir / "f.npy";
+  const CliRun run = run_cli("features --kind gcc --array " +
+                              testing::source_tree("data/arrays/pepper.toml").string() + " " +
+                              testing::test_data("ref_one_speaker.wav").string() + " -o " +
+                              out.string(),
+                          dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(io::read_npy(out).shape, (std::vector<std::size_t>{34, 6, 51}));
+}
+
+void write_wav(const std::filesystem::path& path, int rate, int channels, std::size_t frames) {
+  SF_INFO info{};
+  info.samplerate = rate;
+  info.channels = channels;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
+  ASSERT_NE(f, nullptr);
+  std::vector<float> zeros(frames * static_cast<std::size_t>(channels), 0.0f);
+  sf_writef_float(f, zeros.data(), static_cast<sf_count_t>(frames));
+  sf_close(f);
+}
+
+// Each bad input: non-zero exit, a message naming the file, nothing on stdout and no
+// output file.
+TEST(FeaturesCli, BadInputsFailCleanly) {
+  testing::TempDir dir;
+  write_wav(dir / "stereo.wav", 48000, 2, 10000);
+  write_wav(dir / "slow.wav", 44100, 4, 10000);
+  write_wav(dir / "short.wav", 48000, 4, 100);
+  std::ofstream(dir / "bad.toml") << "[[microphones]]\nposition = [1]\n";
+  const auto out = dir / "out.npy";
+  struct Case {
+    std::string arguments;
+    std::string message;
+  };
+  const std::string wav = testing::test_data("ref_one_speaker.wav").string();
+  const std::vector<Case> cases = {
+      {(dir / "missing.wav").string(), "missing.wav': no such file"},
+      {(dir / "stereo.wav").string(), "2 channel(s), expected 4"},
+      {(dir / "slow.wav").string(), "sample rate 44100 Hz, expected 48000 Hz"},
+      {(dir / "short.wav").string(), "100 frames, expected at least 8192"},
+      {"--array " + (dir / "bad.toml").string() + " " + wav, "bad.toml':2: key"},
+      {"--array nowhere.toml " + wav, "'nowhere.toml': no such geometry file"},
+      {"--kind mfcc " + wav, "mfcc"},
+  };
+  for (const Case& c : cases) {
+    const CliRun run = run_cli("features " + c.arguments + " --out " + out.string(), dir);
+    EXPECT_NE(run.exit_code, 0) << c.arguments;
+    EXPECT_THAT(run.err, HasSubstr(c.message)) << c.arguments;
+    EXPECT_EQ(run.out, "") << c.arguments;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.arguments;
+  }
+  // An output folder that does not exist: the features are computed, the write fails.
+  const CliRun run = run_cli("features " + wav + " --out " + (dir / "no/dir/x.npy").string(), dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_THAT(run.err, HasSubstr("cannot create the output file"));
+  EXPECT_EQ(run.out, "");
+}
+
+TEST(FeaturesCli, HelpAndVersion) {
+  testing::TempDir dir;
+  CliRun run = run_cli("--version", dir);
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_THAT(run.out, HasSubstr("earshot 0."));
+  run = run_cli("--help", dir);
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_THAT(run.out, HasSubstr("features"));
+  run = run_cli("", dir);
+  EXPECT_NE(run.exit_code, 0);
+}
+
+}  // namespace
+}  // namespace earshot

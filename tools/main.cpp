@@ -1,0 +1,26 @@
+// earshot: the command line of the earshot speaker localization toolkit.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "earshot/version.hpp"
+#include "features_command.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"earshot: detect and localize simultaneous speakers from a microphone array"};
+  app.set_version_flag("--version", std::string("earshot ") + earshot::kVersion);
+  app.require_subcommand(1);
+  earshot::tools::add_features_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    // Errors from our own code already name the file or field at fault.
+    std::fprintf(stderr, "earshot: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
