@@ -46,12 +46,14 @@ if(EARSHOT_BUILD_TESTS)
   endif()
 
   if(EARSHOT_BUILD_TOOLS)
+    # The CLI tests start the real binary, through the emulator when cross-compiling.
+    string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
     add_executable(earshot_cli_tests tools/features_cli_test.cpp)
     target_link_libraries(earshot_cli_tests PRIVATE earshot_test_support earshot::io
                                                     PkgConfig::SNDFILE GTest::gtest_main)
     target_compile_definitions(earshot_cli_tests PRIVATE
       EARSHOT_CLI="$<TARGET_FILE:earshot>"
-      EARSHOT_EMULATOR="${CMAKE_CROSSCOMPILING_EMULATOR}")
+      EARSHOT_EMULATOR="${emulator_command}")
     add_dependencies(earshot_cli_tests earshot)
     earshot_target_defaults(earshot_cli_tests)
     gtest_discover_tests(earshot_cli_tests DISCOVERY_TIMEOUT ${discovery_timeout}

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <stdexcept>
 #include <string>
@@ -119,7 +120,11 @@ NpyArray read_npy(const std::filesystem::path& path) {
   const std::regex number(R"(\d+)");
   for (auto it = std::sregex_iterator(dims.begin(), dims.end(), number);
        it != std::sregex_iterator(); ++it) {
-    array.shape.push_back(std::stoull(it->str()));
+    const unsigned long long dim = std::stoull(it->str());
+    if (dim > std::numeric_limits<std::size_t>::max() / sizeof(float)) {
+      throw FileError(quoted(path) + ": dimension " + it->str() + " is too large");
+    }
+    array.shape.push_back(static_cast<std::size_t>(dim));
   }
   array.values.resize(element_count(array.shape));
   in.read(reinterpret_cast<char*>(array.values.data()),

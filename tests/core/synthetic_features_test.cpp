@@ -6,7 +6,10 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <ostream>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "earshot/core/feature_extractor.hpp"
@@ -102,6 +105,19 @@ struct Direction {
   double elevation_deg;
 };
 
+void PrintTo(const Direction& d, std::ostream* os) {
+  *os << "azimuth " << d.azimuth_deg << " deg, elevation " << d.elevation_deg << " deg";
+}
+
+// Test names such as "az_m97p3_el_m14p5" for azimuth -97.3, elevation -14.5.
+std::string direction_name(const ::testing::TestParamInfo<Direction>& param_info) {
+  std::ostringstream text;
+  text << "az_" << param_info.param.azimuth_deg << "_el_" << param_info.param.elevation_deg;
+  std::string name;
+  for (char ch : text.str()) name += ch == '-' ? 'm' : (ch == '.' ? 'p' : ch);
+  return name;
+}
+
 class PlaneWave : public ::testing::TestWithParam<Direction> {};
 
 // Within one narrow mel band the correlation is a carrier of the band's centre
@@ -164,7 +180,8 @@ INSTANTIATE_TEST_SUITE_P(AroundTheRobot, PlaneWave,
                          ::testing::Values(Direction{0, 0}, Direction{38.7, 24.7},
                                            Direction{90, 0}, Direction{-97.3, -14.5},
                                            Direction{135, 10}, Direction{180, 0},
-                                           Direction{-45, 40}));
+                                           Direction{-45, 40}),
+                         direction_name);
 
 }  // namespace
 }  // namespace earshot

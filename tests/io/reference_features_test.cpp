@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct ReferenceCase {
   std::string clip;
   FeatureKind kind;
 };
+
+void PrintTo(const ReferenceCase& c, std::ostream* os) {
+  *os << c.clip << " " << to_string(c.kind);
+}
 
 std::string case_name(const ::testing::TestParamInfo<ReferenceCase>& info) {
   return info.param.clip + "_" + to_string(info.param.kind);

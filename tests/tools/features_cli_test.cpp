@@ -34,9 +34,7 @@ std::string slurp(const std::filesystem::path& path) {
 }
 
 CliRun run_cli(const std::string& arguments, const testing::TempDir& dir) {
-  const std::string emulator = EARSHOT_EMULATOR;
-  std::string command;
-  for (char ch : emulator) command += ch == ';' ? ' ' : ch;  // CMake list -> words
+  std::string command = EARSHOT_EMULATOR;
   command += std::string(command.empty() ? "" : " ") + EARSHOT_CLI + " " + arguments + " >" +
              (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
   const int status = std::system(command.c_str());

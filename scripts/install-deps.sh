@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Installs, with apt-get, exactly the Debian 12 packages earshot needs. Idempotent:
+# packages already present are left alone, and apt-get runs only when some are missing.
+#
+#   scripts/install-deps.sh run    # build and run earshot on this machine
+#   scripts/install-deps.sh test   # also: tests, benchmarks, i386 (Pepper) and arm64 cross builds
+set -euo pipefail
+
+mode=${1:-run}
+
+run_packages=(
+  build-essential cmake ninja-build pkg-config
+  libfftw3-dev        # FFT (core)
+  libsndfile1-dev     # audio files (io)
+  libtomlplusplus-dev # geometry and configuration files (io)
+  libcli11-dev        # command line (tools)
+)
+test_packages=(
+  libgtest-dev libgmock-dev libbenchmark-dev
+  qemu-user                                   # runs the cross-built tests
+  crossbuild-essential-i386 crossbuild-essential-arm64
+  libfftw3-dev:i386 libsndfile1-dev:i386 libgtest-dev:i386 libgmock-dev:i386
+  libfftw3-dev:arm64 libsndfile1-dev:arm64 libgtest-dev:arm64 libgmock-dev:arm64
+)
+
+case "$mode" in
+  run) packages=("${run_packages[@]}") ;;
+  test) packages=("${run_packages[@]}" "${test_packages[@]}") ;;
+  *) echo "usage: $0 run|test" >&2; exit 2 ;;
+esac
+
+sudo=()
+if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
+
+if [ "$mode" = test ]; then
+  # Target libraries for the cross builds come from Debian's multiarch packages.
+  for arch in i386 arm64; do
+    if ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+      "${sudo[@]}" dpkg --add-architecture "$arch"
+    fi
+  done
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  # dpkg-query names native packages without the ':amd64' suffix.
+  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
+  [ "$status" = installed ] || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages for '$mode' are installed"
+  exit 0
+fi
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+"${sudo[@]}" apt-get update -qq
+DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
+  "${missing[@]}" >/dev/null
+echo "install-deps: done"

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# One command from a fresh Debian 12 machine to a passing test suite: installs what is
+# needed, then builds and tests
+#   1. the host build (x86-64): every suite, plus a short run of the benchmarks;
+#   2. the Pepper build (32-bit x86, Silvermont, toolchains/pepper-atom.cmake) under
+#      qemu-i386, plus the no-AVX and GLIBC checks of its binaries;
+#   3. the aarch64 build (toolchains/aarch64-linux-gnu.cmake) under qemu-aarch64.
+# Set EARSHOT_TEST_TARGETS="host pepper aarch64" (any subset) to run fewer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64}
+jobs=$(nproc)
+scripts/install-deps.sh test
+
+passed=0
+failed=0
+summary=()
+
+run_ctest() {  # name build_dir
+  local log="$2/ctest.log" status=0
+  # qemu can hang forever on a bad binary: a hard limit per test.
+  (cd "$2" && ctest --output-on-failure -j "$jobs" --timeout 300) 2>&1 | tee "$log" ||
+    status=1
+  local total fails
+  total=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\2/p' "$log")
+  fails=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\1/p' "$log")
+  total=${total:-0}
+  fails=${fails:-1}
+  passed=$((passed + total - fails))
+  failed=$((failed + fails))
+  summary+=("$1: $((total - fails)) of $total tests passed")
+  return $status
+}
+
+configure_and_build() {  # build_dir [cmake args...]
+  local dir=$1
+  shift
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEARSHOT_WERROR=ON "$@" \
+    >/dev/null
+  cmake --build "$dir" -j "$jobs"
+}
+
+status=0
+for target in $targets; do
+  echo "=== $target"
+  case "$target" in
+    host)
+      configure_and_build build/host
+      run_ctest host build/host || status=1
+      # The benchmarks must run; their times are for docs/PERFORMANCE.md, not a verdict.
+      build/host/tests/earshot_features_bench --benchmark_min_time=0.05 || status=1
+      ;;
+    pepper)
+      configure_and_build build/pepper -DCMAKE_TOOLCHAIN_FILE=toolchains/pepper-atom.cmake \
+        -DEARSHOT_BUILD_BENCHMARKS=OFF
+      run_ctest pepper build/pepper || status=1
+      scripts/check-pepper-binaries.sh --self-test || status=1
+      scripts/check-pepper-binaries.sh build/pepper || status=1
+      ;;
+    aarch64)
+      configure_and_build build/aarch64 -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake \
+        -DEARSHOT_BUILD_BENCHMARKS=OFF
+      run_ctest aarch64 build/aarch64 || status=1
+      ;;
+    *) echo "unknown target '$target' (expected host, pepper, aarch64)" >&2; exit 2 ;;
+  esac
+done
+
+echo
+printf '%s\n' "${summary[@]}"
+[ $status -eq 0 ] || echo "some checks FAILED (see above)"
+echo "$passed passed, $failed failed"
+exit $status
