@@ -41,11 +41,19 @@ if [ "$mode" = test ]; then
   done
 fi
 
+native=$(dpkg --print-architecture)
+is_installed() {  # package[:arch]; an unqualified name means the native architecture
+  local p=$1
+  case "$p" in *:*) ;; *) p="$p:$native" ;; esac
+  # Architecture-independent packages ("all") answer only to their bare name.
+  [ "$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null)" = installed ] ||
+    [ "$(dpkg-query -W -f='${db:Status-Status} ${Architecture}' "${p%%:*}" 2>/dev/null)" = \
+      "installed all" ]
+}
+
 missing=()
 for p in "${packages[@]}"; do
-  # dpkg-query names native packages without the ':amd64' suffix.
-  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
-  [ "$status" = installed ] || missing+=("$p")
+  is_installed "$p" || missing+=("$p")
 done
 
 if [ ${#missing[@]} -eq 0 ]; then
@@ -53,7 +61,8 @@ if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi
 echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
-"${sudo[@]}" apt-get update -qq
-DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
+"${sudo[@]}" apt-get -o DPkg::Lock::Timeout=300 update -qq
+DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get -o DPkg::Lock::Timeout=300 install -y -qq \
+  --no-install-recommends \
   "${missing[@]}" >/dev/null
 echo "install-deps: done"

@@ -36,7 +36,7 @@ run_ctest() {  # name build_dir
 configure_and_build() {  # build_dir [cmake args...]
   local dir=$1
   shift
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEARSHOT_WERROR=ON "$@" \
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEARSHOT_WERROR=ON "$@" \
     >/dev/null
   cmake --build "$dir" -j "$jobs"
 }
