@@ -24,16 +24,20 @@ FeatureExtractor::FeatureExtractor(const ArrayGeometry& array, const FeatureConf
       kernels_(&kernels),
       channels_(array.size()),
       pairs_(array.pairs()),
-      mel_(config_),
-      steering_(config_),
       stft_(config_.window, channels_),
-      inverse_(config_.window),
       p_re_(config_.spectrum_bins()),
-      p_im_(config_.spectrum_bins()) {}
+      p_im_(config_.spectrum_bins()) {
+  if (kind_ == FeatureKind::gccfb) {
+    mel_.emplace(config_);
+    steering_.emplace(config_);
+  } else {
+    inverse_.emplace(config_.window);
+  }
+}
 
 std::vector<std::size_t> FeatureExtractor::frame_shape() const {
   if (kind_ == FeatureKind::gcc_phat) return {pairs_.size(), config_.delay_count()};
-  return {pairs_.size(), mel_.band_count(), config_.delay_count()};
+  return {pairs_.size(), config_.mel_bands, config_.delay_count()};
 }
 
 std::size_t FeatureExtractor::output_size() const {
@@ -65,9 +69,9 @@ void FeatureExtractor::compute_gcc_phat(std::span<float> out) {
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     kernels_->phat_cross_spectrum(stft_.spectrum(pairs_[p].i), stft_.spectrum(pairs_[p].j), bins,
                                   p_re_.data(), p_im_.data());
-    std::complex<float>* spectrum = inverse_.input();
+    std::complex<float>* spectrum = inverse_->input();
     for (std::size_t k = 0; k < bins; ++k) spectrum[k] = {p_re_[k], -p_im_[k]};
-    const float* lags = inverse_.execute();
+    const float* lags = inverse_->execute();
     float* row = out.data() + p * config_.delay_count();
     for (int tau = -max_delay; tau <= max_delay; ++tau) {
       const std::size_t index = tau >= 0 ? static_cast<std::size_t>(tau)
@@ -79,11 +83,11 @@ void FeatureExtractor::compute_gcc_phat(std::span<float> out) {
 
 void FeatureExtractor::compute_gccfb(std::span<float> out) {
   const std::size_t bins = config_.gccfb_bins();
-  const std::size_t per_pair = mel_.band_count() * config_.delay_count();
+  const std::size_t per_pair = config_.mel_bands * config_.delay_count();
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     kernels_->phat_cross_spectrum(stft_.spectrum(pairs_[p].i), stft_.spectrum(pairs_[p].j), bins,
                                   p_re_.data(), p_im_.data());
-    kernels_->gccfb_steered_sums(p_re_.data(), p_im_.data(), mel_, steering_,
+    kernels_->gccfb_steered_sums(p_re_.data(), p_im_.data(), *mel_, *steering_,
                                  out.data() + p * per_pair);
   }
 }

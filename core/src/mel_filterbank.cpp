@@ -55,26 +55,29 @@ MelFilterbank::MelFilterbank(const FeatureConfig& config) : bin_count_(config.gc
   }
 }
 
-std::vector<double> MelFilterbank::unnormalized_dense() const {
-  std::vector<double> dense_weights(bands_.size() * bin_count_, 0.0);
-  for (std::size_t b = 0; b < bands_.size(); ++b) {
-    const MelBand& band = bands_[b];
-    std::copy_n(raw_weights_.begin() + static_cast<std::ptrdiff_t>(band.weight_offset),
-                band.bin_count, dense_weights.begin() + static_cast<std::ptrdiff_t>(
-                                                            b * bin_count_ + band.first_bin));
+namespace {
+
+// Sparse band rows (offset, count) of `sparse` spread into a dense [band][bin] matrix.
+template <typename T>
+std::vector<T> densify(const std::vector<MelBand>& bands, std::size_t bin_count,
+                       const std::vector<T>& sparse) {
+  std::vector<T> dense_weights(bands.size() * bin_count, T{0});
+  for (std::size_t b = 0; b < bands.size(); ++b) {
+    const MelBand& band = bands[b];
+    std::copy_n(sparse.begin() + static_cast<std::ptrdiff_t>(band.weight_offset),
+                band.bin_count,
+                dense_weights.begin() +
+                    static_cast<std::ptrdiff_t>(b * bin_count + band.first_bin));
   }
   return dense_weights;
 }
 
-std::vector<float> MelFilterbank::dense() const {
-  std::vector<float> dense_weights(bands_.size() * bin_count_, 0.0f);
-  for (std::size_t b = 0; b < bands_.size(); ++b) {
-    const MelBand& band = bands_[b];
-    std::copy_n(weights_.begin() + static_cast<std::ptrdiff_t>(band.weight_offset),
-                band.bin_count, dense_weights.begin() + static_cast<std::ptrdiff_t>(
-                                                            b * bin_count_ + band.first_bin));
-  }
-  return dense_weights;
+}  // namespace
+
+std::vector<double> MelFilterbank::unnormalized_dense() const {
+  return densify(bands_, bin_count_, raw_weights_);
 }
+
+std::vector<float> MelFilterbank::dense() const { return densify(bands_, bin_count_, weights_); }
 
 }  // namespace earshot

@@ -4,6 +4,7 @@
 // does not allocate.
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -46,10 +47,12 @@ class FeatureExtractor {
   const FeatureKernels* kernels_;
   std::size_t channels_;
   std::vector<MicPair> pairs_;
-  MelFilterbank mel_;
-  SteeringTable steering_;
   Stft stft_;
-  InverseRealFft inverse_;  // GCC-PHAT only
+  // Only what the kind needs is built: the filters and steering table for GCCFB, the
+  // inverse FFT for GCC-PHAT.
+  std::optional<MelFilterbank> mel_;
+  std::optional<SteeringTable> steering_;
+  std::optional<InverseRealFft> inverse_;
   std::vector<float> p_re_;
   std::vector<float> p_im_;
 };
