@@ -7,7 +7,8 @@ add_library(earshot_core
   src/stft.cpp
   src/feature_kernels_scalar.cpp
   src/feature_extractor.cpp
-  src/framing.cpp)
+  src/framing.cpp
+  src/doa_coding.cpp)
 add_library(earshot::core ALIAS earshot_core)
 target_include_directories(earshot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
