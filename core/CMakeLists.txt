@@ -8,7 +8,8 @@ add_library(earshot_core
   src/feature_kernels_scalar.cpp
   src/feature_extractor.cpp
   src/framing.cpp
-  src/doa_coding.cpp)
+  src/doa_coding.cpp
+  src/evaluation.cpp)
 add_library(earshot::core ALIAS earshot_core)
 target_include_directories(earshot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
