@@ -16,8 +16,6 @@ struct SndfileCloser {
   void operator()(SNDFILE* f) const { sf_close(f); }
 };
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
-
 // libsndfile opens a WAV/AIFF whose data chunk is cut short and quietly reads what is
 // there; only its header log says so ("data : 1152000 (should be 599920)").
 struct ChunkShortfall {

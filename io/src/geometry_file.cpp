@@ -32,7 +32,7 @@ class GeometryParser {
     }
     const toml::array* mics = root["microphones"].as_array();
     if (mics == nullptr || mics->empty()) {
-      throw FileError(quoted() + ": key 'microphones': expected one [[microphones]] table per "
+      throw FileError(quoted(path_) + ": key 'microphones': expected one [[microphones]] table per "
                                  "channel, found none");
     }
     std::vector<Microphone> microphones;
@@ -58,14 +58,13 @@ class GeometryParser {
     try {
       return ArrayGeometry(name, std::move(microphones));
     } catch (const std::invalid_argument& e) {
-      throw FileError(quoted() + ": " + e.what());
+      throw FileError(quoted(path_) + ": " + e.what());
     }
   }
 
  private:
-  std::string quoted() const { return "'" + path_.string() + "'"; }
   std::string where(std::uint32_t line) const {
-    return quoted() + (line > 0 ? ":" + std::to_string(line) : std::string());
+    return quoted(path_) + (line > 0 ? ":" + std::to_string(line) : std::string());
   }
 
   [[noreturn]] void fail(std::string_view key, std::string_view what,
@@ -96,7 +95,7 @@ class GeometryParser {
 ArrayGeometry load_geometry_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw FileError("'" + path.string() + "': no such geometry file (expected 'pepper' or the "
+    throw FileError(quoted(path) + ": no such geometry file (expected 'pepper' or the "
                     "path of a TOML geometry file)");
   }
   return GeometryParser(path).parse();

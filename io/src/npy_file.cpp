@@ -21,8 +21,6 @@ namespace {
 constexpr char kMagic[] = "\x93NUMPY";
 constexpr std::size_t kMagicSize = 6;
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
-
 std::size_t element_count(std::span<const std::size_t> shape) {
   std::size_t n = 1;
   for (std::size_t d : shape) n *= d;
