@@ -11,19 +11,12 @@
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR i686)
 set(CMAKE_LIBRARY_ARCHITECTURE i386-linux-gnu)
+set(EARSHOT_CROSS_TRIPLE i686-linux-gnu)
+include(${CMAKE_CURRENT_LIST_DIR}/debian-multiarch.cmake)
 
-set(CMAKE_C_COMPILER i686-linux-gnu-gcc)
-set(CMAKE_CXX_COMPILER i686-linux-gnu-g++)
 # -m32 is implied by the i686 compiler; -mfpmath=sse keeps float maths off the x87.
 set(CMAKE_C_FLAGS_INIT "-m32 -march=silvermont -mtune=silvermont -mfpmath=sse")
 set(CMAKE_CXX_FLAGS_INIT "-m32 -march=silvermont -mtune=silvermont -mfpmath=sse")
-
-set(CMAKE_FIND_ROOT_PATH /usr/i686-linux-gnu /usr)
-set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
-set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
-set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
-set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
-set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/i386-linux-gnu/pkgconfig:/usr/share/pkgconfig")
 
 # NAOqi OS is older than Debian 12: carry libstdc++ and libgcc inside the binaries.
 set(EARSHOT_STATIC_RUNTIME ON CACHE BOOL "" FORCE)
