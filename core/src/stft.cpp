@@ -58,9 +58,12 @@ struct Stft::Impl {
   std::size_t window;
   std::size_t channels;
   std::size_t bins;
+  // Channel spectra start on 64-byte boundaries: FFTW's new-array execute needs the
+  // alignment of the planned arrays, and bins * 8 bytes is not a multiple of 16.
+  std::size_t stride;
   std::unique_ptr<float[]> taper;
   FftwBuffer<float> input;                  // one channel, windowed
-  FftwBuffer<fftwf_complex> output;         // channels * bins
+  FftwBuffer<fftwf_complex> output;         // channels * stride
   Plan plan;
 };
 
@@ -72,10 +75,11 @@ Stft::Stft(std::size_t window, std::size_t channels) : impl_(std::make_unique<Im
   s.window = window;
   s.channels = channels;
   s.bins = window / 2 + 1;
+  s.stride = (s.bins + 7) / 8 * 8;
   s.taper = std::make_unique<float[]>(window);
   periodic_hamming({s.taper.get(), window});
   s.input = fftw_alloc<float>(window);
-  s.output = fftw_alloc<fftwf_complex>(channels * s.bins);
+  s.output = fftw_alloc<fftwf_complex>(channels * s.stride);
   std::lock_guard<std::mutex> lock(fftw_planner_mutex());
   s.plan.reset(fftwf_plan_dft_r2c_1d(static_cast<int>(window), s.input.get(), s.output.get(),
                                      kPlanFlags));
@@ -102,13 +106,13 @@ void Stft::transform(std::span<const float> interleaved) {
       s.input[n] = interleaved[n * s.channels + c] * s.taper[n];
     }
     // New-array execute: same sizes and alignment as the planned buffers.
-    fftwf_execute_dft_r2c(s.plan.get(), s.input.get(), s.output.get() + c * s.bins);
+    fftwf_execute_dft_r2c(s.plan.get(), s.input.get(), s.output.get() + c * s.stride);
   }
 }
 
 const std::complex<float>* Stft::spectrum(std::size_t c) const {
   // fftwf_complex is float[2], layout-compatible with std::complex<float>.
-  return reinterpret_cast<const std::complex<float>*>(impl_->output.get() + c * impl_->bins);
+  return reinterpret_cast<const std::complex<float>*>(impl_->output.get() + c * impl_->stride);
 }
 
 struct InverseRealFft::Impl {
