@@ -9,11 +9,17 @@ add_library(earshot_core
   src/feature_extractor.cpp
   src/framing.cpp
   src/doa_coding.cpp
-  src/evaluation.cpp)
+  src/evaluation.cpp
+  src/spatial_covariance.cpp
+  src/direction_grid.cpp
+  src/srp_localizers.cpp
+  src/mvdr_localizer.cpp
+  src/music_localizers.cpp
+  src/baselines.cpp)
 add_library(earshot::core ALIAS earshot_core)
 target_include_directories(earshot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(earshot_core PUBLIC PkgConfig::FFTW3F)
+target_link_libraries(earshot_core PUBLIC PkgConfig::FFTW3F Eigen3::Eigen)
 target_compile_features(earshot_core PUBLIC cxx_std_20)
 earshot_target_defaults(earshot_core)

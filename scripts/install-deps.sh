@@ -11,6 +11,7 @@ mode=${1:-run}
 run_packages=(
   build-essential cmake ninja-build pkg-config
   libfftw3-dev        # FFT (core)
+  libeigen3-dev       # linear algebra of the baselines (core)
   libsndfile1-dev     # audio files (io)
   libtomlplusplus-dev # geometry and configuration files (io)
   libcli11-dev        # command line (tools)

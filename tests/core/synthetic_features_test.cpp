@@ -69,36 +69,7 @@ TEST_P(IntegerDelay, GccfbPeaksAtTheDelayInEveryBand) {
 INSTANTIATE_TEST_SUITE_P(PositiveAndNegative, IntegerDelay,
                          ::testing::Values(-25, -11, -3, -1, 0, 1, 4, 9, 25));
 
-// A far-field plane wave of white noise: each channel is the same periodic noise
-// delayed exactly (fractional delays included) by its geometric time of arrival,
-// made in the frequency domain; the frame is cut from the middle of the period.
-std::vector<float> plane_wave(const ArrayGeometry& array, const Vec3& toward_source,
-                              std::uint32_t seed) {
-  const std::size_t period = 4 * kWindow;
-  const double fs = 48000.0, c = 343.0;
-  const Vec3 origin = array.centroid();
-  std::mt19937 rng = testing::seeded_rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::vector<std::complex<double>> spectrum(period / 2 + 1);
-  for (std::size_t k = 1; k < period / 2; ++k) spectrum[k] = {gauss(rng), gauss(rng)};
-  InverseRealFft synthesis(period);
-  std::vector<float> frame(kWindow * array.size());
-  for (std::size_t m = 0; m < array.size(); ++m) {
-    const double delay_samples =
-        -dot(array.microphone(m).position - origin, toward_source) / c * fs;
-    for (std::size_t k = 0; k < spectrum.size(); ++k) {
-      const double phase = -2.0 * std::numbers::pi * double(k) * delay_samples / double(period);
-      const std::complex<double> delayed = spectrum[k] * std::polar(1.0, phase);
-      synthesis.input()[k] = {static_cast<float>(delayed.real()),
-                              static_cast<float>(delayed.imag())};
-    }
-    const float* x = synthesis.execute();
-    for (std::size_t n = 0; n < kWindow; ++n) {
-      frame[n * array.size() + m] = 1e-3f * x[n + period / 2 - kWindow / 2];
-    }
-  }
-  return frame;
-}
+using testing::plane_wave;
 
 struct Direction {
   double azimuth_deg;

@@ -1,9 +1,13 @@
 #include "support/test_support.hpp"
 
+#include "earshot/core/stft.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <numbers>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -36,6 +40,40 @@ std::vector<float> white_noise(std::size_t n, std::uint32_t seed, float amplitud
   std::vector<float> samples(n);
   for (float& s : samples) s = uniform(rng);
   return samples;
+}
+
+std::vector<float> plane_wave(const ArrayGeometry& array, const Vec3& toward_source,
+                              std::uint32_t seed, std::size_t samples, int band_parity,
+                              float amplitude) {
+  std::size_t period = 4096;
+  while (period < 4 * samples) period *= 2;
+  const double fs = 48000.0, c = 343.0;
+  const Vec3 origin = array.centroid();
+  std::mt19937 rng = seeded_rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<std::complex<double>> spectrum(period / 2 + 1);
+  for (std::size_t k = 1; k < period / 2; ++k) {
+    spectrum[k] = {gauss(rng), gauss(rng)};
+    const auto band = static_cast<int>(static_cast<double>(k) * fs / double(period) / 250.0);
+    if (band_parity >= 0 && band % 2 != band_parity) spectrum[k] = 0.0;
+  }
+  InverseRealFft synthesis(period);
+  std::vector<float> frame(samples * array.size());
+  for (std::size_t m = 0; m < array.size(); ++m) {
+    const double delay_samples =
+        -dot(array.microphone(m).position - origin, toward_source) / c * fs;
+    for (std::size_t k = 0; k < spectrum.size(); ++k) {
+      const double phase = -2.0 * std::numbers::pi * double(k) * delay_samples / double(period);
+      const std::complex<double> delayed = spectrum[k] * std::polar(1.0, phase);
+      synthesis.input()[k] = {static_cast<float>(delayed.real()),
+                              static_cast<float>(delayed.imag())};
+    }
+    const float* x = synthesis.execute();
+    for (std::size_t n = 0; n < samples; ++n) {
+      frame[n * array.size() + m] = amplitude * x[n + period / 2 - samples / 2];
+    }
+  }
+  return frame;
 }
 
 FrameComparison compare_frames(const std::vector<float>& values,

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "earshot/core/array_geometry.hpp"
 #include "earshot/core/feature_config.hpp"
 
 namespace earshot::testing {
@@ -33,6 +34,16 @@ class TempDir {
 // A seeded generator; the seed is printed on failure by the tests that use it.
 std::mt19937 seeded_rng(std::uint32_t seed);
 std::vector<float> white_noise(std::size_t n, std::uint32_t seed, float amplitude = 0.3f);
+
+// A far-field plane wave of Gaussian noise reaching `array` from the unit direction
+// `toward_source`: every channel is the same periodic noise delayed exactly (fractional
+// delays included) by its time of arrival, made in the frequency domain, and the
+// `samples` returned (interleaved) are cut from the middle of the period. With
+// band_parity 0 or 1 only alternate 250 Hz bands carry energy (0: even, 1: odd), which
+// makes two sources uncorrelated and disjoint in frequency, as speech nearly is.
+std::vector<float> plane_wave(const ArrayGeometry& array, const Vec3& toward_source,
+                              std::uint32_t seed, std::size_t samples = 8192,
+                              int band_parity = -1, float amplitude = 1e-3f);
 
 // Largest |a - b| over a frame, relative to the largest |b| of that frame.
 struct FrameComparison {

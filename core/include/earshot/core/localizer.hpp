@@ -1,0 +1,22 @@
+#pragma once
+// A localization method: one frame of audio in, a 360-bin azimuth score out (bin i is
+// azimuth i degrees), decoded by the shared peak rule. Baselines and networks both
+// implement it, so tools and the daemon choose a method by name.
+
+#include <cstddef>
+#include <span>
+#include <string>
+
+namespace earshot {
+
+class Localizer {
+ public:
+  virtual ~Localizer() = default;
+  virtual std::string name() const = 0;
+  // Samples per frame, interleaved (window * channels).
+  virtual std::size_t input_size() const = 0;
+  // Writes kAzimuthBins scores; higher means more likely a source. No allocation.
+  virtual void localize(std::span<const float> interleaved_window, std::span<float> scores) = 0;
+};
+
+}  // namespace earshot
