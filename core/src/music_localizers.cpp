@@ -22,6 +22,7 @@ class Music : public BaselineSpectrum {
                      Eigen::MatrixXcf(static_cast<Eigen::Index>(grid.channels()),
                                       static_cast<Eigen::Index>(grid.channels()) - 1)),
         projection_(static_cast<Eigen::Index>(grid.channels()) - 1),
+        whitened_steering_(static_cast<Eigen::Index>(grid.channels())),
         q_(grid.direction_count() * grid.bin_count()) {}
 
   void compute(const std::vector<CovarianceMatrix>& covariance, const DirectionGrid& grid,
@@ -36,8 +37,16 @@ class Music : public BaselineSpectrum {
       float q_min = 1e30f;
       for (std::size_t d = 0; d < grid.direction_count(); ++d) {
         const Eigen::Map<const Eigen::VectorXcf> a(grid.steering(d, b), m);
-        projection_.noalias() = noise_space_[b].adjoint() * a;
-        const float q = projection_.squaredNorm() / static_cast<float>(m);
+        float q = 0.0f;
+        if (const Eigen::MatrixXcf* w = whitening(b)) {
+          // In the whitened space the steering vector is W a, with its own norm.
+          whitened_steering_.noalias() = *w * a;
+          projection_.noalias() = noise_space_[b].adjoint() * whitened_steering_;
+          q = projection_.squaredNorm() / whitened_steering_.squaredNorm();
+        } else {
+          projection_.noalias() = noise_space_[b].adjoint() * a;
+          q = projection_.squaredNorm() / static_cast<float>(m);
+        }
         q_[d * bins + b] = q;
         q_min = std::min(q_min, q);
       }
@@ -50,13 +59,16 @@ class Music : public BaselineSpectrum {
   }
 
  protected:
-  // The M-1 columns of the noise subspace for bin b into `out` (M x (M-1)).
+  // The M-1 orthonormal columns of the noise subspace for bin b into `out` (M x (M-1)),
+  // in the space whitening(b) maps steering vectors into (the plain one if null).
   virtual void noise_subspace(std::size_t bin, const CovarianceMatrix& r,
                               Eigen::MatrixXcf& out) = 0;
+  virtual const Eigen::MatrixXcf* whitening(std::size_t) const { return nullptr; }
 
  private:
   std::vector<Eigen::MatrixXcf> noise_space_;
   Eigen::VectorXcf projection_;
+  Eigen::VectorXcf whitened_steering_;
   std::vector<float> q_;
 };
 
@@ -75,8 +87,10 @@ class SevdMusic final : public Music {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcf> solver_;
 };
 
-// R e = lambda N e with N = L L^H is the ordinary problem of C = L^-1 R L^-H, whose
-// eigenvectors v give e = L^-H v. N is fixed, so L^-1 is computed once per bin.
+// R e = lambda N e with N = L L^H is the ordinary problem of C = L^-1 R L^-H: in the
+// space whitened by W = L^-1 the noise is white, a steering vector a becomes W a, and
+// MUSIC runs there (normalizing by |W a|, not |a|, or the strongest noise direction
+// would win). N is fixed, so W is computed once per bin.
 class GevdMusic final : public Music {
  public:
   GevdMusic(const DirectionGrid& grid, const std::vector<CovarianceMatrix>& noise)
@@ -115,7 +129,11 @@ class GevdMusic final : public Music {
     half_.noalias() = l_inv * r;
     whitened_.noalias() = half_ * l_inv.adjoint();
     solver_.compute(whitened_);  // eigenvalues ascending
-    out.noalias() = l_inv.adjoint() * solver_.eigenvectors().leftCols(r.cols() - 1);
+    out = solver_.eigenvectors().leftCols(r.cols() - 1);
+  }
+
+  const Eigen::MatrixXcf* whitening(std::size_t bin) const override {
+    return &inverse_factor_[bin];
   }
 
  private:

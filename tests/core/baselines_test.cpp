@@ -94,6 +94,33 @@ INSTANTIATE_TEST_SUITE_P(AllFive, Baseline,
                            return name;
                          });
 
+// A loud directional noise (the head fan, behind the array) over a weaker source:
+// GEVD-MUSIC, given a recording of that noise field, must whiten it away and find the
+// source; SEVD-MUSIC, which assumes white noise, finds the fan.
+TEST(Baselines, GevdWhitensADirectionalNoiseSevdDoesNot) {
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  const Vec3 fan = direction_from_angles(180.0 * kDeg, 0.0);
+  std::vector<float> noise_only = testing::plane_wave(pepper, fan, 31u, 48000, -1, 3e-3f);
+  add(noise_only, sensor_noise(48000, 32u, 1e-6f));
+  SpatialCovarianceEstimator estimator(CovarianceConfig{}, 4);
+  std::vector<CovarianceMatrix> noise;
+  estimator.estimate_long_term(noise_only, noise);
+
+  std::vector<float> frame = testing::plane_wave(pepper, direction_from_angles(45.0 * kDeg, 0.0),
+                                                 33u, 8192, -1, 1e-3f);
+  add(frame, testing::plane_wave(pepper, fan, 34u, 8192, -1, 3e-3f));
+  add(frame, sensor_noise(8192, 35u, 1e-6f));
+
+  auto gevd = make_baseline(BaselineMethod::gevd_music, pepper, {}, noise);
+  const std::vector<Prediction> whitened = predictions(*gevd, frame);
+  ASSERT_FALSE(whitened.empty());
+  EXPECT_LE(angular_distance_deg(whitened[0].azimuth_deg, 45.0), 2.0) << whitened[0].azimuth_deg;
+  auto sevd = make_baseline(BaselineMethod::sevd_music, pepper);
+  const std::vector<Prediction> plain = predictions(*sevd, frame);
+  ASSERT_FALSE(plain.empty());
+  EXPECT_LE(angular_distance_deg(plain[0].azimuth_deg, 180.0), 2.0) << plain[0].azimuth_deg;
+}
+
 TEST(Baselines, GevdRefusesWithoutNoiseAndNamesParse) {
   EXPECT_THROW(make_baseline(BaselineMethod::gevd_music, ArrayGeometry::pepper()),
                std::invalid_argument);
