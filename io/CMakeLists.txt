@@ -1,8 +1,10 @@
 # earshot::io — everything that touches files and devices.
 add_library(earshot_io
+  src/atomic_file.cpp
   src/audio_file.cpp
   src/npy_file.cpp
-  src/geometry_file.cpp)
+  src/geometry_file.cpp
+  src/evaluation_files.cpp)
 add_library(earshot::io ALIAS earshot_io)
 target_include_directories(earshot_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,6 +1,6 @@
 #include "earshot/io/npy_file.hpp"
 
-#include <unistd.h>
+#include "earshot/io/atomic_file.hpp"
 
 #include <bit>
 #include <cstdint>
@@ -52,34 +52,16 @@ void write_npy(const std::filesystem::path& path, std::span<const std::size_t> s
   const std::string header = header_for(shape);
   if (header.size() > 0xffff) throw std::invalid_argument("write_npy: too many dimensions");
 
-  std::filesystem::path temporary = path;
-  temporary += ".partial-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw FileError(quoted(path) + ": cannot create the output file (" +
-                      std::strerror(errno) + ")");
-    }
-    const auto header_size = static_cast<std::uint16_t>(header.size());
-    const char version_and_size[4] = {1, 0, static_cast<char>(header_size & 0xff),
-                                      static_cast<char>(header_size >> 8)};
+  const auto header_size = static_cast<std::uint16_t>(header.size());
+  const char version_and_size[4] = {1, 0, static_cast<char>(header_size & 0xff),
+                                    static_cast<char>(header_size >> 8)};
+  write_file_atomically(path, [&](std::ostream& out) {
     out.write(kMagic, kMagicSize);
     out.write(version_and_size, 4);
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
     out.write(reinterpret_cast<const char*>(values.data()),
               static_cast<std::streamsize>(values.size_bytes()));
-    out.close();
-    if (!out) {
-      std::filesystem::remove(temporary);
-      throw FileError(quoted(path) + ": writing failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::filesystem::remove(temporary);
-    throw FileError(quoted(path) + ": cannot move the finished file into place: " + ec.message());
-  }
+  });
 }
 
 NpyArray read_npy(const std::filesystem::path& path) {
