@@ -3,6 +3,9 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/earshot/vers
 add_executable(earshot
   main.cpp
   features_command.cpp
+  localize_command.cpp
+  eval_command.cpp
+  pr_plot.cpp
   progress_bar.cpp)
 target_include_directories(earshot PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated
                                            ${CMAKE_CURRENT_SOURCE_DIR})

@@ -6,13 +6,17 @@
 #include <exception>
 
 #include "earshot/version.hpp"
+#include "eval_command.hpp"
 #include "features_command.hpp"
+#include "localize_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"earshot: detect and localize simultaneous speakers from a microphone array"};
   app.set_version_flag("--version", std::string("earshot ") + earshot::kVersion);
   app.require_subcommand(1);
   earshot::tools::add_features_command(app);
+  earshot::tools::add_localize_command(app);
+  earshot::tools::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,37 @@
+#pragma once
+// The CSV files of evaluation (DESIGN.md): per-frame ground truth
+//   clip,frame,n_sources,azimuths_deg        (azimuths separated by ';')
+// and predictions, as `earshot localize` prints them
+//   clip,frame,azimuth_deg,score
+// Malformed rows are errors naming the file and line, never skipped.
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "earshot/core/evaluation.hpp"
+#include "earshot/io/error.hpp"
+
+namespace earshot::io {
+
+using FrameKey = std::pair<std::string, std::size_t>;  // clip, frame
+
+struct GroundTruth {
+  std::map<FrameKey, std::vector<double>> frames;  // true azimuths per frame
+  std::size_t clips = 0;
+};
+
+GroundTruth read_ground_truth(const std::filesystem::path& path);
+
+// Predictions for frames of `truth`; a clip or frame it does not know is an error.
+std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
+                                                                const GroundTruth& truth);
+
+// Every frame of the ground truth with its predictions (none where the file has none).
+std::vector<EvaluatedFrame> join(const GroundTruth& truth,
+                                 const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions);
+
+}  // namespace earshot::io

@@ -1,0 +1,161 @@
+#include "earshot/io/evaluation_files.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <string_view>
+
+namespace earshot::io {
+
+namespace {
+
+// Reads a CSV file line by line; every error names the file and the line.
+class CsvReader {
+ public:
+  CsvReader(const std::filesystem::path& path, std::string_view expected_header)
+      : path_(path), in_(path) {
+    if (!in_) throw FileError(quoted(path) + ": cannot open");
+    std::string header;
+    if (!next(header)) {
+      throw FileError(quoted(path) + ": empty file, expected the header '" +
+                      std::string(expected_header) + "'");
+    }
+    if (header != expected_header) {
+      fail("header '" + header + "', expected '" + std::string(expected_header) + "'");
+    }
+  }
+
+  // The fields of the next non-empty line; false at the end of the file.
+  bool next_row(std::vector<std::string>& fields, std::size_t expected_fields) {
+    std::string line;
+    do {
+      if (!next(line)) return false;
+    } while (line.empty());
+    fields.clear();
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', start);
+      fields.push_back(line.substr(start, comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    if (fields.size() != expected_fields) {
+      fail(std::to_string(fields.size()) + " columns, expected " +
+           std::to_string(expected_fields));
+    }
+    return true;
+  }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw FileError(quoted(path_) + ":" + std::to_string(line_) + ": " + what);
+  }
+
+  std::size_t to_index(const std::string& text, const char* column) const {
+    std::size_t value = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || end != text.data() + text.size()) {
+      fail(std::string(column) + " '" + text + "', expected a non-negative integer");
+    }
+    return value;
+  }
+
+  double to_number(const std::string& text, const char* column) const {
+    try {
+      std::size_t used = 0;
+      const double value = std::stod(text, &used);
+      if (used == text.size() && std::isfinite(value)) return value;
+    } catch (const std::exception&) {
+    }
+    fail(std::string(column) + " '" + text + "', expected a finite number");
+  }
+
+  double to_azimuth(const std::string& text) const {
+    const double a = to_number(text, "azimuth");
+    if (!(a > -180.0 && a <= 180.0)) {
+      fail("azimuth " + text + " out of range, expected degrees in (-180, 180]");
+    }
+    return a;
+  }
+
+ private:
+  bool next(std::string& line) {
+    if (!std::getline(in_, line)) return false;
+    ++line_;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+  }
+
+  std::filesystem::path path_;
+  std::ifstream in_;
+  std::size_t line_ = 0;
+};
+
+}  // namespace
+
+GroundTruth read_ground_truth(const std::filesystem::path& path) {
+  CsvReader csv(path, "clip,frame,n_sources,azimuths_deg");
+  GroundTruth truth;
+  std::set<std::string> clips;
+  std::vector<std::string> f;
+  while (csv.next_row(f, 4)) {
+    if (f[0].empty()) csv.fail("empty clip name");
+    const std::size_t frame = csv.to_index(f[1], "frame");
+    const std::size_t n = csv.to_index(f[2], "n_sources");
+    std::vector<double> azimuths;
+    if (!f[3].empty()) {
+      std::size_t start = 0;
+      while (true) {
+        const std::size_t semicolon = f[3].find(';', start);
+        azimuths.push_back(csv.to_azimuth(f[3].substr(start, semicolon - start)));
+        if (semicolon == std::string::npos) break;
+        start = semicolon + 1;
+      }
+    }
+    if (azimuths.size() != n) {
+      csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(azimuths.size()) +
+               " azimuth(s) are given");
+    }
+    if (!truth.frames.emplace(FrameKey{f[0], frame}, std::move(azimuths)).second) {
+      csv.fail("clip " + f[0] + " frame " + f[1] + " appears twice");
+    }
+    clips.insert(f[0]);
+  }
+  if (truth.frames.empty()) throw FileError(quoted(path) + ": no frames after the header");
+  truth.clips = clips.size();
+  return truth;
+}
+
+std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
+                                                                const GroundTruth& truth) {
+  CsvReader csv(path, "clip,frame,azimuth_deg,score");
+  std::set<std::string> known_clips;
+  for (const auto& [key, azimuths] : truth.frames) known_clips.insert(key.first);
+  std::map<FrameKey, std::vector<ScoredAzimuth>> predictions;
+  std::vector<std::string> f;
+  while (csv.next_row(f, 4)) {
+    if (known_clips.count(f[0]) == 0) {
+      csv.fail("clip '" + f[0] + "' is not in the ground truth");
+    }
+    FrameKey key{f[0], csv.to_index(f[1], "frame")};
+    if (truth.frames.count(key) == 0) {
+      csv.fail("clip " + f[0] + " has no frame " + f[1] + " in the ground truth");
+    }
+    predictions[key].push_back({csv.to_azimuth(f[2]), csv.to_number(f[3], "score")});
+  }
+  return predictions;
+}
+
+std::vector<EvaluatedFrame> join(const GroundTruth& truth,
+                                 const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions) {
+  std::vector<EvaluatedFrame> frames;
+  frames.reserve(truth.frames.size());
+  for (const auto& [key, azimuths] : truth.frames) {
+    EvaluatedFrame frame{azimuths, {}};
+    if (const auto it = predictions.find(key); it != predictions.end()) frame.predictions = it->second;
+    frames.push_back(std::move(frame));
+  }
+  return frames;
+}
+
+}  // namespace earshot::io
