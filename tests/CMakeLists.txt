@@ -40,7 +40,8 @@ if(EARSHOT_BUILD_TESTS)
       io/audio_file_test.cpp
       io/npy_file_test.cpp
       io/geometry_file_test.cpp
-      io/reference_features_test.cpp)
+      io/reference_features_test.cpp
+      io/evaluation_files_test.cpp)
     target_link_libraries(earshot_io_tests PRIVATE earshot_test_support earshot::io
                                                    PkgConfig::SNDFILE GTest::gtest_main)
     earshot_target_defaults(earshot_io_tests)
@@ -51,7 +52,10 @@ if(EARSHOT_BUILD_TESTS)
   if(EARSHOT_BUILD_TOOLS)
     # The CLI tests start the real binary, through the emulator when cross-compiling.
     string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
-    add_executable(earshot_cli_tests tools/features_cli_test.cpp)
+    add_executable(earshot_cli_tests
+      tools/cli_runner.cpp
+      tools/features_cli_test.cpp
+      tools/localize_eval_cli_test.cpp)
     target_link_libraries(earshot_cli_tests PRIVATE earshot_test_support earshot::io
                                                     PkgConfig::SNDFILE GTest::gtest_main)
     target_compile_definitions(earshot_cli_tests PRIVATE

@@ -4,46 +4,21 @@
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 #include "earshot/io/npy_file.hpp"
 #include "support/test_support.hpp"
+#include "tools/cli_runner.hpp"
 
 namespace earshot {
 namespace {
 
 using ::testing::HasSubstr;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-CliRun run_cli(const std::string& arguments, const testing::TempDir& dir) {
-  std::string command = EARSHOT_EMULATOR;
-  command += std::string(command.empty() ? "" : " ") + EARSHOT_CLI + " " + arguments + " >" +
-             (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = slurp(dir / "stdout");
-  run.err = slurp(dir / "stderr");
-  return run;
-}
+using testing::CliRun;
+using testing::run_cli;
 
 TEST(FeaturesCli, ReproducesTheReferenceFeatures) {
   testing::TempDir dir;

@@ -1,0 +1,187 @@
+// `earshot localize` and `earshot eval` end to end on real files.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "earshot/core/doa_coding.hpp"
+#include "support/test_support.hpp"
+#include "tools/cli_runner.hpp"
+
+namespace earshot {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::CliRun;
+using testing::run_cli;
+
+struct Row {
+  std::string clip;
+  std::size_t frame;
+  double azimuth;
+  double score;
+};
+
+std::vector<Row> parse_rows(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "clip,frame,azimuth_deg,score");
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream fields(line);
+    Row row;
+    fields >> row.clip >> row.frame >> row.azimuth >> row.score;
+    EXPECT_FALSE(fields.fail()) << line;
+    EXPECT_TRUE(row.azimuth > -180.0 && row.azimuth <= 180.0) << line;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(LocalizeCli, MvdrFindsTheReferenceSpeaker) {
+  testing::TempDir dir;
+  const CliRun run = run_cli(
+      "localize --method mvdr-snr " + testing::test_data("ref_one_speaker.wav").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("mvdr-snr: 34 frames of 1 file(s)"));
+  const std::vector<Row> rows = parse_rows(run.out);
+  // gt_sources.csv: the speaker is at 38.668 deg from 0.43 s, i.e. in frames 3..33.
+  // Best predictions come first within a frame: the median error of the best one.
+  std::vector<double> errors;
+  std::size_t last_frame = 1000;
+  for (const Row& row : rows) {
+    EXPECT_EQ(row.clip, "ref_one_speaker");
+    if (row.frame != last_frame && row.frame >= 3) {
+      errors.push_back(angular_distance_deg(row.azimuth, 38.668));
+    }
+    last_frame = row.frame;
+  }
+  ASSERT_GE(errors.size(), 25u);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LE(errors[errors.size() / 2], 5.0);
+  // Never more than 10 predictions per frame with the default threshold 0.
+  for (std::size_t f = 0; f < 34; ++f) {
+    EXPECT_LE(std::count_if(rows.begin(), rows.end(), [&](const Row& r) { return r.frame == f; }),
+              10);
+  }
+  // A high threshold keeps fewer.
+  const CliRun strict = run_cli("localize --method mvdr-snr --threshold 0.3 " +
+                                    testing::test_data("ref_one_speaker.wav").string(),
+                                dir);
+  ASSERT_EQ(strict.exit_code, 0);
+  const std::vector<Row> kept = parse_rows(strict.out);
+  EXPECT_LT(kept.size(), rows.size());
+  for (const Row& row : kept) EXPECT_GT(row.score, 0.3);
+}
+
+TEST(LocalizeCli, BadInputsFailCleanly) {
+  testing::TempDir dir;
+  const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  struct Case {
+    std::string arguments;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"--method gevd-music " + clip, "gevd-music needs a noise-only recording"},
+      {"--method beamformit " + clip, "beamformit"},
+      {"--method srp-phat " + (dir / "missing.wav").string(), "no such file"},
+      {"--method srp-phat " + clip + " " + clip, "clip name 'ref_one_speaker' given twice"},
+      {"--method gevd-music --noise " + (dir / "none.wav").string() + " " + clip, "no such file"},
+      {"--threshold 2 " + clip, "threshold"},
+  };
+  for (const Case& c : cases) {
+    const CliRun run = run_cli("localize " + c.arguments, dir);
+    EXPECT_NE(run.exit_code, 0) << c.arguments;
+    EXPECT_THAT(run.err, HasSubstr(c.message)) << c.arguments;
+    EXPECT_EQ(run.out, "") << c.arguments;
+  }
+}
+
+TEST(LocalizeCli, GevdWithANoiseRecording) {
+  testing::TempDir dir;
+  const CliRun run = run_cli("localize --method gevd-music --noise " +
+                                 testing::test_data("ref_noise_only.wav").string() + " " +
+                                 testing::test_data("ref_two_speakers.wav").string(),
+                             dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_GT(parse_rows(run.out).size(), 34u);
+}
+
+void write(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+// The hand-made frames of tests/core/evaluation_test.cpp.
+void write_hand_made(const testing::TempDir& dir) {
+  write(dir / "gt.csv",
+        "clip,frame,n_sources,azimuths_deg\na,0,1,10\nb,0,2,-170;50\nc,0,1,30\nd,0,0,\n"
+        "e,0,2,0;90\n");
+  write(dir / "method_one.csv",
+        "clip,frame,azimuth_deg,score\na,0,12,0.9\na,0,100,0.95\nb,0,175,0.8\nb,0,52,0.7\n"
+        "b,0,0,0.1\nd,0,0,0.99\ne,0,3,0.6\n");
+  write(dir / "perfect.csv",
+        "clip,frame,azimuth_deg,score\na,0,10,0.9\nb,0,-170,0.9\nb,0,50,0.8\nc,0,30,0.7\n"
+        "e,0,0,0.9\ne,0,90,0.9\n");
+}
+
+TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
+  testing::TempDir dir;
+  write_hand_made(dir);
+  const auto plot = dir / "pr.svg";
+  const CliRun run = run_cli("eval --gt " + (dir / "gt.csv").string() + " " +
+                                 (dir / "method_one.csv").string() + " " +
+                                 (dir / "perfect.csv").string() + " --plot " + plot.string(),
+                             dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // method_one: overall MAE 470/6 = 78.33, ACC 2/6; N=1 135.00 0.000; N=2 50.00 0.500;
+  // AP 37/180 = 0.206, best F1 0.500 at precision 0.5, recall 0.5, threshold 0.6.
+  EXPECT_THAT(run.out, HasSubstr("method_one          78.33 0.333   135.00 0.000    50.00 0.500"));
+  EXPECT_THAT(run.out, HasSubstr("method_one         0.206   0.500      0.500      0.500     0.6000"));
+  EXPECT_THAT(run.out, HasSubstr("perfect              0.00 1.000     0.00 1.000     0.00 1.000"));
+  EXPECT_THAT(run.out, HasSubstr("perfect            1.000   1.000      1.000      1.000"));
+  EXPECT_THAT(run.out, HasSubstr("5 clips, 5 frames (N=0: 1, N=1: 2, N>=2: 2), 6 sources"));
+  const std::string svg = testing::slurp(plot);
+  EXPECT_THAT(svg, HasSubstr("<svg"));
+  EXPECT_EQ(std::count(svg.begin(), svg.end(), '\n') > 10, true);
+  EXPECT_THAT(svg, HasSubstr("method_one"));
+  EXPECT_THAT(svg, HasSubstr("AP 0.206"));
+}
+
+TEST(EvalCli, BadInputsFailCleanly) {
+  testing::TempDir dir;
+  write_hand_made(dir);
+  write(dir / "empty.csv", "");
+  write(dir / "columns.csv", "clip,frame,azimuth_deg,score\na,0,10\n");
+  write(dir / "range.csv", "clip,frame,azimuth_deg,score\na,0,-200,0.5\n");
+  write(dir / "unknown.csv", "clip,frame,azimuth_deg,score\nzz,0,10,0.5\n");
+  const std::string gt = " --gt " + (dir / "gt.csv").string() + " ";
+  struct Case {
+    std::string arguments;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {gt + (dir / "empty.csv").string(), "empty.csv': empty file"},
+      {gt + (dir / "columns.csv").string(), "columns.csv':2: 3 columns, expected 4"},
+      {gt + (dir / "range.csv").string(), "range.csv':2: azimuth -200 out of range"},
+      {gt + (dir / "unknown.csv").string(), "unknown.csv':2: clip 'zz' is not in the ground truth"},
+      {" --gt " + (dir / "empty.csv").string() + " " + (dir / "perfect.csv").string(),
+       "empty.csv': empty file"},
+      {gt + (dir / "perfect.csv").string() + " --plot " + (dir / "pr.png").string(), ".svg"},
+  };
+  for (const Case& c : cases) {
+    const CliRun run = run_cli("eval" + c.arguments, dir);
+    EXPECT_NE(run.exit_code, 0) << c.arguments;
+    EXPECT_THAT(run.err, HasSubstr(c.message)) << c.arguments;
+    EXPECT_EQ(run.out, "") << c.arguments;
+  }
+}
+
+}  // namespace
+}  // namespace earshot
