@@ -16,34 +16,14 @@ namespace {
 
 using ::testing::HasSubstr;
 
-void write(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
-
-// The frames of core/evaluation_test.cpp, as files: a has a strong wrong prediction
-// before the right one, b an extra (third) prediction, c no prediction at all (the
-// file has no row for it), d a false alarm, e one prediction for two sources.
-constexpr const char* kTruth =
-    "clip,frame,n_sources,azimuths_deg\n"
-    "a,0,1,10\n"
-    "b,0,2,-170;50\n"
-    "c,0,1,30\n"
-    "d,0,0,\n"
-    "e,0,2,0;90\n";
-constexpr const char* kPredictions =
-    "clip,frame,azimuth_deg,score\n"
-    "a,0,12,0.9\n"
-    "a,0,100,0.95\n"
-    "b,0,175,0.8\n"
-    "b,0,52,0.7\n"
-    "b,0,0,0.1\n"
-    "d,0,0,0.99\n"
-    "e,0,3,0.6\n";
+using testing::kHandMadePredictionsCsv;
+using testing::kHandMadeTruthCsv;
+using testing::write_text;
 
 TEST(EvaluationFiles, HandMadeFilesGiveTheHandComputedMetrics) {
   testing::TempDir dir;
-  write(dir / "gt.csv", kTruth);
-  write(dir / "pred.csv", kPredictions);
+  write_text(dir / "gt.csv", kHandMadeTruthCsv);
+  write_text(dir / "pred.csv", kHandMadePredictionsCsv);
   const GroundTruth truth = read_ground_truth(dir / "gt.csv");
   EXPECT_EQ(truth.frames.size(), 5u);
   EXPECT_EQ(truth.clips, 5u);
@@ -61,7 +41,7 @@ TEST(EvaluationFiles, HandMadeFilesGiveTheHandComputedMetrics) {
 
 std::string truth_error(const std::string& text) {
   testing::TempDir dir;
-  write(dir / "gt.csv", text);
+  write_text(dir / "gt.csv", text);
   try {
     read_ground_truth(dir / "gt.csv");
   } catch (const FileError& e) {
@@ -72,8 +52,8 @@ std::string truth_error(const std::string& text) {
 
 std::string prediction_error(const std::string& text) {
   testing::TempDir dir;
-  write(dir / "gt.csv", kTruth);
-  write(dir / "pred.csv", text);
+  write_text(dir / "gt.csv", kHandMadeTruthCsv);
+  write_text(dir / "pred.csv", text);
   try {
     read_predictions(dir / "pred.csv", read_ground_truth(dir / "gt.csv"));
   } catch (const FileError& e) {

@@ -9,6 +9,7 @@
 #include <complex>
 #include <numbers>
 #include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 
 namespace earshot::testing {
@@ -31,6 +32,29 @@ TempDir::~TempDir() {
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
 }
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+const char* const kHandMadeTruthCsv =
+    "clip,frame,n_sources,azimuths_deg\n"
+    "a,0,1,10\n"
+    "b,0,2,-170;50\n"
+    "c,0,1,30\n"
+    "d,0,0,\n"
+    "e,0,2,0;90\n";
+const char* const kHandMadePredictionsCsv =
+    "clip,frame,azimuth_deg,score\n"
+    "a,0,12,0.9\n"
+    "a,0,100,0.95\n"
+    "b,0,175,0.8\n"
+    "b,0,52,0.7\n"
+    "b,0,0,0.1\n"
+    "d,0,0,0.99\n"
+    "e,0,3,0.6\n";
 
 std::mt19937 seeded_rng(std::uint32_t seed) { return std::mt19937(seed); }
 

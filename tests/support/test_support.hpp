@@ -31,6 +31,16 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+void write_text(const std::filesystem::path& path, const std::string& text);
+
+// The hand-made frames of tests/core/evaluation_test.cpp as evaluation CSV files:
+// a has a strong wrong prediction before the right one, b an extra (third)
+// prediction, c no prediction at all (no row), d a false alarm, e one prediction for
+// two sources. Known answers: overall MAE 470/6, ACC 2/6; N=1 135, 0; N=2 50, 0.5;
+// AP 37/180, best F1 0.5 at threshold 0.6.
+extern const char* const kHandMadeTruthCsv;
+extern const char* const kHandMadePredictionsCsv;
+
 // A seeded generator; the seed is printed on failure by the tests that use it.
 std::mt19937 seeded_rng(std::uint32_t seed);
 std::vector<float> white_noise(std::size_t n, std::uint32_t seed, float amplitude = 0.3f);

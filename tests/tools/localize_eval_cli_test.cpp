@@ -84,11 +84,13 @@ TEST(LocalizeCli, MvdrFindsTheReferenceSpeaker) {
 TEST(LocalizeCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  std::ofstream{dir / "empty.wav"};
   struct Case {
     std::string arguments;
     std::string message;
   };
   const std::vector<Case> cases = {
+      {(dir / "empty.wav").string(), "empty.wav': cannot read as audio"},
       {"--method gevd-music " + clip, "gevd-music needs a noise-only recording"},
       {"--method beamformit " + clip, "beamformit"},
       {"--method srp-phat " + (dir / "missing.wav").string(), "no such file"},
@@ -114,19 +116,13 @@ TEST(LocalizeCli, GevdWithANoiseRecording) {
   EXPECT_GT(parse_rows(run.out).size(), 34u);
 }
 
-void write(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+using testing::write_text;
 
 // The hand-made frames of tests/core/evaluation_test.cpp.
 void write_hand_made(const testing::TempDir& dir) {
-  write(dir / "gt.csv",
-        "clip,frame,n_sources,azimuths_deg\na,0,1,10\nb,0,2,-170;50\nc,0,1,30\nd,0,0,\n"
-        "e,0,2,0;90\n");
-  write(dir / "method_one.csv",
-        "clip,frame,azimuth_deg,score\na,0,12,0.9\na,0,100,0.95\nb,0,175,0.8\nb,0,52,0.7\n"
-        "b,0,0,0.1\nd,0,0,0.99\ne,0,3,0.6\n");
-  write(dir / "perfect.csv",
+  write_text(dir / "gt.csv", testing::kHandMadeTruthCsv);
+  write_text(dir / "method_one.csv", testing::kHandMadePredictionsCsv);
+  write_text(dir / "perfect.csv",
         "clip,frame,azimuth_deg,score\na,0,10,0.9\nb,0,-170,0.9\nb,0,50,0.8\nc,0,30,0.7\n"
         "e,0,0,0.9\ne,0,90,0.9\n");
 }
@@ -157,10 +153,10 @@ TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
 TEST(EvalCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   write_hand_made(dir);
-  write(dir / "empty.csv", "");
-  write(dir / "columns.csv", "clip,frame,azimuth_deg,score\na,0,10\n");
-  write(dir / "range.csv", "clip,frame,azimuth_deg,score\na,0,-200,0.5\n");
-  write(dir / "unknown.csv", "clip,frame,azimuth_deg,score\nzz,0,10,0.5\n");
+  write_text(dir / "empty.csv", "");
+  write_text(dir / "columns.csv", "clip,frame,azimuth_deg,score\na,0,10\n");
+  write_text(dir / "range.csv", "clip,frame,azimuth_deg,score\na,0,-200,0.5\n");
+  write_text(dir / "unknown.csv", "clip,frame,azimuth_deg,score\nzz,0,10,0.5\n");
   const std::string gt = " --gt " + (dir / "gt.csv").string() + " ";
   struct Case {
     std::string arguments;
