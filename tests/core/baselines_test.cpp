@@ -6,6 +6,7 @@
 
 #include <array>
 #include <numbers>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -50,6 +51,12 @@ void add(std::vector<float>& signal, const std::vector<float>& other) {
 }
 
 class Baseline : public ::testing::TestWithParam<BaselineMethod> {};
+
+}  // namespace
+
+void PrintTo(BaselineMethod method, std::ostream* os) { *os << to_string(method); }
+
+namespace {
 
 TEST_P(Baseline, FindsOneFarFieldSourceWithinTwoDegrees) {
   const ArrayGeometry pepper = ArrayGeometry::pepper();
