@@ -4,12 +4,13 @@
 #   1. the host build (x86-64): every suite, plus a short run of the benchmarks;
 #   2. the Pepper build (32-bit x86, Silvermont, toolchains/pepper-atom.cmake) under
 #      qemu-i386, plus the no-AVX and GLIBC checks of its binaries;
-#   3. the aarch64 build (toolchains/aarch64-linux-gnu.cmake) under qemu-aarch64.
-# Set EARSHOT_TEST_TARGETS="host pepper aarch64" (any subset) to run fewer.
+#   3. the aarch64 build (toolchains/aarch64-linux-gnu.cmake) under qemu-aarch64;
+#   4. the lock-free and threaded code under ThreadSanitizer (host).
+# Set EARSHOT_TEST_TARGETS="host pepper aarch64 tsan" (any subset) to run fewer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64}
+targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64 tsan}
 jobs=$(nproc)
 scripts/install-deps.sh test
 
@@ -17,10 +18,11 @@ passed=0
 failed=0
 summary=()
 
-run_ctest() {  # name build_dir
-  local log="$2/ctest.log" status=0
+run_ctest() {  # name build_dir [ctest args...]
+  local name=$1 dir=$2 log="$2/ctest.log" status=0
+  shift 2
   # qemu can hang forever on a bad binary: a hard limit per test.
-  (cd "$2" && ctest --output-on-failure -j "$jobs" --timeout 300) 2>&1 | tee "$log" ||
+  (cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 300 "$@") 2>&1 | tee "$log" ||
     status=1
   local total fails
   total=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\2/p' "$log")
@@ -29,7 +31,7 @@ run_ctest() {  # name build_dir
   fails=${fails:-1}
   passed=$((passed + total - fails))
   failed=$((failed + fails))
-  summary+=("$1: $((total - fails)) of $total tests passed")
+  summary+=("$name: $((total - fails)) of $total tests passed")
   return $status
 }
 
@@ -64,7 +66,15 @@ for target in $targets; do
         -DEARSHOT_BUILD_BENCHMARKS=OFF
       run_ctest aarch64 build/aarch64 || status=1
       ;;
-    *) echo "unknown target '$target' (expected host, pepper, aarch64)" >&2; exit 2 ;;
+    tsan)
+      # Only the suites with threads; TSan needs the build's own instrumented code.
+      configure_and_build build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEARSHOT_BUILD_TOOLS=OFF \
+        -DEARSHOT_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
+        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
+      export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"
+      run_ctest tsan build/tsan -R "SpscRing" || status=1
+      ;;
+    *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan)" >&2; exit 2 ;;
   esac
 done
 

@@ -41,7 +41,8 @@ if(EARSHOT_BUILD_TESTS)
       io/npy_file_test.cpp
       io/geometry_file_test.cpp
       io/reference_features_test.cpp
-      io/evaluation_files_test.cpp)
+      io/evaluation_files_test.cpp
+      io/spsc_ring_test.cpp)
     target_link_libraries(earshot_io_tests PRIVATE earshot_test_support earshot::io
                                                    PkgConfig::SNDFILE GTest::gtest_main)
     earshot_target_defaults(earshot_io_tests)
