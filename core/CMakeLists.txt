@@ -15,7 +15,9 @@ add_library(earshot_core
   src/srp_localizers.cpp
   src/mvdr_localizer.cpp
   src/music_localizers.cpp
-  src/baselines.cpp)
+  src/baselines.cpp
+  src/frame_pipeline.cpp
+  src/latency_histogram.cpp)
 add_library(earshot::core ALIAS earshot_core)
 target_include_directories(earshot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
