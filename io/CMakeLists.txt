@@ -1,6 +1,10 @@
 # earshot::io — everything that touches files and devices.
 add_library(earshot_io
   src/atomic_file.cpp
+  src/audio_ring.cpp
+  src/replay_source.cpp
+  src/spatial_noise.cpp
+  src/systemd_notify.cpp
   src/audio_file.cpp
   src/npy_file.cpp
   src/geometry_file.cpp
@@ -11,5 +15,5 @@ target_include_directories(earshot_io PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(earshot_io
   PUBLIC earshot::core
-  PRIVATE PkgConfig::SNDFILE tomlplusplus::tomlplusplus)
+  PRIVATE PkgConfig::SNDFILE PkgConfig::SYSTEMD tomlplusplus::tomlplusplus)
 earshot_target_defaults(earshot_io)

@@ -16,6 +16,7 @@
 #include "earshot/core/framing.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
+#include "earshot/io/spatial_noise.hpp"
 #include "progress_bar.hpp"
 
 namespace earshot::tools {
@@ -30,26 +31,15 @@ struct LocalizeOptions {
   std::vector<std::string> inputs;
 };
 
-std::vector<CovarianceMatrix> noise_covariance(const std::string& path, const ArrayGeometry& array,
-                                               const BaselineOptions& options) {
-  io::AudioRequirements required;
-  required.sample_rate_hz = options.covariance.sample_rate_hz;
-  required.channels = static_cast<int>(array.size());
-  required.min_frames = options.covariance.block;
-  const io::AudioClip noise = io::read_audio_file(path, required);
-  SpatialCovarianceEstimator estimator(options.covariance, array.size());
-  std::vector<CovarianceMatrix> covariance;
-  estimator.estimate_long_term(noise.interleaved, covariance);
-  return covariance;
-}
-
 // The method by name; later issues add the networks here.
 std::unique_ptr<Localizer> make_localizer(const LocalizeOptions& options,
                                           const ArrayGeometry& array) {
   const BaselineMethod method = baseline_from_string(options.method);
   const BaselineOptions baseline;
   std::optional<std::vector<CovarianceMatrix>> noise;
-  if (!options.noise.empty()) noise = noise_covariance(options.noise, array, baseline);
+  if (!options.noise.empty()) {
+    noise = io::noise_covariance_of_recording(options.noise, array, baseline.covariance);
+  }
   if (method == BaselineMethod::gevd_music && !noise) {
     throw std::invalid_argument(
         "gevd-music needs a noise-only recording of the array: --noise NOISE.wav "

@@ -81,6 +81,12 @@ class SpscRing {
            consumer_.index.load(std::memory_order_relaxed);
   }
 
+  // Producer: free slots now (a lower bound while the consumer runs).
+  std::size_t write_available() const {
+    return capacity_ - (producer_.index.load(std::memory_order_relaxed) -
+                        consumer_.index.load(std::memory_order_acquire));
+  }
+
   std::uint64_t dropped_writes() const { return dropped_writes_.load(std::memory_order_relaxed); }
   std::uint64_t dropped_items() const { return dropped_items_.load(std::memory_order_relaxed); }
 

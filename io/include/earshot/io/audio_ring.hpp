@@ -1,0 +1,55 @@
+#pragma once
+// The capture ring of DESIGN.md: interleaved samples plus, per chunk written, its
+// stream position and time. Two SPSC rings: samples first, then the chunk's stamp,
+// so a stamp the consumer sees always has its samples in place. A chunk that does not
+// fit is dropped whole and counted; the next stamp's first_frame shows the gap.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "earshot/io/spsc_ring.hpp"
+
+namespace earshot::io {
+
+struct ChunkStamp {
+  std::uint64_t first_frame = 0;  // stream index of the chunk's first sample frame
+  std::int64_t time_ns = 0;       // time of that frame (clock chosen by the source)
+  std::uint32_t frames = 0;
+};
+
+class AudioRing {
+ public:
+  // capacity_frames: rounded up so that the samples fill a power of two; min_chunk_frames: the smallest chunk a producer
+  // writes (bounds how many stamps can be waiting).
+  AudioRing(std::size_t channels, std::size_t capacity_frames, std::size_t min_chunk_frames);
+
+  std::size_t channels() const { return channels_; }
+  std::size_t capacity_frames() const { return samples_.capacity() / channels_; }
+
+  // Producer. `interleaved` holds whole frames. False (and counted) when it does not fit.
+  [[nodiscard]] bool try_write(std::span<const float> interleaved, std::uint64_t first_frame,
+                               std::int64_t time_ns);
+
+  // Producer: frames that would fit now.
+  std::size_t free_frames() const { return samples_.write_available() / channels_; }
+
+  // Consumer: the next chunk's stamp and samples (out must hold stamp.frames * channels).
+  [[nodiscard]] bool try_read(ChunkStamp& stamp, std::span<float> out);
+  // Consumer: the next chunk's stamp without taking it.
+  [[nodiscard]] bool peek(ChunkStamp& stamp);
+  // Consumer: frames waiting.
+  std::size_t frames_available() const { return samples_.read_available() / channels_; }
+
+  std::uint64_t dropped_chunks() const { return samples_.dropped_writes(); }
+  std::uint64_t dropped_frames() const { return samples_.dropped_items() / channels_; }
+
+ private:
+  std::size_t channels_;
+  SpscRing<float> samples_;
+  SpscRing<ChunkStamp> stamps_;
+  bool have_peeked_ = false;
+  ChunkStamp peeked_{};
+};
+
+}  // namespace earshot::io

@@ -1,0 +1,41 @@
+#include "earshot/io/replay_source.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+namespace earshot::io {
+
+ReplaySource::ReplaySource(AudioClip clip, std::size_t chunk_frames, ReplayPace pace)
+    : clip_(std::move(clip)), chunk_frames_(chunk_frames), pace_(pace) {
+  if (chunk_frames_ == 0) throw std::invalid_argument("ReplaySource: chunk of 0 frames");
+}
+
+void ReplaySource::run(AudioRing& ring, const std::atomic<bool>& stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto channels = static_cast<std::size_t>(clip_.channels);
+  const double fs = clip_.sample_rate_hz;
+  for (std::size_t first = 0; first < clip_.frames && !stop.load(); first += chunk_frames_) {
+    const std::size_t frames = std::min(chunk_frames_, clip_.frames - first);
+    const std::span<const float> chunk(clip_.interleaved.data() + first * channels,
+                                       frames * channels);
+    const auto stream_ns = static_cast<std::int64_t>(static_cast<double>(first) / fs * 1e9);
+    if (pace_ == ReplayPace::realtime) {
+      // A chunk can be written once its last sample would have been captured.
+      std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                                static_cast<double>(first + frames) / fs * 1e9)));
+      (void)ring.try_write(chunk, first, stream_ns);  // a full ring drops, like capture
+    } else {
+      while (ring.free_frames() < frames && !stop.load()) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      if (stop.load()) break;
+      (void)ring.try_write(chunk, first, stream_ns);  // room was checked: cannot fail
+    }
+    chunks_written_.fetch_add(1);
+  }
+}
+
+}  // namespace earshot::io
