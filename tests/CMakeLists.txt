@@ -51,6 +51,25 @@ if(EARSHOT_BUILD_TESTS)
                          PROPERTIES LABELS io)
   endif()
 
+  if(EARSHOT_BUILD_DAEMON)
+    string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
+    add_executable(earshot_daemon_tests
+      tools/cli_runner.cpp
+      daemon/config_test.cpp
+      daemon/earshotd_test.cpp)
+    target_link_libraries(earshot_daemon_tests PRIVATE earshot_test_support earshot::daemon
+                                                       PkgConfig::SNDFILE GTest::gtest_main)
+    target_compile_definitions(earshot_daemon_tests PRIVATE
+      EARSHOT_CLI="$<TARGET_FILE:earshotd>"
+      EARSHOTD_BIN="$<TARGET_FILE:earshotd>"
+      EARSHOTD_UNIT="${PROJECT_BINARY_DIR}/systemd/earshotd-build.service"
+      EARSHOT_EMULATOR="${emulator_command}")
+    add_dependencies(earshot_daemon_tests earshotd)
+    earshot_target_defaults(earshot_daemon_tests)
+    gtest_discover_tests(earshot_daemon_tests DISCOVERY_TIMEOUT ${discovery_timeout}
+                         PROPERTIES LABELS daemon)
+  endif()
+
   if(EARSHOT_BUILD_TOOLS)
     # The CLI tests start the real binary, through the emulator when cross-compiling.
     string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")

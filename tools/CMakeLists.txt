@@ -1,5 +1,4 @@
 # The `earshot` command line.
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/earshot/version.hpp @ONLY)
 add_executable(earshot
   main.cpp
   features_command.cpp
@@ -7,7 +6,7 @@ add_executable(earshot
   eval_command.cpp
   pr_plot.cpp
   progress_bar.cpp)
-target_include_directories(earshot PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated
+target_include_directories(earshot PRIVATE ${PROJECT_BINARY_DIR}/generated
                                            ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(earshot PRIVATE earshot::core earshot::io CLI11::CLI11)
 earshot_target_defaults(earshot)

@@ -15,9 +15,12 @@ std::string slurp(const std::filesystem::path& path) {
   return text.str();
 }
 
-CliRun run_cli(const std::string& arguments, const TempDir& scratch) {
-  std::string command = EARSHOT_EMULATOR;
-  command += std::string(command.empty() ? "" : " ") + EARSHOT_CLI + " " + arguments + " >" +
+CliRun run_program(const std::string& binary, const std::string& arguments,
+                   const TempDir& scratch, const std::string& environment) {
+  std::string command = environment.empty() ? "" : "env " + environment + " ";
+  command += EARSHOT_EMULATOR;
+  command += std::string(command.empty() || command.back() == ' ' ? "" : " ") + binary + " " +
+             arguments + " >" +
              (scratch / "stdout").string() + " 2>" + (scratch / "stderr").string() + " </dev/null";
   const int status = std::system(command.c_str());
   CliRun run;
@@ -25,6 +28,10 @@ CliRun run_cli(const std::string& arguments, const TempDir& scratch) {
   run.out = slurp(scratch / "stdout");
   run.err = slurp(scratch / "stderr");
   return run;
+}
+
+CliRun run_cli(const std::string& arguments, const TempDir& scratch) {
+  return run_program(EARSHOT_CLI, arguments, scratch);
 }
 
 }  // namespace earshot::testing

@@ -14,7 +14,11 @@ struct CliRun {
   std::string err;
 };
 
-// `arguments` are appended to the command line as they are (shell words).
+// `arguments` are appended to the command line as they are (shell words);
+// `environment` ("NAME=value ...") is put before it.
+CliRun run_program(const std::string& binary, const std::string& arguments,
+                   const TempDir& scratch, const std::string& environment = "");
+// The earshot command line.
 CliRun run_cli(const std::string& arguments, const TempDir& scratch);
 
 std::string slurp(const std::filesystem::path& path);

@@ -1,0 +1,37 @@
+# earshotd: the daemon (configuration, threads, replay, systemd notification).
+add_library(earshot_daemon STATIC
+  src/config.cpp
+  src/worker.cpp
+  src/jsonl_publisher.cpp)
+add_library(earshot::daemon ALIAS earshot_daemon)
+target_include_directories(earshot_daemon PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(earshot_daemon
+  PUBLIC earshot::core earshot::io CLI11::CLI11
+  PRIVATE tomlplusplus::tomlplusplus)
+earshot_target_defaults(earshot_daemon)
+
+add_executable(earshotd src/main.cpp)
+target_link_libraries(earshotd PRIVATE earshot::daemon Threads::Threads)
+target_include_directories(earshotd PRIVATE ${PROJECT_BINARY_DIR}/generated)
+earshot_target_defaults(earshotd)
+install(TARGETS earshotd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+
+# The service, its user and its default configuration, where Debian expects them
+# (configure with -DCMAKE_INSTALL_PREFIX=/usr).
+set(EARSHOTD_PATH ${CMAKE_INSTALL_FULL_SBINDIR}/earshotd)
+configure_file(${PROJECT_SOURCE_DIR}/systemd/earshotd.service.in
+               ${PROJECT_BINARY_DIR}/systemd/earshotd.service @ONLY)
+# The same unit pointing at the build tree's binary, for `systemd-analyze verify` in tests.
+set(EARSHOTD_PATH $<TARGET_FILE:earshotd>)
+configure_file(${PROJECT_SOURCE_DIR}/systemd/earshotd.service.in
+               ${PROJECT_BINARY_DIR}/systemd/earshotd-build.service.in @ONLY)
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/systemd/earshotd-build.service
+     INPUT ${PROJECT_BINARY_DIR}/systemd/earshotd-build.service.in)
+install(FILES ${PROJECT_BINARY_DIR}/systemd/earshotd.service
+        DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshot.sysusers
+        DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME earshot.conf)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshotd.toml
+        DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/earshot)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

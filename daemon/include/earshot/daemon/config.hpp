@@ -1,0 +1,64 @@
+#pragma once
+// earshotd's configuration: a TOML file (default /etc/earshot/earshotd.toml, shipped
+// as systemd/earshotd.toml), every key also settable on the command line as
+// --section.key VALUE. Unknown keys, wrong types and out-of-range values are refused
+// with a message naming the key (and the file and line).
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace earshot::daemon {
+
+struct DaemonConfig {
+  // [capture]
+  std::string device = "default";  // ALSA PCM name
+  int period_frames = 1024;        // frames per read; must divide the 4096-sample hop
+  int buffer_periods = 8;          // ALSA buffer, in periods
+  int ring_hops = 8;               // capacity of the capture ring, in hops (power of two)
+  // [localization]
+  std::string array = "pepper";
+  std::string method = "srp-phat";
+  std::string model;   // network model file (networks issue); unused by the baselines
+  std::string noise;   // noise-only recording for gevd-music
+  double threshold = 0.0;
+  // [output]
+  std::string frame_id = "earshot_array";
+  std::string topic_prefix = "earshot";
+  // [realtime]: SCHED_FIFO priorities (0 = normal scheduling) and CPUs (-1 = any)
+  int capture_priority = 70;
+  int worker_priority = 60;
+  int capture_cpu = -1;
+  int worker_cpu = -1;
+};
+
+// Thrown for a configuration that must not start the daemon; the message names the key.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Every key as "section.key", in file order.
+const std::vector<std::string>& config_keys();
+
+// Applies a TOML file over `config`.
+void load_config_file(const std::filesystem::path& path, DaemonConfig& config);
+
+// Adds --section.key for every key to a command line; apply() sets those given.
+class ConfigOverrides {
+ public:
+  void add_to(CLI::App& app);
+  void apply(DaemonConfig& config) const;
+
+ private:
+  std::vector<std::optional<std::string>> values_;  // one per config_keys() entry
+};
+
+// Cross-field checks (e.g. period_frames divides the hop); throws ConfigError.
+void validate(const DaemonConfig& config);
+
+}  // namespace earshot::daemon

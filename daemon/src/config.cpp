@@ -1,0 +1,212 @@
+#include "earshot/daemon/config.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <toml++/toml.h>
+#include <variant>
+
+#include "earshot/core/baselines.hpp"
+
+namespace earshot::daemon {
+
+namespace {
+
+using Field = std::variant<std::string DaemonConfig::*, int DaemonConfig::*, double DaemonConfig::*>;
+
+struct Key {
+  const char* section;
+  const char* name;
+  Field field;
+  double min = 0.0;  // numbers only
+  double max = 0.0;
+  const char* help;
+};
+
+const std::vector<Key>& keys() {
+  static const std::vector<Key> table = {
+      {"capture", "device", &DaemonConfig::device, 0, 0, "ALSA capture PCM, e.g. hw:0,0"},
+      {"capture", "period_frames", &DaemonConfig::period_frames, 64, 4096,
+       "frames per read (divides 4096)"},
+      {"capture", "buffer_periods", &DaemonConfig::buffer_periods, 2, 64, "ALSA buffer in periods"},
+      {"capture", "ring_hops", &DaemonConfig::ring_hops, 2, 1024,
+       "capture ring capacity in 4096-sample hops (power of two)"},
+      {"localization", "array", &DaemonConfig::array, 0, 0, "'pepper' or a geometry file"},
+      {"localization", "method", &DaemonConfig::method, 0, 0, "localization method"},
+      {"localization", "model", &DaemonConfig::model, 0, 0, "network model file"},
+      {"localization", "noise", &DaemonConfig::noise, 0, 0,
+       "noise-only recording (gevd-music)"},
+      {"localization", "threshold", &DaemonConfig::threshold, 0.0, 1.0,
+       "detection threshold xi"},
+      {"output", "frame_id", &DaemonConfig::frame_id, 0, 0, "frame_id of the messages"},
+      {"output", "topic_prefix", &DaemonConfig::topic_prefix, 0, 0, "DDS topic prefix"},
+      {"realtime", "capture_priority", &DaemonConfig::capture_priority, 0, 99,
+       "SCHED_FIFO priority of the capture thread (0: normal)"},
+      {"realtime", "worker_priority", &DaemonConfig::worker_priority, 0, 99,
+       "SCHED_FIFO priority of the worker thread (0: normal)"},
+      {"realtime", "capture_cpu", &DaemonConfig::capture_cpu, -1, 1023,
+       "CPU of the capture thread (-1: any)"},
+      {"realtime", "worker_cpu", &DaemonConfig::worker_cpu, -1, 1023,
+       "CPU of the worker thread (-1: any)"},
+  };
+  return table;
+}
+
+std::string full_name(const Key& key) { return std::string(key.section) + "." + key.name; }
+
+std::string range_text(const Key& key) {
+  const bool integer = std::holds_alternative<int DaemonConfig::*>(key.field);
+  auto number = [&](double v) {
+    return integer ? std::to_string(static_cast<long long>(v)) : std::to_string(v);
+  };
+  return "[" + number(key.min) + ", " + number(key.max) + "]";
+}
+
+// Sets one key from already-typed values; `where` prefixes every message.
+void set_string(const Key& key, const std::string& value, DaemonConfig& config,
+                const std::string& where) {
+  const auto member = std::get<std::string DaemonConfig::*>(key.field);
+  if (member == &DaemonConfig::method && !is_baseline_name(value)) {
+    std::string list;
+    for (const std::string& n : baseline_names()) list += (list.empty() ? "" : ", ") + n;
+    throw ConfigError(where + "key '" + full_name(key) + "': method '" + value +
+                      "', expected one of " + list);
+  }
+  config.*member = value;
+}
+
+void set_number(const Key& key, double value, bool is_integer, DaemonConfig& config,
+                const std::string& where) {
+  if (const auto* int_member = std::get_if<int DaemonConfig::*>(&key.field)) {
+    if (!is_integer) {
+      throw ConfigError(where + "key '" + full_name(key) + "': expected an integer");
+    }
+    if (value < key.min || value > key.max) {
+      throw ConfigError(where + "key '" + full_name(key) + "': " +
+                        std::to_string(static_cast<long long>(value)) + " out of range " +
+                        range_text(key));
+    }
+    config.**int_member = static_cast<int>(value);
+    return;
+  }
+  const auto member = std::get<double DaemonConfig::*>(key.field);
+  if (!std::isfinite(value) || value < key.min || value > key.max) {
+    throw ConfigError(where + "key '" + full_name(key) + "': " + std::to_string(value) +
+                      " out of range " + range_text(key));
+  }
+  config.*member = value;
+}
+
+const Key* find_key(std::string_view section, std::string_view name) {
+  for (const Key& key : keys()) {
+    if (section == key.section && name == key.name) return &key;
+  }
+  return nullptr;
+}
+
+std::string known_keys_text() {
+  std::string text;
+  for (const std::string& k : config_keys()) text += (text.empty() ? "" : ", ") + k;
+  return text;
+}
+
+}  // namespace
+
+const std::vector<std::string>& config_keys() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const Key& key : keys()) v.push_back(full_name(key));
+    return v;
+  }();
+  return names;
+}
+
+void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
+  const std::string file = "'" + path.string() + "'";
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(file + ":" + std::to_string(e.source().begin.line) + ": " +
+                      std::string(e.description()));
+  }
+  for (const auto& [section, node] : root) {
+    const std::string where_section = file + ":" + std::to_string(node.source().begin.line) + ": ";
+    const toml::table* table = node.as_table();
+    if (table == nullptr) {
+      throw ConfigError(where_section + "'" + std::string(section.str()) +
+                        "' is not a [section]; known keys: " + known_keys_text());
+    }
+    for (const auto& [name, value] : *table) {
+      const std::string where = file + ":" + std::to_string(value.source().begin.line) + ": ";
+      const Key* key = find_key(section.str(), name.str());
+      if (key == nullptr) {
+        throw ConfigError(where + "key '" + std::string(section.str()) + "." +
+                          std::string(name.str()) + "': unknown key; known keys: " +
+                          known_keys_text());
+      }
+      if (std::holds_alternative<std::string DaemonConfig::*>(key->field)) {
+        if (!value.is_string()) {
+          throw ConfigError(where + "key '" + full_name(*key) + "': expected a string");
+        }
+        set_string(*key, **value.as_string(), config, where);
+      } else if (value.is_integer()) {
+        set_number(*key, static_cast<double>(**value.as_integer()), true, config, where);
+      } else if (value.is_floating_point()) {
+        set_number(*key, **value.as_floating_point(), false, config, where);
+      } else {
+        throw ConfigError(where + "key '" + full_name(*key) + "': expected a number");
+      }
+    }
+  }
+}
+
+void ConfigOverrides::add_to(CLI::App& app) {
+  values_.assign(keys().size(), std::nullopt);
+  for (std::size_t k = 0; k < keys().size(); ++k) {
+    app.add_option("--" + full_name(keys()[k]), values_[k], keys()[k].help)
+        ->group("Configuration (overrides the file)");
+  }
+}
+
+void ConfigOverrides::apply(DaemonConfig& config) const {
+  for (std::size_t k = 0; k < values_.size(); ++k) {
+    if (!values_[k]) continue;
+    const Key& key = keys()[k];
+    const std::string& text = *values_[k];
+    const std::string where = "--" + full_name(key) + ": ";
+    if (std::holds_alternative<std::string DaemonConfig::*>(key.field)) {
+      set_string(key, text, config, where);
+      continue;
+    }
+    long long integer = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), integer);
+    if (ec == std::errc() && end == text.data() + text.size()) {
+      set_number(key, static_cast<double>(integer), true, config, where);
+      continue;
+    }
+    try {
+      std::size_t used = 0;
+      const double value = std::stod(text, &used);
+      if (used != text.size()) throw std::invalid_argument(text);
+      set_number(key, value, false, config, where);
+    } catch (const std::logic_error&) {
+      throw ConfigError(where + "key '" + full_name(key) + "': '" + text + "' is not a number");
+    }
+  }
+}
+
+void validate(const DaemonConfig& config) {
+  if (4096 % config.period_frames != 0) {
+    throw ConfigError("key 'capture.period_frames': " + std::to_string(config.period_frames) +
+                      " does not divide the 4096-sample hop (use 256, 512, 1024, 2048 or 4096)");
+  }
+  if ((config.ring_hops & (config.ring_hops - 1)) != 0) {
+    throw ConfigError("key 'capture.ring_hops': " + std::to_string(config.ring_hops) +
+                      " is not a power of two");
+  }
+  if (config.method == "gevd-music" && config.noise.empty()) {
+    throw ConfigError("key 'localization.noise': gevd-music needs a noise-only recording");
+  }
+}
+
+}  // namespace earshot::daemon

@@ -1,0 +1,19 @@
+#include "earshot/daemon/jsonl_publisher.hpp"
+
+#include <cinttypes>
+
+namespace earshot::daemon {
+
+void JsonlPublisher::publish(const FrameResult& frame, double time_s) {
+  std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, \"sources\": [",
+               frame.frame_index, time_s);
+  for (std::size_t k = 0; k < frame.count; ++k) {
+    std::fprintf(out_, "%s{\"azimuth_deg\": %.1f, \"likelihood\": %.4f}", k == 0 ? "" : ", ",
+                 frame.predictions[k].azimuth_deg,
+                 static_cast<double>(frame.predictions[k].score));
+  }
+  std::fprintf(out_, "]}\n");
+  std::fflush(out_);
+}
+
+}  // namespace earshot::daemon

@@ -1,0 +1,208 @@
+// earshotd: the earshot daemon. Reads audio (for now: --replay FILE), runs the
+// localization pipeline in a worker thread and writes detections (JSON lines on
+// stdout), with systemd notification. Live ALSA capture and DDS publishing are the
+// next steps (see README).
+
+#include <signal.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "earshot/core/baselines.hpp"
+#include "earshot/core/frame_pipeline.hpp"
+#include "earshot/daemon/config.hpp"
+#include "earshot/daemon/jsonl_publisher.hpp"
+#include "earshot/daemon/worker.hpp"
+#include "earshot/io/audio_file.hpp"
+#include "earshot/io/audio_ring.hpp"
+#include "earshot/io/geometry_file.hpp"
+#include "earshot/io/replay_source.hpp"
+#include "earshot/io/spatial_noise.hpp"
+#include "earshot/io/systemd_notify.hpp"
+#include "earshot/version.hpp"
+
+namespace {
+
+using namespace earshot;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kDefaultConfig = "/etc/earshot/earshotd.toml";
+
+struct Arguments {
+  std::optional<std::string> config;
+  std::string replay;
+  std::string pace = "realtime";
+  std::string output = "jsonl";
+  int test_frame_delay_us = 0;
+};
+
+daemon::DaemonConfig load_configuration(const Arguments& args,
+                                        const daemon::ConfigOverrides& overrides) {
+  daemon::DaemonConfig config;
+  if (args.config) {
+    if (!std::filesystem::exists(*args.config)) {
+      throw daemon::ConfigError("'" + *args.config + "': no such configuration file");
+    }
+    daemon::load_config_file(*args.config, config);
+  } else if (std::filesystem::exists(kDefaultConfig)) {
+    daemon::load_config_file(kDefaultConfig, config);
+  }  // else: built-in defaults
+  overrides.apply(config);
+  daemon::validate(config);
+  return config;
+}
+
+std::string status_line(const daemon::WorkerStats& stats, const io::AudioRing& ring) {
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "frames %llu, hops dropped %llu, chunks dropped %llu, xruns 0, "
+                "latency p50 %.2f ms p99 %.2f ms",
+                static_cast<unsigned long long>(stats.frames.load()),
+                static_cast<unsigned long long>(stats.hops_dropped.load()),
+                static_cast<unsigned long long>(ring.dropped_chunks()),
+                stats.latency_p50_us.load() / 1e3, stats.latency_p99_us.load() / 1e3);
+  return text;
+}
+
+int run(const Arguments& args, const daemon::DaemonConfig& config) {
+  if (args.replay.empty()) {
+    throw std::invalid_argument(
+        "live capture from ALSA device '" + config.device +
+        "' is not available in this build yet; run with --replay FILE.wav");
+  }
+  const ArrayGeometry array = io::resolve_array(config.array);
+  const FeatureConfig framing;
+  const BaselineOptions baseline_options;
+  std::optional<std::vector<CovarianceMatrix>> noise;
+  if (!config.noise.empty()) {
+    noise = io::noise_covariance_of_recording(config.noise, array, baseline_options.covariance);
+  }
+  DecodeOptions decode;
+  decode.threshold = static_cast<float>(config.threshold);
+  FramePipeline pipeline(
+      make_baseline(baseline_from_string(config.method), array, baseline_options, noise),
+      array.size(), framing, decode);
+
+  io::AudioRequirements required;
+  required.sample_rate_hz = framing.sample_rate_hz;
+  required.channels = static_cast<int>(array.size());
+  required.min_frames = framing.window;
+  const io::ReplayPace pace = args.pace == "fast" ? io::ReplayPace::fast : io::ReplayPace::realtime;
+  io::ReplaySource source(io::read_audio_file(args.replay, required),
+                          static_cast<std::size_t>(config.period_frames), pace);
+  io::AudioRing ring(array.size(), static_cast<std::size_t>(config.ring_hops) * framing.hop,
+                     static_cast<std::size_t>(config.period_frames));
+
+  daemon::JsonlPublisher publisher(stdout);
+  daemon::WorkerOptions worker_options;
+  // Fast replay must not skip: its output is then the same on every run.
+  worker_options.skip_to_newest = pace == io::ReplayPace::realtime;
+  worker_options.sample_rate_hz = framing.sample_rate_hz;
+  worker_options.max_chunk_frames = static_cast<std::size_t>(config.period_frames);
+  worker_options.extra_delay_per_frame = std::chrono::microseconds(args.test_frame_delay_us);
+  daemon::Worker worker(ring, pipeline, publisher, worker_options);
+
+  // Signals are taken synchronously by this thread only: block them before any other
+  // thread exists, so every thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  const io::SystemdNotifier notifier;
+  std::atomic<bool> source_stop{false}, source_done{false}, worker_stop{false}, worker_done{false};
+  std::thread source_thread([&] {
+    source.run(ring, source_stop);
+    source_done.store(true);
+  });
+  std::thread worker_thread([&] {
+    auto last_ping = Clock::now();
+    const auto interval = notifier.watchdog_interval();
+    try {
+      worker.run(worker_stop, source_done, [&] {
+        // The watchdog is fed from the worker's own loop: a stalled worker stops it.
+        if (interval && Clock::now() - last_ping >= *interval) {
+          notifier.watchdog();
+          last_ping = Clock::now();
+        }
+      });
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "earshotd: worker failed: %s\n", e.what());
+      source_stop.store(true);
+    }
+    worker_done.store(true);
+  });
+
+  notifier.ready();  // the source is open and the method loaded
+  std::fprintf(stderr, "earshotd %s: %s on '%s' (%s replay), array '%s'\n", kVersion,
+               config.method.c_str(), args.replay.c_str(), args.pace.c_str(),
+               array.name().c_str());
+  auto last_status = Clock::now();
+  const timespec poll{0, 100'000'000};
+  while (!worker_done.load()) {
+    if (sigtimedwait(&signals, nullptr, &poll) > 0 && !source_stop.load()) {
+      notifier.stopping();
+      notifier.status("stopping: draining the ring");
+      source_stop.store(true);  // the worker drains what is queued, then ends
+    }
+    if (Clock::now() - last_status >= std::chrono::seconds(1)) {
+      notifier.status(status_line(worker.stats(), ring));
+      last_status = Clock::now();
+    }
+  }
+  source_thread.join();
+  worker_thread.join();
+  notifier.status(status_line(worker.stats(), ring));
+
+  const LatencyHistogram& latency = worker.latency();
+  std::fprintf(stderr,
+               "earshotd: %llu frames, %llu hops dropped, %llu chunks dropped; max backlog %llu "
+               "frames; processing per frame p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+               static_cast<unsigned long long>(worker.stats().frames.load()),
+               static_cast<unsigned long long>(worker.stats().hops_dropped.load()),
+               static_cast<unsigned long long>(ring.dropped_chunks()),
+               static_cast<unsigned long long>(worker.stats().max_backlog_frames.load()),
+               latency.percentile_seconds(0.5) * 1e3, latency.percentile_seconds(0.99) * 1e3,
+               latency.max_seconds() * 1e3);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"earshotd: real-time speaker detection and localization daemon"};
+  app.set_version_flag("--version", std::string("earshotd ") + earshot::kVersion);
+  Arguments args;
+  daemon::ConfigOverrides overrides;
+  app.add_option("--config", args.config,
+                 std::string("Configuration file (default ") + kDefaultConfig + " if present)");
+  app.add_option("--replay", args.replay, "Replay an audio file instead of live capture");
+  app.add_option("--pace", args.pace, "Replay pacing")
+      ->check(CLI::IsMember({"realtime", "fast"}))
+      ->capture_default_str();
+  app.add_option("--output", args.output, "Where detections go")
+      ->check(CLI::IsMember({"jsonl"}))
+      ->capture_default_str();
+  // Test hook: extra processing time per frame, to exercise the fixed-latency path.
+  app.add_option("--test-frame-delay-us", args.test_frame_delay_us)->group("");
+  overrides.add_to(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run(args, load_configuration(args, overrides));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "earshotd: error: %s\n", e.what());
+    return 1;
+  }
+}

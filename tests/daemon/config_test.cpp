@@ -1,0 +1,97 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "earshot/daemon/config.hpp"
+#include "support/test_support.hpp"
+
+namespace earshot::daemon {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string error_of(const std::string& toml_text) {
+  testing::TempDir dir;
+  testing::write_text(dir / "d.toml", toml_text);
+  DaemonConfig config;
+  try {
+    load_config_file(dir / "d.toml", config);
+    validate(config);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
+  DaemonConfig config;
+  config.device = "changed";
+  config.threshold = 0.9;
+  load_config_file(testing::source_tree("systemd/earshotd.toml"), config);
+  const DaemonConfig defaults;
+  EXPECT_EQ(config.device, defaults.device);
+  EXPECT_EQ(config.period_frames, defaults.period_frames);
+  EXPECT_EQ(config.buffer_periods, defaults.buffer_periods);
+  EXPECT_EQ(config.ring_hops, defaults.ring_hops);
+  EXPECT_EQ(config.array, defaults.array);
+  EXPECT_EQ(config.method, defaults.method);
+  EXPECT_EQ(config.threshold, defaults.threshold);
+  EXPECT_EQ(config.frame_id, defaults.frame_id);
+  EXPECT_EQ(config.capture_priority, defaults.capture_priority);
+  EXPECT_EQ(config.worker_cpu, defaults.worker_cpu);
+  EXPECT_EQ(config_keys().size(), 15u);
+}
+
+TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {
+  EXPECT_THAT(error_of("[capture]\ndevcie = 'hw:0'\n"),
+              HasSubstr("d.toml':2: key 'capture.devcie': unknown key"));
+  EXPECT_THAT(error_of("[sound]\ndevice = 'hw:0'\n"), HasSubstr("key 'sound.device': unknown key"));
+  EXPECT_THAT(error_of("device = 'hw:0'\n"), HasSubstr("'device' is not a [section]"));
+  EXPECT_THAT(error_of("[capture]\nperiod_frames = 10\n"),
+              HasSubstr("d.toml':2: key 'capture.period_frames': 10 out of range [64, 4096]"));
+  EXPECT_THAT(error_of("[capture]\nperiod_frames = 1000\n"),
+              HasSubstr("key 'capture.period_frames': 1000 does not divide the 4096-sample hop"));
+  EXPECT_THAT(error_of("[capture]\nperiod_frames = 'many'\n"),
+              HasSubstr("key 'capture.period_frames': expected a number"));
+  EXPECT_THAT(error_of("[capture]\nperiod_frames = 1024.5\n"), HasSubstr("expected an integer"));
+  EXPECT_THAT(error_of("[capture]\nring_hops = 6\n"), HasSubstr("is not a power of two"));
+  EXPECT_THAT(error_of("[localization]\nthreshold = 1.5\n"),
+              HasSubstr("key 'localization.threshold': 1.500000 out of range"));
+  EXPECT_THAT(error_of("[localization]\nmethod = 'magic'\n"),
+              HasSubstr("key 'localization.method': method 'magic', expected one of srp-phat"));
+  EXPECT_THAT(error_of("[localization]\nmethod = 'gevd-music'\n"),
+              HasSubstr("key 'localization.noise': gevd-music needs a noise-only recording"));
+  EXPECT_THAT(error_of("[capture\n"), HasSubstr("d.toml':1: "));
+  EXPECT_EQ(error_of("[localization]\nthreshold = 0\n"), "(no error)");  // an integer for a float
+}
+
+TEST(DaemonConfig, CommandLineOverridesEveryKey) {
+  CLI::App app;
+  ConfigOverrides overrides;
+  overrides.add_to(app);
+  for (const std::string& key : config_keys()) {
+    EXPECT_NE(app.get_option_no_throw("--" + key), nullptr) << key;
+  }
+  app.parse(std::vector<std::string>{"0.25", "--localization.threshold", "hw:1",
+                                     "--capture.device"});  // CLI11 takes them reversed
+  DaemonConfig config;
+  overrides.apply(config);
+  EXPECT_EQ(config.device, "hw:1");
+  EXPECT_DOUBLE_EQ(config.threshold, 0.25);
+
+  CLI::App bad;
+  ConfigOverrides bad_overrides;
+  bad_overrides.add_to(bad);
+  bad.parse(std::vector<std::string>{"lots", "--realtime.worker_priority"});
+  try {
+    bad_overrides.apply(config);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr("--realtime.worker_priority: key 'realtime.worker_priority': 'lots' is not a number"));
+  }
+}
+
+}  // namespace
+}  // namespace earshot::daemon

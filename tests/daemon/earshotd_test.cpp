@@ -1,0 +1,227 @@
+// earshotd end to end: fast replay of a clip with one source at a known azimuth, the
+// fixed-latency path with a slowed worker, systemd notification over a real socket,
+// the unit file, and clean refusals.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sndfile.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <numbers>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "earshot/core/doa_coding.hpp"
+#include "support/test_support.hpp"
+#include "tools/cli_runner.hpp"
+
+namespace earshot {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::CliRun;
+
+constexpr double kSourceAzimuth = 60.0;
+
+// 3 s, 4 channels, one far-field source at 60 degrees: 34 frames.
+std::filesystem::path write_source_clip(const testing::TempDir& dir) {
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  const std::vector<float> samples = testing::plane_wave(
+      pepper, direction_from_angles(kSourceAzimuth * std::numbers::pi / 180.0, 0.2), 8u, 144000,
+      -1, 2e-3f);
+  const auto path = dir / "source60.wav";
+  SF_INFO info{};
+  info.samplerate = 48000;
+  info.channels = 4;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
+  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
+  EXPECT_NE(f, nullptr);
+  sf_writef_float(f, samples.data(), 144000);
+  sf_close(f);
+  return path;
+}
+
+struct JsonFrame {
+  std::uint64_t index;
+  double time;
+  std::vector<double> azimuths;
+};
+
+std::vector<JsonFrame> parse_jsonl(const std::string& text) {
+  const std::regex line_re(R"(^\{"frame_index": (\d+), "time": ([0-9.]+), "sources": \[(.*)\]\}$)");
+  const std::regex source_re(R"("azimuth_deg": (-?[0-9.]+), "likelihood": ([0-9.]+))");
+  std::vector<JsonFrame> frames;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    EXPECT_TRUE(std::regex_match(line, m, line_re)) << line;
+    if (m.empty()) continue;
+    JsonFrame frame{std::stoull(m[1]), std::stod(m[2]), {}};
+    const std::string sources = m[3];
+    for (auto it = std::sregex_iterator(sources.begin(), sources.end(), source_re);
+         it != std::sregex_iterator(); ++it) {
+      frame.azimuths.push_back(std::stod((*it)[1]));
+    }
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+CliRun run_earshotd(const std::string& arguments, const testing::TempDir& dir,
+                    const std::string& environment = "") {
+  // --config /dev/null-like: an empty file, so /etc/earshot is never read by tests.
+  testing::write_text(dir / "empty.toml", "");
+  return testing::run_program(EARSHOTD_BIN, "--config " + (dir / "empty.toml").string() + " " +
+                                                arguments,
+                              dir, environment);
+}
+
+TEST(Earshotd, FastReplayFindsTheSourceInEveryFrame) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  const CliRun run = run_earshotd("--replay " + clip.string() + " --pace fast", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<JsonFrame> frames = parse_jsonl(run.out);
+  ASSERT_EQ(frames.size(), 34u);
+  std::size_t on_target = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    EXPECT_EQ(frames[k].index, k);
+    // A frame's time is its last sample's: (k * 4096 + 8191) / 48000 s into the file.
+    EXPECT_NEAR(frames[k].time, (static_cast<double>(k) * 4096.0 + 8191.0) / 48000.0, 2e-6);
+    if (!frames[k].azimuths.empty() &&
+        angular_distance_deg(frames[k].azimuths[0], kSourceAzimuth) <= 3.0) {
+      ++on_target;
+    }
+  }
+  EXPECT_GE(on_target, 31u);  // "most frames"; here a clean synthetic source
+  EXPECT_THAT(run.err, HasSubstr("34 frames, 0 hops dropped"));
+  // Deterministic: the same bytes again.
+  EXPECT_EQ(run_earshotd("--replay " + clip.string() + " --pace fast", dir).out, run.out);
+}
+
+TEST(Earshotd, ASlowWorkerDropsHopsAndKeepsLatencyBounded) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  // 250 ms per frame against a hop every 85 ms, in real time; a ring of 16 hops.
+  const CliRun run = run_earshotd("--replay " + clip.string() +
+                                      " --capture.ring_hops 16 --test-frame-delay-us 250000",
+                                  dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<JsonFrame> frames = parse_jsonl(run.out);
+  ASSERT_GE(frames.size(), 4u);
+  EXPECT_LT(frames.size(), 20u);
+  for (std::size_t k = 1; k < frames.size(); ++k) EXPECT_GT(frames[k].index, frames[k - 1].index);
+  std::smatch m;
+  const std::regex summary(R"((\d+) hops dropped, (\d+) chunks dropped; max backlog (\d+) frames)");
+  ASSERT_TRUE(std::regex_search(run.err, m, summary)) << run.err;
+  EXPECT_GT(std::stoul(m[1]), 5u);
+  EXPECT_EQ(std::stoul(m[2]), 0u);  // the worker skipped; the ring never overflowed
+  // Skipping keeps the newest window (2 hops) plus what arrives during one slow frame
+  // (250 ms ~ 3 hops): far below the 16-hop ring a non-skipping worker would fill.
+  EXPECT_LE(std::stoul(m[3]), 7u * 4096u);
+  // The last frame is close to the end of the clip: latency did not accumulate.
+  EXPECT_GE(frames.back().index, 26u);
+}
+
+TEST(Earshotd, NotifiesSystemdReadyStatusWatchdogStopping) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  const auto socket_path = dir / "notify.sock";
+  const int sock = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(sock, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
+  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  timeval timeout{0, 200'000};
+  ::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  testing::write_text(dir / "empty.toml", "");
+
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::setenv("NOTIFY_SOCKET", socket_path.c_str(), 1);
+    ::setenv("WATCHDOG_USEC", "200000", 1);
+    const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOTD_BIN +
+                                " --config " + (dir / "empty.toml").string() + " --replay " +
+                                clip.string() + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::vector<std::string> messages;
+  bool sent_term = false;
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) {
+    char buffer[512];
+    const ssize_t n = ::recv(sock, buffer, sizeof buffer - 1, 0);
+    if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
+    const bool saw_status = std::any_of(messages.begin(), messages.end(), [](const std::string& m) {
+      return m.rfind("STATUS=frames", 0) == 0;
+    });
+    if (!sent_term && saw_status &&
+        std::chrono::steady_clock::now() - start > std::chrono::milliseconds(1500)) {
+      ::kill(child, SIGTERM);
+      sent_term = true;
+    }
+    int status = 0;
+    if (sent_term && ::waitpid(child, &status, WNOHANG) == child) {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+      break;
+    }
+  }
+  ::close(sock);
+  auto count = [&](const std::string& prefix) {
+    return std::count_if(messages.begin(), messages.end(),
+                         [&](const std::string& m) { return m.rfind(prefix, 0) == 0; });
+  };
+  EXPECT_TRUE(sent_term);
+  EXPECT_EQ(count("READY=1"), 1);
+  EXPECT_GE(count("STATUS=frames"), 1);
+  EXPECT_GE(count("WATCHDOG=1"), 3);  // every 100 ms for more than a second
+  EXPECT_EQ(count("STOPPING=1"), 1);
+}
+
+TEST(Earshotd, SystemdAcceptsTheUnit) {
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "host tool";
+  testing::TempDir dir;
+  const CliRun run = testing::run_program("systemd-analyze", "verify " + std::string(EARSHOTD_UNIT), dir);
+  EXPECT_EQ(run.exit_code, 0);
+  // systemd-analyze exits 0 on some parse errors: any output is a failure.
+  EXPECT_EQ(run.out + run.err, "");
+}
+
+TEST(Earshotd, RefusesBadConfigurationCleanly) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  testing::write_text(dir / "bad.toml", "[capture]\nperiod = 1024\n");
+  struct Case {
+    std::string arguments;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"--config " + (dir / "bad.toml").string() + " --replay " + clip.string(),
+       "bad.toml':2: key 'capture.period': unknown key"},
+      {"--config " + (dir / "nowhere.toml").string(), "nowhere.toml': no such configuration file"},
+      {"--replay " + clip.string() + " --capture.period_frames 1000", "capture.period_frames"},
+      {"--replay " + clip.string() + " --localization.method gevd-music", "localization.noise"},
+      {"--replay " + (dir / "missing.wav").string(), "missing.wav': no such file"},
+      {"--capture.device hw:9,9", "ALSA device 'hw:9,9'"},
+  };
+  for (const Case& c : cases) {
+    const CliRun run = testing::run_program(EARSHOTD_BIN, c.arguments, dir);
+    EXPECT_NE(run.exit_code, 0) << c.arguments;
+    EXPECT_THAT(run.err, HasSubstr(c.message)) << c.arguments;
+    EXPECT_EQ(run.out, "") << c.arguments;
+  }
+}
+
+}  // namespace
+}  // namespace earshot
