@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to earshot's main job on its embedded
-# defaults: installs what is needed, builds (Release) and runs earshot on the bundled
-# Pepper sample clip, printing a short summary.
+# defaults: installs what is needed, builds (Release) and runs the daemon, earshotd,
+# on the bundled Pepper sample clip in real time, printing its detections (JSON lines)
+# and its own per-frame processing times.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,6 +11,7 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DEARSHOT_BUILD_TESTS=OFF -DEARSHOT_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build/release
 
-mkdir -p build/out
-build/release/tools/earshot features --kind gccfb data/samples/pepper_one_speaker.wav \
-  --out build/out/pepper_one_speaker_gccfb.npy
+# systemd/earshotd.toml holds the built-in defaults (the pepper array, SRP-PHAT until
+# trained models ship); naming it keeps a machine's /etc/earshot out of the demo.
+build/release/daemon/earshotd --config systemd/earshotd.toml \
+  --replay data/samples/pepper_one_speaker.wav

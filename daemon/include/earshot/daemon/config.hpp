@@ -25,7 +25,8 @@ struct DaemonConfig {
   std::string method = "srp-phat";
   std::string model;   // network model file (networks issue); unused by the baselines
   std::string noise;   // noise-only recording for gevd-music
-  double threshold = 0.0;
+  // SRP-PHAT scores: 0.7 gave the best F1 on the reference clips (docs/BASELINES.md).
+  double threshold = 0.7;
   // [output]
   std::string frame_id = "earshot_array";
   std::string topic_prefix = "earshot";
