@@ -67,12 +67,12 @@ for target in $targets; do
       run_ctest aarch64 build/aarch64 || status=1
       ;;
     tsan)
-      # Only the suites with threads; TSan needs the build's own instrumented code.
+      # The ring and the daemon's threads (earshotd itself is built with TSan here).
       configure_and_build build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEARSHOT_BUILD_TOOLS=OFF \
         -DEARSHOT_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
         -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
       export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"
-      run_ctest tsan build/tsan -R "SpscRing" || status=1
+      run_ctest tsan build/tsan -R "SpscRing|Earshotd\\.(FastReplay|ASlowWorker|Notifies)" || status=1
       ;;
     *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan)" >&2; exit 2 ;;
   esac
