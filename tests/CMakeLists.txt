@@ -51,50 +51,42 @@ if(EARSHOT_BUILD_TESTS)
                          PROPERTIES LABELS io)
   endif()
 
+  # Suites that start a real binary (through the emulator when cross-compiling).
+  string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
+  function(earshot_add_program_suite target binary)
+    add_executable(${target} tools/cli_runner.cpp ${ARGN})
+    target_link_libraries(${target} PRIVATE earshot_test_support earshot::io PkgConfig::SNDFILE
+                                            GTest::gtest_main)
+    target_compile_definitions(${target} PRIVATE
+      EARSHOT_CLI="$<TARGET_FILE:${binary}>"
+      EARSHOT_EMULATOR="${emulator_command}")
+    add_dependencies(${target} ${binary})
+    earshot_target_defaults(${target})
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT ${discovery_timeout}
+                         PROPERTIES LABELS ${binary})
+  endfunction()
+
   if(EARSHOT_BUILD_DAEMON)
-    string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
-    add_executable(earshot_daemon_tests
-      tools/cli_runner.cpp
+    earshot_add_program_suite(earshot_daemon_tests earshotd
       daemon/config_test.cpp
       daemon/earshotd_test.cpp)
-    target_link_libraries(earshot_daemon_tests PRIVATE earshot_test_support earshot::daemon
-                                                       PkgConfig::SNDFILE GTest::gtest_main)
+    target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)
     target_compile_definitions(earshot_daemon_tests PRIVATE
-      EARSHOT_CLI="$<TARGET_FILE:earshotd>"
-      EARSHOTD_BIN="$<TARGET_FILE:earshotd>"
-      EARSHOTD_UNIT="${PROJECT_BINARY_DIR}/systemd/earshotd-build.service"
-      EARSHOT_EMULATOR="${emulator_command}")
-    add_dependencies(earshot_daemon_tests earshotd)
-    earshot_target_defaults(earshot_daemon_tests)
-    gtest_discover_tests(earshot_daemon_tests DISCOVERY_TIMEOUT ${discovery_timeout}
-                         PROPERTIES LABELS daemon)
+      EARSHOTD_UNIT="${PROJECT_BINARY_DIR}/systemd/earshotd-build.service")
   endif()
 
   if(EARSHOT_BUILD_TOOLS)
-    # The CLI tests start the real binary, through the emulator when cross-compiling.
-    string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
-    add_executable(earshot_cli_tests
-      tools/cli_runner.cpp
+    earshot_add_program_suite(earshot_cli_tests earshot
       tools/features_cli_test.cpp
       tools/localize_eval_cli_test.cpp)
-    target_link_libraries(earshot_cli_tests PRIVATE earshot_test_support earshot::io
-                                                    PkgConfig::SNDFILE GTest::gtest_main)
-    target_compile_definitions(earshot_cli_tests PRIVATE
-      EARSHOT_CLI="$<TARGET_FILE:earshot>"
-      EARSHOT_EMULATOR="${emulator_command}")
-    add_dependencies(earshot_cli_tests earshot)
-    earshot_target_defaults(earshot_cli_tests)
-    gtest_discover_tests(earshot_cli_tests DISCOVERY_TIMEOUT ${discovery_timeout}
-                         PROPERTIES LABELS cli)
   endif()
 endif()
 
 if(EARSHOT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(earshot_features_bench bench/features_bench.cpp)
-  target_link_libraries(earshot_features_bench PRIVATE earshot::core benchmark::benchmark)
-  earshot_target_defaults(earshot_features_bench)
-  add_executable(earshot_baselines_bench bench/baselines_bench.cpp)
-  target_link_libraries(earshot_baselines_bench PRIVATE earshot::core benchmark::benchmark)
-  earshot_target_defaults(earshot_baselines_bench)
+  foreach(bench features baselines)
+    add_executable(earshot_${bench}_bench bench/${bench}_bench.cpp)
+    target_link_libraries(earshot_${bench}_bench PRIVATE earshot::core benchmark::benchmark)
+    earshot_target_defaults(earshot_${bench}_bench)
+  endforeach()
 endif()

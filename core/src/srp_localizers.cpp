@@ -1,6 +1,7 @@
 // SRP-PHAT and SRP-NONLIN: steered response power over microphone pairs, from the
 // PHAT-normalized cross spectra of the covariance matrices.
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 
@@ -29,6 +30,22 @@ class PairSpectrum : public BaselineSpectrum {
     }
   }
 
+  // per_direction[d] = mean over bins and pairs of score(cosine, pair).
+  template <typename Score>
+  void mean_over_bins_and_pairs(const std::vector<CovarianceMatrix>& covariance,
+                                const DirectionGrid& grid, std::span<float> per_direction,
+                                Score&& score) {
+    normalize(covariance);
+    const float scale = 1.0f / static_cast<float>(grid.bin_count() * pairs_.size());
+    for (std::size_t d = 0; d < grid.direction_count(); ++d) {
+      float sum = 0.0f;
+      for (std::size_t b = 0; b < grid.bin_count(); ++b) {
+        for (std::size_t p = 0; p < pairs_.size(); ++p) sum += score(steered_cosine(grid, d, b, p), p);
+      }
+      per_direction[d] = sum * scale;
+    }
+  }
+
   float steered_cosine(const DirectionGrid& grid, std::size_t direction, std::size_t b,
                        std::size_t p) const {
     const std::complex<float>* a = grid.steering(direction, b);
@@ -48,16 +65,9 @@ class SrpPhat final : public PairSpectrum {
 
   void compute(const std::vector<CovarianceMatrix>& covariance, const DirectionGrid& grid,
                std::span<float> per_direction) override {
-    normalize(covariance);
-    const float scale = 1.0f / static_cast<float>(grid.bin_count() * pairs_.size());
-    for (std::size_t d = 0; d < grid.direction_count(); ++d) {
-      float sum = 0.0f;
-      for (std::size_t b = 0; b < grid.bin_count(); ++b) {
-        for (std::size_t p = 0; p < pairs_.size(); ++p) sum += steered_cosine(grid, d, b, p);
-      }
-      // Mean cosine in [-1, 1], mapped to [0, 1] like the other scores.
-      per_direction[d] = 0.5f * (1.0f + sum * scale);
-    }
+    // The mean cosine in [-1, 1], mapped to [0, 1] like the other scores.
+    mean_over_bins_and_pairs(covariance, grid, per_direction,
+                             [](float cosine, std::size_t) { return 0.5f * (1.0f + cosine); });
   }
 };
 
@@ -73,19 +83,11 @@ class SrpNonlin final : public PairSpectrum {
 
   void compute(const std::vector<CovarianceMatrix>& covariance, const DirectionGrid& grid,
                std::span<float> per_direction) override {
-    normalize(covariance);
-    const float scale = 1.0f / static_cast<float>(grid.bin_count() * pairs_.size());
-    for (std::size_t d = 0; d < grid.direction_count(); ++d) {
-      float sum = 0.0f;
-      for (std::size_t b = 0; b < grid.bin_count(); ++b) {
-        for (std::size_t p = 0; p < pairs_.size(); ++p) {
-          // |phat - model|^2 = 2 - 2 cos: a sharp peak where the phases agree.
-          const float gap = std::max(0.0f, 2.0f - 2.0f * steered_cosine(grid, d, b, p));
-          sum += 1.0f - std::tanh(alpha_[p] * std::sqrt(gap));
-        }
-      }
-      per_direction[d] = sum * scale;
-    }
+    mean_over_bins_and_pairs(covariance, grid, per_direction, [this](float cosine, std::size_t p) {
+      // |phat - model|^2 = 2 - 2 cos: a sharp peak where the phases agree.
+      const float gap = std::max(0.0f, 2.0f - 2.0f * cosine);
+      return 1.0f - std::tanh(alpha_[p] * std::sqrt(gap));
+    });
   }
 
  private:

@@ -119,6 +119,7 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
 
   const io::SystemdNotifier notifier;
   std::atomic<bool> source_stop{false}, source_done{false}, worker_stop{false}, worker_done{false};
+  std::atomic<bool> worker_failed{false};
   std::thread source_thread([&] {
     source.run(ring, source_stop);
     source_done.store(true);
@@ -135,7 +136,8 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
         }
       });
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "earshotd: worker failed: %s\n", e.what());
+      std::fprintf(stderr, "earshotd: error: worker failed: %s\n", e.what());
+      worker_failed.store(true);
       source_stop.store(true);
     }
     worker_done.store(true);
@@ -172,7 +174,7 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
                static_cast<unsigned long long>(worker.stats().max_backlog_frames.load()),
                latency.percentile_seconds(0.5) * 1e3, latency.percentile_seconds(0.99) * 1e3,
                latency.max_seconds() * 1e3);
-  return 0;
+  return worker_failed.load() ? 1 : 0;  // a failure exits non-zero: systemd restarts us
 }
 
 }  // namespace

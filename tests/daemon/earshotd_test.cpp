@@ -79,7 +79,7 @@ CliRun run_earshotd(const std::string& arguments, const testing::TempDir& dir,
                     const std::string& environment = "") {
   // --config /dev/null-like: an empty file, so /etc/earshot is never read by tests.
   testing::write_text(dir / "empty.toml", "");
-  return testing::run_program(EARSHOTD_BIN, "--config " + (dir / "empty.toml").string() + " " +
+  return testing::run_program(EARSHOT_CLI, "--config " + (dir / "empty.toml").string() + " " +
                                                 arguments,
                               dir, environment);
 }
@@ -150,7 +150,7 @@ TEST(Earshotd, NotifiesSystemdReadyStatusWatchdogStopping) {
   if (child == 0) {
     ::setenv("NOTIFY_SOCKET", socket_path.c_str(), 1);
     ::setenv("WATCHDOG_USEC", "200000", 1);
-    const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOTD_BIN +
+    const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOT_CLI +
                                 " --config " + (dir / "empty.toml").string() + " --replay " +
                                 clip.string() + " >/dev/null 2>&1";
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
@@ -216,7 +216,7 @@ TEST(Earshotd, RefusesBadConfigurationCleanly) {
       {"--capture.device hw:9,9", "ALSA device 'hw:9,9'"},
   };
   for (const Case& c : cases) {
-    const CliRun run = testing::run_program(EARSHOTD_BIN, c.arguments, dir);
+    const CliRun run = testing::run_program(EARSHOT_CLI, c.arguments, dir);
     EXPECT_NE(run.exit_code, 0) << c.arguments;
     EXPECT_THAT(run.err, HasSubstr(c.message)) << c.arguments;
     EXPECT_EQ(run.out, "") << c.arguments;
