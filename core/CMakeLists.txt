@@ -22,7 +22,9 @@ add_library(earshot_core
   src/room_acoustics.cpp
   src/fft_convolution.cpp
   src/scene.cpp
-  src/voice_activity.cpp)
+  src/voice_activity.cpp
+  src/networks.cpp
+  src/network_localizer.cpp)
 add_library(earshot::core ALIAS earshot_core)
 target_include_directories(earshot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

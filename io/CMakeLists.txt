@@ -29,7 +29,9 @@ add_library(earshot_io
   src/audio_file.cpp
   src/npy_file.cpp
   src/geometry_file.cpp
-  src/evaluation_files.cpp)
+  src/evaluation_files.cpp
+  src/model_file.cpp
+  src/localization_methods.cpp)
 add_library(earshot::io ALIAS earshot_io)
 target_include_directories(earshot_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -38,3 +40,10 @@ target_link_libraries(earshot_io
   PUBLIC earshot::core earshot_dds_types
   PRIVATE PkgConfig::SNDFILE PkgConfig::SYSTEMD PkgConfig::ALSA PkgConfig::SAMPLERATE tomlplusplus::tomlplusplus)
 earshot_target_defaults(earshot_io)
+
+# Where shipped_model_path() looks after $EARSHOT_MODEL_DIR: the installed models, then
+# the source tree (a build that was never installed).
+set_source_files_properties(src/model_file.cpp PROPERTIES COMPILE_DEFINITIONS
+  "EARSHOT_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/earshot/models\";EARSHOT_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/models\"")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/earshot/models
+  FILES_MATCHING PATTERN "*.eshm")

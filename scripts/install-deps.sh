@@ -27,6 +27,7 @@ test_packages=(
   systemd                                     # systemd-analyze verify of the unit
   valgrind                                    # instruction counts of the latency gate
   python3-numpy                               # the SSLR importer's test fixture
+  python3-torch                               # train/: the smoke training test
   crossbuild-essential-i386 crossbuild-essential-arm64
   libfftw3-dev:i386 libsndfile1-dev:i386 libsystemd-dev:i386 libasound2-dev:i386 libgtest-dev:i386
   libgmock-dev:i386 cyclonedds-dev:i386 libsamplerate0-dev:i386

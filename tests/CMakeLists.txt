@@ -50,7 +50,9 @@ if(EARSHOT_BUILD_TESTS)
       io/spsc_ring_test.cpp
       io/capture_loop_test.cpp
       io/alsa_capture_test.cpp
-      io/realtime_test.cpp)
+      io/realtime_test.cpp
+      io/model_file_test.cpp
+      io/shipped_models_test.cpp)
     target_link_libraries(earshot_io_tests PRIVATE earshot_test_support earshot::io
                                                    PkgConfig::SNDFILE GTest::gtest_main)
     earshot_target_defaults(earshot_io_tests)
@@ -134,4 +136,14 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
            COMMAND /usr/bin/python3 -m unittest -v test_sslr_import
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
   set_tests_properties(SslrImport.ConvertsAFixture PROPERTIES LABELS train)
+endif()
+
+# The training chain end to end on a tiny simulated set (PyTorch under /usr/bin/python3).
+if(EARSHOT_BUILD_TESTS AND EARSHOT_BUILD_TOOLS AND NOT CMAKE_CROSSCOMPILING
+   AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  add_test(NAME TrainSmoke.AllArchitecturesTrainExportAndLocalize
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train/smoke_training.sh $<TARGET_FILE:earshot>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(TrainSmoke.AllArchitecturesTrainExportAndLocalize PROPERTIES
+                       LABELS train TIMEOUT 600)
 endif()

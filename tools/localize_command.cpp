@@ -11,12 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "earshot/core/baselines.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/framing.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
-#include "earshot/io/spatial_noise.hpp"
+#include "earshot/io/localization_methods.hpp"
 #include "progress_bar.hpp"
 
 namespace earshot::tools {
@@ -28,25 +27,9 @@ struct LocalizeOptions {
   std::optional<float> threshold;
   std::string array = "pepper";
   std::string noise;
+  std::string model;
   std::vector<std::string> inputs;
 };
-
-// The method by name; later issues add the networks here.
-std::unique_ptr<Localizer> make_localizer(const LocalizeOptions& options,
-                                          const ArrayGeometry& array) {
-  const BaselineMethod method = baseline_from_string(options.method);
-  const BaselineOptions baseline;
-  std::optional<std::vector<CovarianceMatrix>> noise;
-  if (!options.noise.empty()) {
-    noise = io::noise_covariance_of_recording(options.noise, array, baseline.covariance);
-  }
-  if (method == BaselineMethod::gevd_music && !noise) {
-    throw std::invalid_argument(
-        "gevd-music needs a noise-only recording of the array: --noise NOISE.wav "
-        "(docs/BASELINES.md says how to record one on the robot)");
-  }
-  return make_baseline(method, array, baseline, noise);
-}
 
 struct Row {
   std::string clip;
@@ -57,10 +40,11 @@ struct Row {
 void run_localize(const LocalizeOptions& options) {
   const ArrayGeometry array = io::resolve_array(options.array);
   const FeatureConfig framing;
-  std::unique_ptr<Localizer> localizer = make_localizer(options, array);
+  std::unique_ptr<Localizer> localizer =
+      io::make_localizer(options.method, array, {options.model, options.noise});
   DecodeOptions decode;
-  // Baseline scores are not calibrated likelihoods: by default list every local
-  // maximum and let `earshot eval` sweep the threshold.
+  // By default list every local maximum (baseline scores are not calibrated
+  // likelihoods) and let `earshot eval` sweep the threshold.
   decode.threshold = options.threshold.value_or(0.0f);
 
   // Read every file first: a bad one fails the run before anything is printed.
@@ -120,7 +104,7 @@ void add_localize_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "localize", "Detect and localize sources in every frame; CSV clip,frame,azimuth_deg,score");
   cmd->add_option("--method", options->method, "Localization method")
-      ->check(CLI::IsMember(baseline_names()))
+      ->check(CLI::IsMember(io::method_names()))
       ->capture_default_str();
   cmd->add_option("--threshold", options->threshold,
                   "Report peaks scoring above XI (default 0: every local maximum, at most 10 "
@@ -130,6 +114,8 @@ void add_localize_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--noise", options->noise,
                   "Noise-only recording of the array, for gevd-music's noise covariance");
+  cmd->add_option("--model", options->model,
+                  "Network model file for tsnn, cnn, mlp (default: the shipped model)");
   cmd->add_option("files", options->inputs, "Audio files (48 kHz, one channel per microphone)")
       ->required();
   cmd->callback([options] { run_localize(*options); });

@@ -10,6 +10,7 @@
 #include "features_command.hpp"
 #include "listen_command.hpp"
 #include "localize_command.hpp"
+#include "model_command.hpp"
 #include "sim_command.hpp"
 
 int main(int argc, char** argv) {
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   earshot::tools::add_eval_command(app);
   earshot::tools::add_listen_command(app);
   earshot::tools::add_sim_command(app);
+  earshot::tools::add_model_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

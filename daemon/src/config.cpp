@@ -5,7 +5,7 @@
 #include <toml++/toml.h>
 #include <variant>
 
-#include "earshot/core/baselines.hpp"
+#include "earshot/io/localization_methods.hpp"
 
 namespace earshot::daemon {
 
@@ -77,9 +77,9 @@ std::string range_text(const Key& key) {
 void set_string(const Key& key, const std::string& value, DaemonConfig& config,
                 const std::string& where) {
   const auto member = std::get<std::string DaemonConfig::*>(key.field);
-  if (member == &DaemonConfig::method && !is_baseline_name(value)) {
+  if (member == &DaemonConfig::method && !io::is_method_name(value)) {
     std::string list;
-    for (const std::string& n : baseline_names()) list += (list.empty() ? "" : ", ") + n;
+    for (const std::string& n : io::method_names()) list += (list.empty() ? "" : ", ") + n;
     throw ConfigError(where + "key '" + full_name(key) + "': method '" + value +
                       "', expected one of " + list);
   }

@@ -14,7 +14,6 @@
 #include <string>
 #include <thread>
 
-#include "earshot/core/baselines.hpp"
 #include "earshot/core/frame_pipeline.hpp"
 #include "earshot/daemon/audio_input.hpp"
 #include "earshot/daemon/config.hpp"
@@ -27,7 +26,7 @@
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/realtime.hpp"
 #include "earshot/io/replay_source.hpp"
-#include "earshot/io/spatial_noise.hpp"
+#include "earshot/io/localization_methods.hpp"
 #include "earshot/io/systemd_notify.hpp"
 #include "earshot/version.hpp"
 
@@ -81,16 +80,10 @@ std::string status_line(const daemon::WorkerStats& stats, const io::AudioRing& r
 
 FramePipeline make_pipeline(const daemon::DaemonConfig& config, const ArrayGeometry& array,
                             const FeatureConfig& framing) {
-  const BaselineOptions baseline_options;
-  std::optional<std::vector<CovarianceMatrix>> noise;
-  if (!config.noise.empty()) {
-    noise = io::noise_covariance_of_recording(config.noise, array, baseline_options.covariance);
-  }
   DecodeOptions decode;
   decode.threshold = static_cast<float>(config.threshold);
-  return FramePipeline(
-      make_baseline(baseline_from_string(config.method), array, baseline_options, noise),
-      array.size(), framing, decode);
+  return FramePipeline(io::make_localizer(config.method, array, {config.model, config.noise}),
+                       array.size(), framing, decode);
 }
 
 io::DdsSettings dds_settings(const daemon::DaemonConfig& config) {

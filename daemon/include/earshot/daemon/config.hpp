@@ -24,7 +24,7 @@ struct DaemonConfig {
   // [localization]
   std::string array = "pepper";
   std::string method = "srp-phat";
-  std::string model;   // network model file (networks issue); unused by the baselines
+  std::string model;   // network model file; empty = the shipped one (networks only)
   std::string noise;   // noise-only recording for gevd-music
   // SRP-PHAT scores: 0.7 gave the best F1 on the reference clips (docs/BASELINES.md).
   double threshold = 0.7;

@@ -1,0 +1,37 @@
+#pragma once
+// A network as a localization method: the frame's features (the same extractor the
+// training data came from) into the network; its 360 likelihoods are the scores.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "earshot/core/array_geometry.hpp"
+#include "earshot/core/feature_extractor.hpp"
+#include "earshot/core/localizer.hpp"
+#include "earshot/core/networks.hpp"
+
+namespace earshot {
+
+class NetworkLocalizer final : public Localizer {
+ public:
+  // Throws std::invalid_argument when the network's input does not match the features
+  // this array and configuration give.
+  NetworkLocalizer(std::unique_ptr<Network> network, const ArrayGeometry& array,
+                   const FeatureConfig& config = {});
+
+  std::string name() const override { return to_string(network_->architecture()); }
+  std::size_t input_size() const override { return extractor_.input_size(); }
+  void localize(std::span<const float> interleaved_window, std::span<float> scores) override;
+
+  const Network& network() const { return *network_; }
+  const FeatureExtractor& extractor() const { return extractor_; }
+
+ private:
+  std::unique_ptr<Network> network_;
+  FeatureExtractor extractor_;
+  std::vector<float> features_;
+};
+
+}  // namespace earshot

@@ -1,0 +1,32 @@
+#pragma once
+// Every localization method by the name users type: the five baselines and the three
+// networks (tsnn, cnn, mlp), built the same way for `earshot localize` and earshotd.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "earshot/core/array_geometry.hpp"
+#include "earshot/core/localizer.hpp"
+#include "earshot/core/networks.hpp"
+
+namespace earshot::io {
+
+// Baselines first, then "tsnn", "cnn", "mlp".
+const std::vector<std::string>& method_names();
+bool is_method_name(const std::string& name);
+bool is_network_method(const std::string& name);
+// "tsnn" -> tsnn-gccfb, ...; throws std::invalid_argument for a non-network name.
+NetworkArchitecture network_of_method(const std::string& name);
+
+struct MethodOptions {
+  std::string model;        // networks: model file; empty = the shipped one
+  std::string noise;        // baselines: noise-only recording (gevd-music needs it)
+};
+
+// Throws FileError for a bad model or noise file, std::invalid_argument for a bad
+// combination (gevd-music without noise).
+std::unique_ptr<Localizer> make_localizer(const std::string& method, const ArrayGeometry& array,
+                                          const MethodOptions& options = {});
+
+}  // namespace earshot::io

@@ -1,0 +1,52 @@
+#pragma once
+// earshot model files (.eshm, docs/MODEL_FORMAT.md), written by train/: a trained
+// network's tensors plus what it was trained for (feature settings, array geometry),
+// behind a magic, a format version, the file's size and a CRC-32.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "earshot/core/array_geometry.hpp"
+#include "earshot/core/feature_config.hpp"
+#include "earshot/core/localizer.hpp"
+#include "earshot/core/networks.hpp"
+#include "earshot/io/error.hpp"
+
+namespace earshot::io {
+
+inline constexpr std::uint32_t kModelFormatVersion = 1;
+
+struct ModelFile {
+  NetworkArchitecture architecture = NetworkArchitecture::tsnn_gccfb;
+  FeatureKind feature_kind = FeatureKind::gccfb;
+  FeatureConfig features;
+  std::string array_name;
+  std::vector<Vec3> positions;  // metres, array frame, channel order
+  std::string metadata;         // the TOML text as stored (training details included)
+  TensorMap tensors;
+};
+
+// Throws FileError naming the file and what is wrong: not a model file, truncated, an
+// unknown format version, a checksum mismatch (corrupt), bad metadata or tensors.
+ModelFile read_model_file(const std::filesystem::path& path);
+
+// IEEE 802.3 CRC-32 (zlib's crc32), the checksum of model files.
+std::uint32_t crc32(const unsigned char* data, std::size_t size);
+
+// Throws FileError naming the file and the setting when the model was made for other
+// features or another array (positions compared to 0.1 mm).
+void check_model_matches(const ModelFile& model, const std::filesystem::path& path,
+                         const ArrayGeometry& array, const FeatureConfig& features);
+
+// The shipped model of an architecture: $EARSHOT_MODEL_DIR, then the installed
+// models, then the source tree's models/. Throws FileError listing where it looked.
+std::filesystem::path shipped_model_path(NetworkArchitecture architecture);
+
+// read + check + build: the network as a localization method for this array.
+std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& path,
+                                                  const ArrayGeometry& array,
+                                                  const FeatureConfig& features = {});
+
+}  // namespace earshot::io

@@ -1,0 +1,304 @@
+#include "earshot/io/model_file.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "earshot/core/network_localizer.hpp"
+
+namespace earshot::io {
+
+namespace {
+
+constexpr char kMagic[8] = {'E', 'A', 'R', 'S', 'H', 'O', 'T', 'M'};
+constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8;
+constexpr std::size_t kChecksumBytes = 4;
+constexpr std::uint32_t kTypeFloat32 = 1;
+
+// Little-endian fields in order; every read is bounds-checked against the body's end.
+class Reader {
+ public:
+  Reader(const std::filesystem::path& path, const std::vector<unsigned char>& bytes,
+         std::size_t begin, std::size_t end)
+      : path_(path), bytes_(bytes), at_(begin), end_(end) {}
+
+  std::uint64_t uint(std::size_t width, const std::string& what) {
+    need(width, what);
+    std::uint64_t value = 0;
+    for (std::size_t i = 0; i < width; ++i) value |= std::uint64_t{bytes_[at_ + i]} << (8 * i);
+    at_ += width;
+    return value;
+  }
+  std::string text(std::size_t size, const std::string& what) {
+    need(size, what);
+    std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), size);
+    at_ += size;
+    return s;
+  }
+  void floats(std::vector<float>& out, std::size_t count, const std::string& what) {
+    if (count > (end_ - at_) / 4) fail(what);
+    out.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::uint32_t bits = static_cast<std::uint32_t>(uint(4, what));
+      std::memcpy(&out[i], &bits, 4);
+    }
+  }
+  std::size_t remaining() const { return end_ - at_; }
+
+ private:
+  void need(std::size_t size, const std::string& what) {
+    if (size > end_ - at_) fail(what);
+  }
+  [[noreturn]] void fail(const std::string& what) {
+    throw FileError(quoted(path_) + ": corrupt model file: " + what + " runs past the end "
+                    "of the tensor data");
+  }
+  const std::filesystem::path& path_;
+  const std::vector<unsigned char>& bytes_;
+  std::size_t at_, end_;
+};
+
+std::vector<unsigned char> read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(quoted(path) + ": cannot open the model file");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (in.bad()) throw FileError(quoted(path) + ": read error");
+  return bytes;
+}
+
+std::uint64_t le(const std::vector<unsigned char>& b, std::size_t at, std::size_t width) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < width; ++i) v |= std::uint64_t{b[at + i]} << (8 * i);
+  return v;
+}
+
+template <typename T>
+T required(const toml::table& table, const std::string& key, const std::filesystem::path& path) {
+  const toml::node* node = table.at_path(key).node();
+  std::optional<T> value = node ? node->value<T>() : std::nullopt;
+  if (!value) {
+    throw FileError(quoted(path) + ": model metadata: '" + key + "' is missing or not " +
+                    (std::is_same_v<T, std::string> ? "a string" : "a number"));
+  }
+  return *value;
+}
+
+void parse_metadata(ModelFile& model, const std::filesystem::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse(model.metadata);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream where;
+    where << e.source().begin;
+    throw FileError(quoted(path) + ": model metadata is not valid TOML (" +
+                    std::string(e.description()) + " at " + where.str() + ")");
+  }
+  try {
+    model.architecture = architecture_from_string(required<std::string>(root, "architecture", path));
+    model.feature_kind = feature_kind_from_string(required<std::string>(root, "features.kind", path));
+  } catch (const std::invalid_argument& e) {
+    throw FileError(quoted(path) + ": model metadata: " + e.what());
+  }
+  FeatureConfig& f = model.features;
+  f.sample_rate_hz = static_cast<int>(required<std::int64_t>(root, "features.sample_rate_hz", path));
+  f.window = static_cast<std::size_t>(required<std::int64_t>(root, "features.window", path));
+  f.hop = static_cast<std::size_t>(required<std::int64_t>(root, "features.hop", path));
+  f.max_delay = static_cast<int>(required<std::int64_t>(root, "features.max_delay", path));
+  f.mel_bands = static_cast<std::size_t>(required<std::int64_t>(root, "features.mel_bands", path));
+  f.mel_min_hz = required<double>(root, "features.mel_min_hz", path);
+  f.mel_max_hz = required<double>(root, "features.mel_max_hz", path);
+  model.array_name = required<std::string>(root, "array.name", path);
+  const toml::array* positions = root.at_path("array.positions").as_array();
+  if (!positions || positions->empty()) {
+    throw FileError(quoted(path) + ": model metadata: 'array.positions' is missing or empty");
+  }
+  for (std::size_t m = 0; m < positions->size(); ++m) {
+    const toml::array* p = (*positions)[m].as_array();
+    double c[3] = {0.0, 0.0, 0.0};
+    bool ok = p && p->size() == 3;
+    for (std::size_t k = 0; ok && k < 3; ++k) {
+      const std::optional<double> value = (*p)[k].value<double>();
+      ok = value.has_value();
+      if (ok) c[k] = *value;
+    }
+    const Vec3 v{c[0], c[1], c[2]};
+    if (!ok) {
+      throw FileError(quoted(path) + ": model metadata: 'array.positions[" + std::to_string(m) +
+                      "]' is not three numbers (metres)");
+    }
+    model.positions.push_back(v);
+  }
+}
+
+std::string position_text(const Vec3& p) {
+  char text[64];
+  std::snprintf(text, sizeof text, "(%.4f, %.4f, %.4f)", p.x, p.y, p.z);
+  return text;
+}
+
+}  // namespace
+
+std::uint32_t crc32(const unsigned char* data, std::size_t size) {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t n = 0; n < 256; ++n) {
+      std::uint32_t c = n;
+      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[n] = c;
+    }
+    return t;
+  }();
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
+  return crc ^ 0xFFFFFFFFu;
+}
+
+ModelFile read_model_file(const std::filesystem::path& path) {
+  const std::vector<unsigned char> bytes = read_bytes(path);
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    throw FileError(quoted(path) + ": not an earshot model file (it does not start with "
+                    "\"EARSHOTM\"; models are written by train/train.py)");
+  }
+  if (bytes.size() < kHeaderBytes + kChecksumBytes) {
+    throw FileError(quoted(path) + ": truncated model file: " + std::to_string(bytes.size()) +
+                    " bytes, shorter than the header");
+  }
+  const std::uint64_t version = le(bytes, 8, 4);
+  if (version != kModelFormatVersion) {
+    throw FileError(quoted(path) + ": model format version " + std::to_string(version) +
+                    ", this earshot reads version " + std::to_string(kModelFormatVersion) +
+                    " (docs/MODEL_FORMAT.md)");
+  }
+  const std::uint64_t declared = le(bytes, 16, 8);
+  if (declared != bytes.size()) {
+    throw FileError(quoted(path) + (declared > bytes.size() ? ": truncated model file: "
+                                                            : ": model file too long: ") +
+                    std::to_string(bytes.size()) + " bytes, its header says " +
+                    std::to_string(declared));
+  }
+  const std::size_t body_end = bytes.size() - kChecksumBytes;
+  const auto stored = static_cast<std::uint32_t>(le(bytes, body_end, 4));
+  const std::uint32_t computed = crc32(bytes.data(), body_end);
+  if (stored != computed) {
+    char text[96];
+    std::snprintf(text, sizeof text, "CRC-32 %08x of the content, %08x stored", computed, stored);
+    throw FileError(quoted(path) + ": corrupt model file: checksum mismatch (" + text + ")");
+  }
+
+  ModelFile model;
+  Reader reader(path, bytes, kHeaderBytes, body_end);
+  model.metadata = reader.text(static_cast<std::size_t>(reader.uint(4, "the metadata length")),
+                               "the metadata");
+  parse_metadata(model, path);
+  const std::uint64_t count = reader.uint(4, "the tensor count");
+  for (std::uint64_t t = 0; t < count; ++t) {
+    const std::string label = "tensor " + std::to_string(t);
+    std::string name = reader.text(static_cast<std::size_t>(reader.uint(4, label)), label);
+    const std::uint64_t type = reader.uint(4, name);
+    if (type != kTypeFloat32) {
+      throw FileError(quoted(path) + ": tensor '" + name + "' has type " +
+                      std::to_string(type) + ", expected 1 (float32)");
+    }
+    Tensor tensor;
+    const std::uint64_t rank = reader.uint(4, name);
+    if (rank == 0 || rank > 8) {
+      throw FileError(quoted(path) + ": tensor '" + name + "' has rank " +
+                      std::to_string(rank) + ", expected 1 to 8");
+    }
+    std::uint64_t elements = 1;
+    for (std::uint64_t d = 0; d < rank; ++d) {
+      const std::uint64_t dim = reader.uint(4, name);
+      elements *= dim;
+      if (dim == 0 || elements > reader.remaining()) {
+        throw FileError(quoted(path) + ": corrupt model file: tensor '" + name +
+                        "' is larger than the file");
+      }
+      tensor.shape.push_back(static_cast<std::size_t>(dim));
+    }
+    reader.floats(tensor.values, static_cast<std::size_t>(elements), "tensor '" + name + "'");
+    if (!model.tensors.emplace(name, std::move(tensor)).second) {
+      throw FileError(quoted(path) + ": tensor '" + name + "' appears twice");
+    }
+  }
+  if (reader.remaining() != 0) {
+    throw FileError(quoted(path) + ": corrupt model file: " + std::to_string(reader.remaining()) +
+                    " bytes after the last tensor");
+  }
+  return model;
+}
+
+void check_model_matches(const ModelFile& model, const std::filesystem::path& path,
+                         const ArrayGeometry& array, const FeatureConfig& features) {
+  const std::string made = quoted(path) + ": the model was made for ";
+  if (model.feature_kind != input_kind(model.architecture)) {
+    throw FileError(made + to_string(model.feature_kind) + " features, but " +
+                    to_string(model.architecture) + " takes " +
+                    to_string(input_kind(model.architecture)));
+  }
+  const FeatureConfig& m = model.features;
+  auto differ = [&](const char* key, double trained, double here) {
+    if (std::abs(trained - here) > 1e-9 * std::max(1.0, std::abs(here))) {
+      char text[160];
+      std::snprintf(text, sizeof text, "features.%s = %g, this earshot computes %g", key,
+                    trained, here);
+      throw FileError(made + text);
+    }
+  };
+  differ("sample_rate_hz", m.sample_rate_hz, features.sample_rate_hz);
+  differ("window", static_cast<double>(m.window), static_cast<double>(features.window));
+  differ("hop", static_cast<double>(m.hop), static_cast<double>(features.hop));
+  differ("max_delay", m.max_delay, features.max_delay);
+  differ("mel_bands", static_cast<double>(m.mel_bands), static_cast<double>(features.mel_bands));
+  differ("mel_min_hz", m.mel_min_hz, features.mel_min_hz);
+  differ("mel_max_hz", m.mel_max_hz, features.mel_max_hz);
+  if (model.positions.size() != array.size()) {
+    throw FileError(made + "the array '" + model.array_name + "' of " +
+                    std::to_string(model.positions.size()) + " microphones, not '" +
+                    array.name() + "' of " + std::to_string(array.size()));
+  }
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    const Vec3& a = model.positions[i];
+    const Vec3& b = array.microphone(i).position;
+    if (std::abs(a.x - b.x) > 1e-4 || std::abs(a.y - b.y) > 1e-4 ||
+        std::abs(a.z - b.z) > 1e-4) {
+      throw FileError(made + "the array '" + model.array_name + "' (microphone " +
+                      std::to_string(i) + " at " + position_text(a) + " m), not '" +
+                      array.name() + "' (at " + position_text(b) + " m)");
+    }
+  }
+}
+
+std::filesystem::path shipped_model_path(NetworkArchitecture architecture) {
+  const std::string file = std::string(to_string(architecture)) + ".eshm";
+  std::vector<std::filesystem::path> places;
+  if (const char* dir = std::getenv("EARSHOT_MODEL_DIR"); dir && *dir) places.emplace_back(dir);
+  places.emplace_back(EARSHOT_INSTALLED_MODEL_DIR);
+  places.emplace_back(EARSHOT_SOURCE_MODEL_DIR);
+  std::string looked;
+  for (const std::filesystem::path& dir : places) {
+    if (std::filesystem::exists(dir / file)) return dir / file;
+    looked += (looked.empty() ? "" : ", ") + quoted(dir);
+  }
+  throw FileError("no shipped model " + file + " in " + looked +
+                  " (set EARSHOT_MODEL_DIR or pass --model)");
+}
+
+std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& path,
+                                                  const ArrayGeometry& array,
+                                                  const FeatureConfig& features) {
+  const ModelFile model = read_model_file(path);
+  check_model_matches(model, path, array, features);
+  try {
+    return std::make_unique<NetworkLocalizer>(
+        make_network(model.architecture, model.tensors, features), array, features);
+  } catch (const std::invalid_argument& e) {
+    throw FileError(quoted(path) + ": " + e.what());
+  }
+}
+
+}  // namespace earshot::io

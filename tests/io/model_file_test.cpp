@@ -1,0 +1,228 @@
+// Model files: the forward pass of every shipped network against PyTorch's on the
+// golden frames train/ exported, the checksum, and each bad file refused by name.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "earshot/core/doa_coding.hpp"
+#include "earshot/core/networks.hpp"
+#include "earshot/io/model_file.hpp"
+#include "earshot/io/npy_file.hpp"
+#include "support/test_support.hpp"
+
+namespace earshot {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::vector<unsigned char> file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const std::filesystem::path& path, const std::vector<unsigned char>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+void put_u32(std::vector<unsigned char>& b, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<unsigned char>(v >> (8 * i)));
+}
+
+void set_u32(std::vector<unsigned char>& b, std::size_t at, std::uint32_t v) {
+  for (std::size_t i = 0; i < 4; ++i) b[at + i] = static_cast<unsigned char>(v >> (8 * i));
+}
+
+// docs/MODEL_FORMAT.md written out independently of train/model_file.py.
+std::vector<unsigned char> model_bytes(const std::string& metadata, const TensorMap& tensors,
+                                       std::uint32_t version = 1) {
+  std::vector<unsigned char> b = {'E', 'A', 'R', 'S', 'H', 'O', 'T', 'M'};
+  put_u32(b, version);
+  put_u32(b, 0);
+  for (int i = 0; i < 8; ++i) b.push_back(0);  // size, set below
+  put_u32(b, static_cast<std::uint32_t>(metadata.size()));
+  b.insert(b.end(), metadata.begin(), metadata.end());
+  put_u32(b, static_cast<std::uint32_t>(tensors.size()));
+  for (const auto& [name, t] : tensors) {
+    put_u32(b, static_cast<std::uint32_t>(name.size()));
+    b.insert(b.end(), name.begin(), name.end());
+    put_u32(b, 1);
+    put_u32(b, static_cast<std::uint32_t>(t.shape.size()));
+    for (std::size_t d : t.shape) put_u32(b, static_cast<std::uint32_t>(d));
+    for (float v : t.values) {
+      std::uint32_t bits = 0;
+      std::memcpy(&bits, &v, 4);
+      put_u32(b, bits);
+    }
+  }
+  set_u32(b, 16, static_cast<std::uint32_t>(b.size() + 4));
+  put_u32(b, io::crc32(b.data(), b.size()));
+  return b;
+}
+
+std::string pepper_metadata(const std::string& architecture = "mlp-gcc",
+                            const std::string& kind = "gcc", int mel_bands = 40,
+                            double first_x = -0.0267) {
+  return "architecture = \"" + architecture + "\"\n[features]\nkind = \"" + kind +
+         "\"\nsample_rate_hz = 48000\nwindow = 8192\nhop = 4096\nmax_delay = 25\n"
+         "mel_bands = " + std::to_string(mel_bands) +
+         "\nmel_min_hz = 100.0\nmel_max_hz = 8000.0\n[array]\nname = \"pepper\"\n"
+         "positions = [[" + std::to_string(first_x) + ", 0.0343, 0.0], [-0.0267, -0.0343, 0.0], "
+         "[0.0313, 0.0343, 0.0], [0.0313, -0.0343, 0.0]]\n";
+}
+
+Tensor filled(std::vector<std::size_t> shape, float value) {
+  std::size_t n = 1;
+  for (std::size_t d : shape) n *= d;
+  return {std::move(shape), std::vector<float>(n, value)};
+}
+
+// An MLP whose answer is known by hand: with every weight w and bias c,
+// each hidden unit of layer 1 is relu(306 w + c), and so on.
+TensorMap small_mlp(float w, float c, std::size_t hidden = 3) {
+  TensorMap t;
+  t["fc1.weight"] = filled({hidden, 306}, w);
+  t["fc1.bias"] = filled({hidden}, c);
+  t["fc2.weight"] = filled({hidden, hidden}, w);
+  t["fc2.bias"] = filled({hidden}, c);
+  t["fc3.weight"] = filled({hidden, hidden}, w);
+  t["fc3.bias"] = filled({hidden}, c);
+  t["out.weight"] = filled({360, hidden}, w);
+  t["out.bias"] = filled({360}, c);
+  return t;
+}
+
+std::string error_of(const std::filesystem::path& path) {
+  try {
+    const io::ModelFile model = io::read_model_file(path);
+    io::check_model_matches(model, path, ArrayGeometry::pepper(), FeatureConfig{});
+    make_network(model.architecture, model.tensors);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ModelFile, Crc32IsZlibs) {
+  const std::string check = "123456789";
+  EXPECT_EQ(io::crc32(reinterpret_cast<const unsigned char*>(check.data()), check.size()),
+            0xCBF43926u);
+}
+
+TEST(ModelFile, HandMadeMlpGivesTheHandComputedLikelihood) {
+  testing::TempDir dir;
+  write_bytes(dir / "m.eshm", model_bytes(pepper_metadata(), small_mlp(0.01f, -0.5f)));
+  const io::ModelFile model = io::read_model_file(dir / "m.eshm");
+  EXPECT_EQ(model.architecture, NetworkArchitecture::mlp_gcc);
+  EXPECT_EQ(model.array_name, "pepper");
+  auto net = make_network(model.architecture, model.tensors);
+  std::vector<float> x(306, 1.0f), y(360);
+  net->forward(x, y);
+  // Layer 1: 306 * 0.01 - 0.5 = 2.56; layer 2: 3 * 0.0256 - 0.5 < 0 -> 0; layer 3: relu(-0.5)
+  // = 0; output: sigmoid(-0.5).
+  for (float v : y) EXPECT_NEAR(v, 1.0 / (1.0 + std::exp(0.5)), 1e-6);
+  std::vector<float> x2(306, 10.0f);  // layer 1 30.1, layer 2 0.403, layer 3 0 again
+  net->forward(x2, y);
+  EXPECT_NEAR(y[17], 1.0 / (1.0 + std::exp(0.5)), 1e-6);
+  EXPECT_EQ(net->parameter_count(), 3u * 306 + 3 + 12 + 12 + 360 * 3 + 360);
+}
+
+TEST(ModelFile, RefusesEachBadFileByName) {
+  testing::TempDir dir;
+  const std::vector<unsigned char> good = model_bytes(pepper_metadata(), small_mlp(0.01f, 0.0f));
+  write_bytes(dir / "good.eshm", good);
+  EXPECT_EQ(error_of(dir / "good.eshm"), "");
+
+  std::vector<unsigned char> cut(good.begin(), good.end() - 100);
+  write_bytes(dir / "cut.eshm", cut);
+  EXPECT_THAT(error_of(dir / "cut.eshm"), HasSubstr("cut.eshm': truncated model file"));
+
+  std::vector<unsigned char> flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  write_bytes(dir / "flipped.eshm", flipped);
+  EXPECT_THAT(error_of(dir / "flipped.eshm"), HasSubstr("corrupt model file: checksum mismatch"));
+
+  write_bytes(dir / "v2.eshm", model_bytes(pepper_metadata(), small_mlp(0.01f, 0.0f), 2));
+  EXPECT_THAT(error_of(dir / "v2.eshm"), HasSubstr("model format version 2, this earshot reads version 1"));
+
+  write_bytes(dir / "wav.eshm", file_bytes(testing::test_data("ref_noise_only.wav")));
+  EXPECT_THAT(error_of(dir / "wav.eshm"), HasSubstr("not an earshot model file"));
+
+  write_bytes(dir / "array.eshm",
+              model_bytes(pepper_metadata("mlp-gcc", "gcc", 40, -0.03), small_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(error_of(dir / "array.eshm"),
+              HasSubstr("made for the array 'pepper' (microphone 0 at (-0.0300, 0.0343, 0.0000) m)"));
+
+  write_bytes(dir / "bands.eshm",
+              model_bytes(pepper_metadata("mlp-gcc", "gcc", 32), small_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(error_of(dir / "bands.eshm"),
+              HasSubstr("features.mel_bands = 32, this earshot computes 40"));
+
+  write_bytes(dir / "kind.eshm",
+              model_bytes(pepper_metadata("mlp-gcc", "gccfb"), small_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(error_of(dir / "kind.eshm"), HasSubstr("made for gccfb features, but mlp-gcc takes gcc"));
+
+  TensorMap missing = small_mlp(0.01f, 0.0f);
+  missing.erase("fc3.bias");
+  write_bytes(dir / "missing.eshm", model_bytes(pepper_metadata(), missing));
+  EXPECT_THAT(error_of(dir / "missing.eshm"), HasSubstr("tensor 'fc3.bias' is missing"));
+
+  TensorMap wrong = small_mlp(0.01f, 0.0f);
+  wrong["fc1.weight"] = filled({3, 300}, 0.0f);
+  write_bytes(dir / "wrong.eshm", model_bytes(pepper_metadata(), wrong));
+  EXPECT_THAT(error_of(dir / "wrong.eshm"),
+              HasSubstr("tensor 'fc1.weight' has shape [3, 300], expected [any, 306]"));
+
+  std::string no_arch = pepper_metadata();
+  no_arch.replace(0, no_arch.find('\n'), "architecture = \"rnn\"");
+  write_bytes(dir / "arch.eshm", model_bytes(no_arch, small_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(error_of(dir / "arch.eshm"), HasSubstr("unknown network architecture 'rnn'"));
+}
+
+// The shipped models against PyTorch's eval-mode output for the same frames, exported
+// by train/train.py --golden (tests/data/models/). 1e-4: float32 sums in another order.
+class ShippedModelGolden : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedModelGolden, ForwardEqualsPyTorchWithin1e4) {
+  const std::string arch = GetParam();
+  const std::filesystem::path path = testing::source_tree("models/" + arch + ".eshm");
+  const io::ModelFile model = io::read_model_file(path);
+  io::check_model_matches(model, path, ArrayGeometry::pepper(), FeatureConfig{});
+  auto net = make_network(model.architecture, model.tensors);
+  const io::NpyArray input = io::read_npy(testing::test_data("models/" + arch + "-golden-input.npy"));
+  const io::NpyArray output =
+      io::read_npy(testing::test_data("models/" + arch + "-golden-output.npy"));
+  ASSERT_EQ(input.shape[0], output.shape[0]);
+  ASSERT_EQ(output.shape[1], kAzimuthBins);
+  const std::size_t frames = input.shape[0];
+  ASSERT_EQ(input.values.size(), frames * net->input_size());
+  std::vector<float> y(kAzimuthBins);
+  double worst = 0.0;
+  for (std::size_t f = 0; f < frames; ++f) {
+    net->forward({input.values.data() + f * net->input_size(), net->input_size()}, y);
+    for (std::size_t i = 0; i < kAzimuthBins; ++i) {
+      const double diff = std::abs(y[i] - output.values[f * kAzimuthBins + i]);
+      worst = std::max(worst, diff);
+      ASSERT_LE(diff, 1e-4) << arch << " frame " << f << " bin " << i << ": C++ " << y[i]
+                            << ", PyTorch " << output.values[f * kAzimuthBins + i];
+    }
+  }
+  RecordProperty("largest_difference", std::to_string(worst));
+}
+
+INSTANTIATE_TEST_SUITE_P(Architectures, ShippedModelGolden,
+                         ::testing::Values("mlp-gcc", "cnn-gccfb", "tsnn-gccfb"),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param;
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace earshot

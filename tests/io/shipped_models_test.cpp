@@ -1,0 +1,88 @@
+// The shipped networks on the authors' reference clips (real Pepper recordings, not our
+// simulator): each must find the labelled speakers and stay quiet on noise.
+//
+// Criterion, at the decoding threshold xi = 0.5 of DESIGN.md: of all (frame, true
+// source) pairs of the speech clips, more than half have a prediction within 5 degrees;
+// of the noise-only clip's frames, more than half have no prediction at all.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include "earshot/core/doa_coding.hpp"
+#include "earshot/core/framing.hpp"
+#include "earshot/io/audio_file.hpp"
+#include "earshot/io/evaluation_files.hpp"
+#include "earshot/io/model_file.hpp"
+#include "support/test_support.hpp"
+
+namespace earshot {
+namespace {
+
+struct ClipScore {
+  std::size_t pairs = 0, found = 0;     // (frame, source) pairs; within 5 degrees
+  std::size_t frames = 0, silent = 0;   // frames; frames with no prediction
+};
+
+ClipScore score_clip(Localizer& localizer, const std::string& clip,
+                     const io::GroundTruth& truth) {
+  const FeatureConfig framing;
+  const io::AudioClip audio =
+      io::read_audio_file(testing::test_data(clip + ".wav"), io::AudioRequirements{});
+  std::vector<float> scores(kAzimuthBins);
+  std::array<Prediction, 10> found{};
+  DecodeOptions decode;
+  decode.threshold = 0.5f;
+  ClipScore s;
+  for (std::size_t f = 0; f < frame_count(audio.frames, framing); ++f) {
+    const auto t = truth.frames.find({clip, f});
+    if (t == truth.frames.end()) continue;
+    localizer.localize({audio.interleaved.data() + frame_start(f, framing) * audio.channels,
+                        localizer.input_size()},
+                       scores);
+    const std::size_t n = decode_likelihood(scores, decode, found);
+    ++s.frames;
+    s.silent += n == 0 ? 1 : 0;
+    for (double azimuth : t->second) {
+      ++s.pairs;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (angular_distance_deg(found[k].azimuth_deg, azimuth) <= 5.0) {
+          ++s.found;
+          break;
+        }
+      }
+    }
+  }
+  return s;
+}
+
+class ShippedModelOnReference : public ::testing::TestWithParam<NetworkArchitecture> {};
+
+TEST_P(ShippedModelOnReference, FindsTheSpeakersAndIsQuietOnNoise) {
+  const std::filesystem::path path = io::shipped_model_path(GetParam());
+  auto localizer = io::load_network_localizer(path, ArrayGeometry::pepper());
+  const io::GroundTruth truth = io::read_ground_truth(testing::test_data("gt_frames.csv"));
+  ClipScore speech;
+  for (const char* clip : {"ref_one_speaker", "ref_two_speakers"}) {
+    const ClipScore s = score_clip(*localizer, clip, truth);
+    std::printf("%s on %s: %zu of %zu sources found, %zu of %zu frames silent\n",
+                to_string(GetParam()), clip, s.found, s.pairs, s.silent, s.frames);
+    speech.pairs += s.pairs;
+    speech.found += s.found;
+  }
+  const ClipScore noise = score_clip(*localizer, "ref_noise_only", truth);
+  std::printf("%s on ref_noise_only: %zu of %zu frames silent\n", to_string(GetParam()),
+              noise.silent, noise.frames);
+  ASSERT_GT(speech.pairs, 0u);
+  ASSERT_GT(noise.frames, 0u);
+  EXPECT_GT(2 * speech.found, speech.pairs);
+  EXPECT_GT(2 * noise.silent, noise.frames);
+}
+
+INSTANTIATE_TEST_SUITE_P(Tsnn, ShippedModelOnReference,
+                         ::testing::Values(NetworkArchitecture::tsnn_gccfb));
+
+}  // namespace
+}  // namespace earshot

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The whole training chain on a clean machine, smoke-sized: a tiny simulated set, its
+# features from `earshot features`, one short epoch per architecture, export, the C++
+# forward pass against PyTorch's on the exported golden frames, and localization.
+#   smoke_training.sh EARSHOT_CLI SOURCE_DIR
+set -euo pipefail
+earshot=$1
+src=$2
+python=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+cat >"$tmp/spec.toml" <<SPEC
+[dataset]
+name = "smoke"
+seed = 11
+clips = 4
+clip_seconds = [2.0, 2.5]
+[room]
+size_min = [3.5, 3.5, 2.6]
+size_max = [4.5, 4.0, 3.0]
+rt60 = [0.15, 0.25]
+[array]
+height = [1.1, 1.3]
+wall_margin = 0.6
+[sources]
+count_weights = [1, 1, 1]
+speech_dir = "$src/../shared/speech"
+speech_files = ["librispeech_1553_140047-0000.flac", "vctk_p287_004.flac"]
+synthetic_fraction = 0.0
+[noise]
+snr_db = [10.0, 20.0]
+SPEC
+
+"$earshot" sim --spec "$tmp/spec.toml" --out "$tmp/set" --jobs 2
+"$python" "$src/train/prepare.py" --set "$tmp/set" --out "$tmp/features" --earshot "$earshot"
+for arch in mlp cnn tsnn; do
+  "$python" "$src/train/train.py" --arch "$arch" --train "$tmp/features" \
+    --valid "$tmp/features" --out "$tmp/$arch.eshm" --epochs 1 --stage1-epochs 1 \
+    --batch 16 --max-batches 2 --checkpoints "$tmp/checkpoints" --golden "$tmp/$arch"
+  "$earshot" model "$tmp/$arch.eshm" --golden "$tmp/$arch"
+  "$earshot" localize --method "$arch" --model "$tmp/$arch.eshm" --threshold 0 \
+    "$tmp"/set/audio/*.wav >"$tmp/$arch.csv"
+  rows=$(($(wc -l <"$tmp/$arch.csv") - 1))
+  frames=$(($(wc -l <"$tmp/set/frames.csv") - 1))
+  echo "$arch: $rows predictions for $frames frames"
+  # Every frame has at least one local maximum at threshold 0.
+  if [ "$rows" -lt "$frames" ]; then
+    echo "smoke_training: $arch gave $rows predictions for $frames frames" >&2
+    exit 1
+  fi
+done
+# Resuming a finished run trains nothing more and exports the same model.
+"$python" "$src/train/train.py" --arch mlp --train "$tmp/features" --valid "$tmp/features" \
+  --out "$tmp/mlp-again.eshm" --epochs 1 --batch 16 --max-batches 2 \
+  --checkpoints "$tmp/checkpoints" --resume 2>"$tmp/resume.log"
+grep "resumed after 1 of 1 epochs" "$tmp/resume.log"
+"$earshot" model "$tmp/mlp-again.eshm" --golden "$tmp/mlp"
+echo "smoke training: all three architectures trained, exported, loaded and run"

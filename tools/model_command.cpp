@@ -1,0 +1,95 @@
+#include "model_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "earshot/core/doa_coding.hpp"
+#include "earshot/io/geometry_file.hpp"
+#include "earshot/io/model_file.hpp"
+#include "earshot/io/npy_file.hpp"
+
+namespace earshot::tools {
+
+namespace {
+
+struct ModelOptions {
+  std::string path;
+  std::string array = "pepper";
+  std::string golden;
+  double tolerance = 1e-4;
+};
+
+// The largest |C++ - PyTorch| over the golden frames.
+double golden_difference(Network& network, const std::string& prefix) {
+  const io::NpyArray input = io::read_npy(prefix + "-input.npy");
+  const io::NpyArray output = io::read_npy(prefix + "-output.npy");
+  const std::size_t frames = input.shape.empty() ? 0 : input.shape[0];
+  if (frames == 0 || input.values.size() != frames * network.input_size() ||
+      output.values.size() != frames * kAzimuthBins) {
+    throw io::FileError("'" + prefix + "-input.npy' / '-output.npy': expected [frames] x " +
+                        std::to_string(network.input_size()) + " inputs and [frames][360] "
+                        "outputs for this network");
+  }
+  std::vector<float> y(kAzimuthBins);
+  double worst = 0.0;
+  for (std::size_t f = 0; f < frames; ++f) {
+    network.forward({input.values.data() + f * network.input_size(), network.input_size()}, y);
+    for (std::size_t i = 0; i < kAzimuthBins; ++i) {
+      worst = std::max(worst, std::abs(static_cast<double>(y[i]) -
+                                       output.values[f * kAzimuthBins + i]));
+    }
+  }
+  std::printf("golden: %zu frames, largest difference from PyTorch %.3g\n", frames, worst);
+  return worst;
+}
+
+int run_model(const ModelOptions& options) {
+  const io::ModelFile model = io::read_model_file(options.path);
+  const ArrayGeometry array = io::resolve_array(options.array);
+  io::check_model_matches(model, options.path, array, FeatureConfig{});
+  std::unique_ptr<Network> network = make_network(model.architecture, model.tensors);
+  std::printf("%s: %s, %s features, array '%s' (%zu microphones)\n", options.path.c_str(),
+              to_string(model.architecture), to_string(model.feature_kind),
+              model.array_name.c_str(), model.positions.size());
+  std::printf("  %zu parameters, %.1f M multiply-accumulates per frame\n",
+              network->parameter_count(), static_cast<double>(network->multiply_accumulates()) / 1e6);
+  const std::string::size_type training = model.metadata.find("[training]");
+  if (training != std::string::npos) {
+    std::string text = model.metadata.substr(training);
+    for (std::string::size_type at = 0, end; at < text.size(); at = end + 1) {
+      end = std::min(text.find('\n', at), text.size());
+      std::printf("  %s\n", text.substr(at, end - at).c_str());
+    }
+  }
+  if (!options.golden.empty() && golden_difference(*network, options.golden) > options.tolerance) {
+    std::fprintf(stderr, "earshot model: the C++ forward pass differs from PyTorch's by more "
+                         "than %g\n", options.tolerance);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_model_command(CLI::App& app) {
+  auto options = std::make_shared<ModelOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "model", "Describe a model file; with --golden, check the C++ forward pass against "
+               "PyTorch's outputs");
+  cmd->add_option("file", options->path, "Model file (.eshm)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--array", options->array, "Array geometry the model must match")
+      ->capture_default_str();
+  cmd->add_option("--golden", options->golden,
+                  "PREFIX of PREFIX-input.npy and PREFIX-output.npy (train/train.py --golden)");
+  cmd->add_option("--tolerance", options->tolerance, "Largest allowed difference")
+      ->capture_default_str();
+  cmd->callback([options] {
+    if (const int code = run_model(*options); code != 0) throw CLI::RuntimeError(code);
+  });
+}
+
+}  // namespace earshot::tools

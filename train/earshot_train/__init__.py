@@ -1,0 +1,1 @@
+"""Training and export of earshot's localization networks (docs/TRAINING.md)."""

@@ -1,0 +1,80 @@
+"""Writing earshot model files (format: docs/MODEL_FORMAT.md; reader: io/model_file.cpp).
+
+Layout, little-endian:
+    magic "EARSHOTM" | u32 format version | u32 flags (0) | u64 file size in bytes
+    u32 metadata length | metadata (UTF-8 TOML)
+    u32 tensor count | per tensor: u32 name length, name (UTF-8), u32 type (1 = float32),
+                                   u32 rank, u32 dims[rank], data (row-major)
+    u32 CRC-32 (IEEE 802.3, as zlib.crc32) of every byte before it
+"""
+
+import struct
+import zlib
+
+import numpy as np
+
+MAGIC = b"EARSHOTM"
+FORMAT_VERSION = 1
+TYPE_FLOAT32 = 1
+
+# DESIGN.md's feature settings: the C++ reader refuses a model whose settings differ from
+# the ones it computes.
+FEATURES = {"sample_rate_hz": 48000, "window": 8192, "hop": 4096, "max_delay": 25,
+            "mel_bands": 40, "mel_min_hz": 100.0, "mel_max_hz": 8000.0}
+
+
+def _toml_value(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value)} to TOML")
+
+
+def metadata_toml(architecture, feature_kind, array_name, positions, training):
+    lines = [f"architecture = {_toml_value(architecture)}", "",
+             "[features]", f"kind = {_toml_value(feature_kind)}"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in FEATURES.items()]
+    lines += ["", "[array]", f"name = {_toml_value(array_name)}",
+              f"positions = {_toml_value([list(map(float, p)) for p in positions])}",
+              "", "[output]", "bins = 360", "sigma_deg = 8.0", "", "[training]"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in training.items()]
+    return "\n".join(lines) + "\n"
+
+
+def write(path, metadata, tensors):
+    """tensors: list of (name, float32 array). Written whole to a temporary file, then renamed."""
+    body = bytearray()
+    meta = metadata.encode("utf-8")
+    body += struct.pack("<I", len(meta)) + meta
+    body += struct.pack("<I", len(tensors))
+    for name, array in tensors:
+        array = np.ascontiguousarray(array, dtype="<f4")
+        encoded = name.encode("utf-8")
+        body += struct.pack("<I", len(encoded)) + encoded
+        body += struct.pack("<II", TYPE_FLOAT32, array.ndim)
+        body += struct.pack(f"<{array.ndim}I", *array.shape)
+        body += array.tobytes()
+    size = len(MAGIC) + 4 + 4 + 8 + len(body) + 4
+    data = MAGIC + struct.pack("<IIQ", FORMAT_VERSION, 0, size) + bytes(body)
+    data += struct.pack("<I", zlib.crc32(data) & 0xFFFFFFFF)
+    assert len(data) == size
+    tmp = str(path) + ".partial"
+    with open(tmp, "wb") as f:
+        f.write(data)
+    import os
+    os.replace(tmp, path)
+
+
+def read_positions(geometry_toml):
+    """(name, [[x, y, z], ...]) of an array geometry file (data/arrays/*.toml)."""
+    import tomllib
+    with open(geometry_toml, "rb") as f:
+        geometry = tomllib.load(f)
+    return geometry["name"], [m["position"] for m in geometry["microphones"]]
