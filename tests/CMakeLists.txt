@@ -136,6 +136,10 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
            COMMAND /usr/bin/python3 -m unittest -v test_sslr_import
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
   set_tests_properties(SslrImport.ConvertsAFixture PROPERTIES LABELS train)
+  add_test(NAME TrainingData.TargetsAndMetrics
+           COMMAND /usr/bin/python3 -m unittest -v test_training_data
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
+  set_tests_properties(TrainingData.TargetsAndMetrics PROPERTIES LABELS train)
 endif()
 
 # The training chain end to end on a tiny simulated set (PyTorch under /usr/bin/python3).

@@ -21,9 +21,12 @@ def main():
                         help="the earshot CLI (default: %(default)s)")
     parser.add_argument("--array", default="pepper", help="array geometry for earshot features")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--frames", help="per-frame ground truth (default: SET/frames.csv), "
+                                         "e.g. what train/sslr_import.py wrote")
     args = parser.parse_args()
     try:
-        frames = dataset.prepare(args.set, args.out, args.earshot, args.array, args.jobs)
+        frames = dataset.prepare(args.set, args.out, args.earshot, args.array, args.jobs,
+                                 frames_csv=args.frames)
     except dataset.DataError as error:
         sys.exit(f"prepare.py: {error}")
     print(f"{args.set}: {frames} frames -> {args.out}")

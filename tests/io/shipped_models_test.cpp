@@ -82,7 +82,12 @@ TEST_P(ShippedModelOnReference, FindsTheSpeakersAndIsQuietOnNoise) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tsnn, ShippedModelOnReference,
-                         ::testing::Values(NetworkArchitecture::tsnn_gccfb));
+                         ::testing::Values(NetworkArchitecture::tsnn_gccfb),
+                         [](const auto& param_info) {
+                           std::string n = to_string(param_info.param);
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
 
 }  // namespace
 }  // namespace earshot

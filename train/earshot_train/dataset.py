@@ -69,12 +69,13 @@ def _features_of_clip(earshot, kind, wav, out, array):
     os.replace(tmp, out)
 
 
-def prepare(set_dir, out_dir, earshot, array="pepper", jobs=2, kinds=FEATURE_KINDS):
-    """Writes out_dir/{gccfb,gcc}.npy (float32 [frames]...), targets.npy [frames][360],
-    n_sources.npy, clips.csv (clip, first frame, frames). Resumes: clips already computed
-    are kept; the gathered arrays are rewritten."""
+def prepare(set_dir, out_dir, earshot, array="pepper", jobs=2, kinds=FEATURE_KINDS,
+            frames_csv=None):
+    """Writes out_dir/{gccfb,gcc}.npy (float32 [frames]...) and the targets (write_targets)
+    for the clips of frames_csv (default set_dir/frames.csv), audio in set_dir/audio/.
+    Resumes: clips already computed are kept; the gathered arrays are rewritten."""
     set_dir, out_dir = pathlib.Path(set_dir), pathlib.Path(out_dir)
-    frames_csv = set_dir / "frames.csv"
+    frames_csv = pathlib.Path(frames_csv) if frames_csv else set_dir / "frames.csv"
     if not frames_csv.exists():
         raise DataError(f"{set_dir}: no frames.csv (not a complete data set: see "
                         f"`earshot sim` or train/sslr_import.py)")

@@ -1,0 +1,213 @@
+#!/usr/bin/python3
+"""docs/ACCURACY.md: the paper-style table of the three networks and the five baselines on
+the simulated test split, with the precision/recall plot. One command:
+
+    /usr/bin/python3 scripts/accuracy_report.py
+
+It generates the test split from data/specs/test.toml when --set has none (about 2 min),
+runs `earshot localize` for every method (two at a time; a method whose CSV is already in
+--work is reused unless --force), and `earshot eval` on them all. GEVD-MUSIC's noise
+recording is the first noise-only clip of the validation split (never a test clip).
+Nothing here is tuned on the test split: thresholds are swept by `earshot eval`.
+"""
+
+import argparse
+import concurrent.futures
+import csv
+import datetime
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+NETWORKS = ["tsnn", "cnn", "mlp"]
+BASELINES = ["srp-phat", "srp-nonlin", "mvdr-snr", "sevd-music", "gevd-music"]
+TITLES = {"tsnn": "TSNN-GCCFB", "cnn": "CNN-GCCFB", "mlp": "MLP-GCC", "srp-phat": "SRP-PHAT",
+          "srp-nonlin": "SRP-NONLIN", "mvdr-snr": "MVDR-SNR", "sevd-music": "SEVD-MUSIC",
+          "gevd-music": "GEVD-MUSIC"}
+# The paper's table of results with a known number of sources, loudspeaker test set
+# (overall MAE/ACC, N = 1, N = 2), copied from docs/paper-he-motlicek-odobez-icra2018.tex.
+PAPER = {"mlp": (4.89, 0.92, 4.18, 0.94, 9.21, 0.77), "cnn": (4.80, 0.90, 4.11, 0.93, 9.06, 0.73),
+         "tsnn": (5.41, 0.91, 4.64, 0.93, 10.10, 0.77),
+         "srp-phat": (21.51, 0.78, 19.00, 0.82, 36.95, 0.50),
+         "srp-nonlin": (25.71, 0.73, 23.77, 0.77, 37.61, 0.51),
+         "mvdr-snr": (23.17, 0.76, 21.22, 0.79, 35.19, 0.55),
+         "sevd-music": (29.07, 0.66, 27.59, 0.69, 38.14, 0.47),
+         "gevd-music": (25.43, 0.64, 23.18, 0.67, 39.28, 0.44)}
+
+
+def run(command, **kwargs):
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            **kwargs)
+    if result.returncode != 0:
+        sys.exit(f"accuracy_report: {' '.join(map(str, command))} failed:\n{result.stderr}")
+    return result
+
+
+def first_noise_clip(valid_dir):
+    with open(valid_dir / "clips.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            if int(row["n_sources"]) == 0:
+                return valid_dir / "audio" / f"{row['clip']}.wav"
+    sys.exit(f"accuracy_report: {valid_dir} has no noise-only clip for gevd-music")
+
+
+def localize(earshot, method, audio, out, noise):
+    command = [earshot, "localize", "--method", method]
+    if method == "gevd-music":
+        command += ["--noise", str(noise)]
+    started = time.monotonic()
+    result = run(command + [str(p) for p in audio])
+    tmp = out.with_suffix(".partial")
+    tmp.write_text(result.stdout)
+    os.replace(tmp, out)
+    per_frame = re.search(r"([0-9.]+) ms per frame", result.stderr)
+    return time.monotonic() - started, per_frame.group(1) if per_frame else "?"
+
+
+def parse_eval(text):
+    known, unknown = {}, {}
+    section = None
+    for line in text.splitlines():
+        if line.startswith("Known number"):
+            section = known
+        elif line.startswith("Unknown number"):
+            section = unknown
+        elif section is not None:
+            parts = line.split()
+            if parts and parts[0] in TITLES and len(parts) >= 7:
+                section[parts[0]] = [float(v) for v in parts[1:7]]
+    return known, unknown
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--earshot", default=str(ROOT / "build/host/tools/earshot"))
+    parser.add_argument("--set", default=str(ROOT / "build/data/test"), help="test split")
+    parser.add_argument("--valid", default=str(ROOT / "build/data/valid"),
+                        help="validation split (for gevd-music's noise recording)")
+    parser.add_argument("--work", default=str(ROOT / "build/accuracy"), help="per-method CSVs")
+    parser.add_argument("--out", default=str(ROOT / "docs/ACCURACY.md"))
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--force", action="store_true", help="recompute every method")
+    parser.add_argument("--methods", default=",".join(NETWORKS + BASELINES))
+    args = parser.parse_args()
+    earshot = args.earshot
+    test_dir, valid_dir, work = pathlib.Path(args.set), pathlib.Path(args.valid), pathlib.Path(args.work)
+    methods = args.methods.split(",")
+    for split, directory in (("test", test_dir), ("valid", valid_dir)):
+        if not (directory / "frames.csv").exists():
+            print(f"generating the {split} split in {directory}", file=sys.stderr)
+            subprocess.run([earshot, "sim", "--spec", str(ROOT / f"data/specs/{split}.toml"),
+                            "--out", str(directory)], check=True)
+    work.mkdir(parents=True, exist_ok=True)
+    audio = sorted((test_dir / "audio").glob("*.wav"))
+    noise = first_noise_clip(valid_dir)
+    timing = {}
+    todo = [m for m in methods if args.force or not (work / f"{m}.csv").exists()]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {pool.submit(localize, earshot, m, audio, work / f"{m}.csv", noise): m
+                   for m in todo}
+        for future in concurrent.futures.as_completed(futures):
+            m = futures[future]
+            timing[m] = future.result()
+            print(f"{m}: {timing[m][0]:.0f} s ({timing[m][1]} ms per frame)", file=sys.stderr)
+    plot = pathlib.Path(args.out).with_name("accuracy-pr.svg")
+    evaluation = run([earshot, "eval", "--gt", str(test_dir / "frames.csv"), "--plot", str(plot)]
+                     + [str(work / f"{m}.csv") for m in methods]).stdout
+    known, unknown = parse_eval(evaluation)
+    write_report(args, methods, known, unknown, evaluation, plot, test_dir)
+
+
+def goal_lines(known, unknown):
+    lines = []
+    def check(ok, text):
+        lines.append(f"- {'met' if ok else '**missed**'}: {text}")
+    if "tsnn" in known:
+        k, u = known["tsnn"], unknown.get("tsnn", [0] * 6)
+        check(k[0] <= 5.0, f"TSNN-GCCFB overall MAE ≤ 5°: {k[0]:.2f}°")
+        check(k[1] >= 0.90, f"TSNN-GCCFB overall ACC ≥ 0.90: {k[1]:.3f}")
+        check(k[5] >= 0.80, f"TSNN-GCCFB N = 2 ACC ≥ 0.80: {k[5]:.3f}")
+        check(u[2] >= 0.90 and u[3] >= 0.90,
+              f"TSNN-GCCFB precision and recall at best F1 ≥ 0.90: {u[2]:.3f} / {u[3]:.3f}")
+    if "srp-phat" in known:
+        for m in NETWORKS:
+            if m in known:
+                check(known[m][4] <= known["srp-phat"][4] / 2,
+                      f"{TITLES[m]} N = 2 MAE at most half SRP-PHAT's ({known['srp-phat'][4]:.2f}° / 2"
+                      f" = {known['srp-phat'][4] / 2:.2f}°): {known[m][4]:.2f}°")
+    return lines
+
+
+def write_report(args, methods, known, unknown, evaluation, plot, test_dir):
+    frames_line = evaluation.splitlines()[0]
+    rows = []
+    for m in methods:
+        k, u = known.get(m), unknown.get(m)
+        if not k or not u:
+            continue
+        rows.append(f"| {TITLES[m]} | {k[0]:.2f}° | {k[1]:.3f} | {k[2]:.2f}° | {k[3]:.3f} | "
+                    f"{k[4]:.2f}° | {k[5]:.3f} | {u[0]:.3f} | {u[1]:.3f} | {u[2]:.3f} | {u[3]:.3f} |")
+    paper = [f"| {TITLES[m]} | " + " | ".join(f"{v:.2f}°" if i % 2 == 0 else f"{v:.2f}"
+                                              for i, v in enumerate(PAPER[m])) + " |"
+             for m in methods if m in PAPER]
+    models = []
+    for m in NETWORKS:
+        if m in methods:
+            info = run([args.earshot, "model", str(ROOT / "models" /
+                                                    f"{ {'tsnn': 'tsnn-gccfb', 'cnn': 'cnn-gccfb', 'mlp': 'mlp-gcc'}[m] }.eshm")]).stdout
+            models.append("    " + "\n    ".join(info.strip().splitlines()))
+    text = f"""# Accuracy
+
+Generated by `/usr/bin/python3 scripts/accuracy_report.py` on {datetime.date.today().isoformat()}
+(do not edit by hand). Test data: the simulated test split, `data/specs/test.toml` (speakers,
+voices, texts and seed apart from the training split). {frames_line.split(': ', 1)[1]}.
+E_a = 5°; the networks are the shipped float models in `models/`; thresholds are swept by
+`earshot eval`, so no number below is tuned on the test split. GEVD-MUSIC's noise recording
+is the first noise-only clip of the validation split.
+
+## Known number of sources (frames with N ≥ 1) and unknown number (all frames)
+
+| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC | AP | best F1 | precision | recall |
+| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |
+{chr(10).join(rows)}
+
+Precision and recall are taken at the threshold of best F1.
+
+For comparison, the paper's results with a known number of sources (real recordings of loudspeakers on Pepper, SSLR; the
+networks trained on 506 k real frames):
+
+| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC |
+| --- | --- | --- | --- | --- | --- | --- |
+{chr(10).join(paper)}
+
+## Goals (issue 5)
+
+{chr(10).join(goal_lines(known, unknown))}
+
+## Precision and recall (unknown number of sources)
+
+![precision/recall of every method on the simulated test split]({plot.name})
+
+## The models
+
+{chr(10).join(models)}
+
+## `earshot eval` output
+
+```
+{evaluation.rstrip()}
+```
+"""
+    tmp = pathlib.Path(args.out).with_suffix(".partial")
+    tmp.write_text(text)
+    os.replace(tmp, args.out)
+    print(f"wrote {args.out} and {plot}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
