@@ -120,7 +120,7 @@ def main():
         valid_loss = float(np.mean((prediction - valid_y) ** 2))
         numbers = metrics.summary(prediction, valid_azimuths)
         history.append({"phase": phase, "epoch": epoch + 1, "train_loss": loss,
-                        "loss": valid_loss, **numbers})
+                        "valid_loss": valid_loss, **numbers})
         print(f"{args.arch} {phase} epoch {epoch + 1}: train loss {loss:.5f}, valid loss "
               f"{valid_loss:.5f}, MAE {numbers['mae']:.2f} deg, ACC {numbers['acc']:.3f}, "
               f"P {numbers['precision']:.3f} R {numbers['recall']:.3f} (xi 0.5)",
@@ -140,8 +140,9 @@ def main():
     if history:
         last = history[-1]
         training["final_train_loss"] = round(float(last["train_loss"]), 5)
+        training["valid_loss"] = round(float(last["valid_loss"]), 5)
         training.update({f"valid_{k}": round(float(last[k]), 5)
-                         for k in ("loss", "mae", "acc", "precision", "recall")})
+                         for k in ("mae", "acc", "precision", "recall")})
     export.export(model, args.out, name, positions, training)
     print(f"wrote {args.out} ({sum(p.numel() for p in model.parameters())} parameters)",
           file=sys.stderr)

@@ -26,9 +26,10 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
+// The daemon machinery under test, with SRP-PHAT pinned: cheap enough for qemu and TSan.
 std::string earshotd_arguments(const testing::TempDir& dir, const std::string& arguments) {
-  testing::write_text(dir / "empty.toml", "");
-  return "--config " + (dir / "empty.toml").string() + " --output none " + arguments;
+  testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
+  return "--config " + (dir / "srp-phat.toml").string() + " --output none " + arguments;
 }
 
 double wall_clock_now_s() {

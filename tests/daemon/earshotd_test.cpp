@@ -69,9 +69,10 @@ const bool kDdsIsolated = (testing::isolate_dds(), true);
 
 CliRun run_earshotd(const std::string& arguments, const testing::TempDir& dir,
                     const std::string& environment = "") {
-  // --config /dev/null-like: an empty file, so /etc/earshot is never read by tests.
-  testing::write_text(dir / "empty.toml", "");
-  return testing::run_program(EARSHOT_CLI, "--config " + (dir / "empty.toml").string() + " " +
+  // A config of our own, so /etc/earshot is never read by tests; SRP-PHAT pinned, as
+  // these tests are about the daemon and must stay fast under qemu and TSan.
+  testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
+  return testing::run_program(EARSHOT_CLI, "--config " + (dir / "srp-phat.toml").string() + " " +
                                                 arguments,
                               dir, environment);
 }
@@ -153,7 +154,7 @@ TEST(Earshotd, NotifiesSystemdReadyStatusWatchdogStopping) {
   ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
   timeval timeout{0, 200'000};
   ::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  testing::write_text(dir / "empty.toml", "");
+  testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
 
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
@@ -161,7 +162,7 @@ TEST(Earshotd, NotifiesSystemdReadyStatusWatchdogStopping) {
     ::setenv("NOTIFY_SOCKET", socket_path.c_str(), 1);
     ::setenv("WATCHDOG_USEC", "200000", 1);
     const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOT_CLI +
-                                " --config " + (dir / "empty.toml").string() + " --replay " +
+                                " --config " + (dir / "srp-phat.toml").string() + " --replay " +
                                 clip.string() + " >/dev/null 2>&1";
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
@@ -218,7 +219,7 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   testing::write_text(dir / ".asoundrc", "pcm.earshot_live {\n  type file\n  slave.pcm \"null\"\n"
                                          "  file \"/dev/null\"\n  infile \"" + fifo.string() +
                                          "\"\n  format \"raw\"\n}\n");
-  testing::write_text(dir / "empty.toml", "");
+  testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
   const auto out_path = dir / "out.jsonl", err_path = dir / "err.txt";
   const double wall_before = std::chrono::duration<double>(
       std::chrono::system_clock::now().time_since_epoch()).count();
@@ -228,7 +229,7 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   if (child == 0) {
     ::setenv("HOME", dir.path().c_str(), 1);
     const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOT_CLI +
-                                " --config " + (dir / "empty.toml").string() +
+                                " --config " + (dir / "srp-phat.toml").string() +
                                 " --capture.device earshot_live --capture.format S16_LE >" +
                                 out_path.string() + " 2>" + err_path.string();
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));

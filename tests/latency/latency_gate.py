@@ -57,8 +57,10 @@ def loopback_dds(tag):
 
 
 def earshotd_command(args, clip, pace, scratch):
-    config = scratch / "empty.toml"
-    config.write_text("")
+    # SRP-PHAT pinned: the baseline was measured with it (the float networks are the
+    # reference for the int8 path; the gate moves to the shipped network with it).
+    config = scratch / "srp-phat.toml"
+    config.write_text('[localization]\nmethod = "srp-phat"\nthreshold = 0.7\n')
     command = [args.earshotd, "--config", str(config), "--replay", str(clip), "--pace", pace,
                "--output", "none"]
     if args.extra_work:

@@ -33,6 +33,11 @@ class TempDir {
 
 void write_text(const std::filesystem::path& path, const std::string& text);
 
+// An earshotd configuration with SRP-PHAT pinned (and its threshold): for tests of the
+// daemon's machinery, whatever the shipped default method is.
+inline constexpr const char* kSrpPhatConfig =
+    "[localization]\nmethod = \"srp-phat\"\nthreshold = 0.7\n";
+
 // The hand-made frames of tests/core/evaluation_test.cpp as evaluation CSV files:
 // a has a strong wrong prediction before the right one, b an extra (third)
 // prediction, c no prediction at all (no row), d a false alarm, e one prediction for
