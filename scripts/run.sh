@@ -11,7 +11,7 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DEARSHOT_BUILD_TESTS=OFF -DEARSHOT_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build/release
 
-# systemd/earshotd.toml holds the built-in defaults (the pepper array, SRP-PHAT until
-# trained models ship); naming it keeps a machine's /etc/earshot out of the demo.
+# systemd/earshotd.toml holds the built-in defaults (the pepper array, the shipped
+# TSNN-GCCFB of models/); naming it keeps a machine's /etc/earshot out of the demo.
 build/release/daemon/earshotd --config systemd/earshotd.toml \
   --replay data/samples/pepper_one_speaker.wav

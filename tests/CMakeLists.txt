@@ -51,8 +51,12 @@ if(EARSHOT_BUILD_TESTS)
       io/capture_loop_test.cpp
       io/alsa_capture_test.cpp
       io/realtime_test.cpp
-      io/model_file_test.cpp
-      io/shipped_models_test.cpp)
+      io/model_file_test.cpp)
+    if(NOT CMAKE_CROSSCOMPILING)
+      # The shipped TSNN over three whole clips: minutes under qemu. The emulated builds
+      # check the same forward pass on the golden frames (model_file_test.cpp).
+      target_sources(earshot_io_tests PRIVATE io/shipped_models_test.cpp)
+    endif()
     target_link_libraries(earshot_io_tests PRIVATE earshot_test_support earshot::io
                                                    PkgConfig::SNDFILE GTest::gtest_main)
     earshot_target_defaults(earshot_io_tests)

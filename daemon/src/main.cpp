@@ -27,6 +27,7 @@
 #include "earshot/io/realtime.hpp"
 #include "earshot/io/replay_source.hpp"
 #include "earshot/io/localization_methods.hpp"
+#include "earshot/io/model_file.hpp"
 #include "earshot/io/systemd_notify.hpp"
 #include "earshot/version.hpp"
 
@@ -60,6 +61,11 @@ daemon::DaemonConfig load_configuration(const Arguments& args,
   }  // else: built-in defaults
   overrides.apply(config);
   daemon::validate(config);
+  // A network without a model file uses the shipped one; naming it here puts the file
+  // actually loaded into the start-up line and the status topic.
+  if (io::is_network_method(config.method) && config.model.empty()) {
+    config.model = io::shipped_model_path(io::network_of_method(config.method)).string();
+  }
   return config;
 }
 
@@ -220,7 +226,8 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
   };
   notifier.ready();  // the device (or file) is open, the method loaded, DDS up
   publish_status("running");
-  std::fprintf(stderr, "earshotd %s: %s on %s, array '%s'%s\n", kVersion, config.method.c_str(),
+  std::fprintf(stderr, "earshotd %s: %s%s%s on %s, array '%s'%s\n", kVersion,
+               config.method.c_str(), config.model.empty() ? "" : " ", config.model.c_str(),
                input->description().c_str(), array.name().c_str(),
                input->live() ? "" : (args.pace == "fast" ? ", fast" : ", real time"));
   auto last_status = Clock::now();

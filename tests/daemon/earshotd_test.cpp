@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/io/evaluation_files.hpp"
 #include "daemon/source_clip.hpp"
 #include "support/dds_isolation.hpp"
 #include "support/test_support.hpp"
@@ -75,6 +76,35 @@ CliRun run_earshotd(const std::string& arguments, const testing::TempDir& dir,
   return testing::run_program(EARSHOT_CLI, "--config " + (dir / "srp-phat.toml").string() + " " +
                                                 arguments,
                               dir, environment);
+}
+
+// The shipped default (no configuration: the TSNN-GCCFB of models/) on a real Pepper
+// recording of one speaker: the first detection within 5 degrees of the labelled azimuth
+// in at least 80 % of the labelled frames. Host only: the float network over a whole clip
+// takes minutes under qemu.
+TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "float TSNN too slow emulated";
+  testing::TempDir dir;
+  testing::write_text(dir / "defaults.toml", "");
+  const CliRun run = testing::run_program(
+      EARSHOT_CLI, "--config " + (dir / "defaults.toml").string() + " --replay " +
+                       testing::test_data("ref_one_speaker.wav").string() + " --pace fast",
+      dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("tsnn " + testing::source_tree("models/tsnn-gccfb.eshm").string()));
+  const io::GroundTruth truth = io::read_ground_truth(testing::test_data("gt_frames.csv"));
+  std::size_t labelled = 0, found = 0;
+  for (const JsonFrame& frame : parse_jsonl(run.out)) {
+    const auto t = truth.frames.find({"ref_one_speaker", frame.index});
+    if (t == truth.frames.end() || t->second.empty()) continue;
+    ++labelled;
+    if (!frame.azimuths.empty() &&
+        angular_distance_deg(frame.azimuths[0], t->second[0]) <= 5.0) {
+      ++found;
+    }
+  }
+  ASSERT_GT(labelled, 20u);
+  EXPECT_GE(found * 10, labelled * 8) << found << " of " << labelled;
 }
 
 TEST(Earshotd, FastReplayFindsTheSourceInEveryFrame) {

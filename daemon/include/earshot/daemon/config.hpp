@@ -23,11 +23,11 @@ struct DaemonConfig {
   int ring_hops = 8;               // capacity of the capture ring, in hops (power of two)
   // [localization]
   std::string array = "pepper";
-  std::string method = "srp-phat";
+  std::string method = "tsnn";  // the shipped TSNN-GCCFB (docs/ACCURACY.md)
   std::string model;   // network model file; empty = the shipped one (networks only)
   std::string noise;   // noise-only recording for gevd-music
-  // SRP-PHAT scores: 0.7 gave the best F1 on the reference clips (docs/BASELINES.md).
-  double threshold = 0.7;
+  // DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).
+  double threshold = 0.5;
   // [output]
   std::string frame_id = "earshot_array";
   std::string topic_prefix = "earshot";  // topics rt/<prefix>/detections, ...
