@@ -112,6 +112,11 @@ if(EARSHOT_BUILD_BENCHMARKS)
     target_link_libraries(earshot_${bench}_bench PRIVATE earshot::core benchmark::benchmark)
     earshot_target_defaults(earshot_${bench}_bench)
   endforeach()
+  if(EARSHOT_BUILD_IO)
+    add_executable(earshot_networks_bench bench/networks_bench.cpp)  # loads the shipped models
+    target_link_libraries(earshot_networks_bench PRIVATE earshot::io benchmark::benchmark)
+    earshot_target_defaults(earshot_networks_bench)
+  endif()
 endif()
 
 # The latency gate (tests/latency/latency_gate.py): instructions per frame of earshotd on
