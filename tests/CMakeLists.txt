@@ -62,6 +62,14 @@ if(EARSHOT_BUILD_TESTS)
     earshot_target_defaults(earshot_io_tests)
     gtest_discover_tests(earshot_io_tests DISCOVERY_TIMEOUT ${discovery_timeout}
                          PROPERTIES LABELS io)
+
+    # Its own binary: it replaces the global operator new to count allocations.
+    add_executable(earshot_allocation_tests io/no_allocation_test.cpp)
+    target_link_libraries(earshot_allocation_tests PRIVATE earshot_test_support earshot::io
+                                                           GTest::gtest_main)
+    earshot_target_defaults(earshot_allocation_tests)
+    gtest_discover_tests(earshot_allocation_tests DISCOVERY_TIMEOUT ${discovery_timeout}
+                         PROPERTIES LABELS io)
   endif()
 
   # Suites that start a real binary (through the emulator when cross-compiling).

@@ -41,9 +41,9 @@ std::vector<std::size_t> FeatureExtractor::frame_shape() const {
 }
 
 std::size_t FeatureExtractor::output_size() const {
-  std::size_t n = 1;
-  for (std::size_t d : frame_shape()) n *= d;
-  return n;
+  // Not through frame_shape(): compute() checks this every frame and must not allocate.
+  const std::size_t bands = kind_ == FeatureKind::gcc_phat ? 1 : config_.mel_bands;
+  return pairs_.size() * bands * config_.delay_count();
 }
 
 void FeatureExtractor::compute(std::span<const float> interleaved_window, std::span<float> out) {

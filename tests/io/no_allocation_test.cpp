@@ -1,0 +1,84 @@
+// No heap allocation per frame in steady state: every network method, features
+// included, runs frames under a counting global operator new (this binary only).
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <random>
+#include <vector>
+
+#include "earshot/core/baselines.hpp"
+#include "earshot/core/doa_coding.hpp"
+#include "earshot/io/model_file.hpp"
+
+// g++ 12 sees the free() in our replacement delete as mismatched with the new it inlined.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+std::atomic<std::size_t> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace earshot {
+namespace {
+
+// Allocations during three frames after a warm-up one.
+std::size_t allocations_per_three_frames(Localizer& localizer) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> dist(-0.3f, 0.3f);
+  std::vector<float> window(localizer.input_size());
+  std::vector<float> scores(kAzimuthBins);
+  for (float& s : window) s = dist(rng);
+  localizer.localize(window, scores);  // warm-up: anything made lazily happens here
+  const std::size_t before = g_allocations.load();
+  for (int frame = 0; frame < 3; ++frame) {
+    for (float& s : window) s = dist(rng);
+    localizer.localize(window, scores);
+  }
+  return g_allocations.load() - before;
+}
+
+TEST(NoAllocation, PerFrameOfEachBaselineWithWhiteNoise) {
+  for (BaselineMethod m : {BaselineMethod::srp_phat, BaselineMethod::srp_nonlin,
+                           BaselineMethod::mvdr_snr, BaselineMethod::sevd_music}) {
+    auto localizer = make_baseline(m, ArrayGeometry::pepper());
+    EXPECT_EQ(allocations_per_three_frames(*localizer), 0u) << to_string(m);
+  }
+}
+
+class NoAllocation : public ::testing::TestWithParam<NetworkArchitecture> {};
+
+TEST_P(NoAllocation, PerFrameOfANetworkMethod) {
+  auto localizer =
+      io::load_network_localizer(io::shipped_model_path(GetParam()), ArrayGeometry::pepper());
+  EXPECT_EQ(allocations_per_three_frames(*localizer), 0u);
+}
+
+TEST(NoAllocation, TheCounterSeesAnAllocation) {
+  const std::size_t before = g_allocations.load();
+  auto probe = std::make_unique<std::vector<float>>(10);
+  EXPECT_EQ(g_allocations.load() - before, 2u);  // the vector object and its buffer
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, NoAllocation,
+                         ::testing::Values(NetworkArchitecture::mlp_gcc,
+                                           NetworkArchitecture::cnn_gccfb,
+                                           NetworkArchitecture::tsnn_gccfb),
+                         [](const auto& param_info) {
+                           std::string n = to_string(param_info.param);
+                           for (char& c : n) c = c == '-' ? '_' : c;
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace earshot
