@@ -24,6 +24,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 NETWORKS = ["tsnn", "cnn", "mlp"]
+MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
 BASELINES = ["srp-phat", "srp-nonlin", "mvdr-snr", "sevd-music", "gevd-music"]
 TITLES = {"tsnn": "TSNN-GCCFB", "cnn": "CNN-GCCFB", "mlp": "MLP-GCC", "srp-phat": "SRP-PHAT",
           "srp-nonlin": "SRP-NONLIN", "mvdr-snr": "MVDR-SNR", "sevd-music": "SEVD-MUSIC",
@@ -104,23 +105,34 @@ def main():
             print(f"generating the {split} split in {directory}", file=sys.stderr)
             subprocess.run([earshot, "sim", "--spec", str(ROOT / f"data/specs/{split}.toml"),
                             "--out", str(directory)], check=True)
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    test = evaluate_set(args, methods, sorted((test_dir / "audio").glob("*.wav")),
+                        test_dir / "frames.csv", first_noise_clip(valid_dir), work,
+                        out.with_name("accuracy-pr.svg"))
+    # The authors' three reference clips: real Pepper recordings, never trained on.
+    reference = ROOT / "tests/data"
+    real = evaluate_set(args, methods, sorted(reference.glob("ref_*.wav")),
+                        reference / "gt_frames.csv", reference / "ref_noise_only.wav",
+                        work / "reference", out.with_name("accuracy-reference-pr.svg"))
+    write_report(args, methods, test, real)
+
+
+def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
+    """(known, unknown, eval text, plot) of every method on one set; CSVs cached in work."""
     work.mkdir(parents=True, exist_ok=True)
-    audio = sorted((test_dir / "audio").glob("*.wav"))
-    noise = first_noise_clip(valid_dir)
-    timing = {}
     todo = [m for m in methods if args.force or not (work / f"{m}.csv").exists()]
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(localize, earshot, m, audio, work / f"{m}.csv", noise): m
+        futures = {pool.submit(localize, args.earshot, m, audio, work / f"{m}.csv", noise): m
                    for m in todo}
         for future in concurrent.futures.as_completed(futures):
-            m = futures[future]
-            timing[m] = future.result()
-            print(f"{m}: {timing[m][0]:.0f} s ({timing[m][1]} ms per frame)", file=sys.stderr)
-    plot = pathlib.Path(args.out).with_name("accuracy-pr.svg")
-    evaluation = run([earshot, "eval", "--gt", str(test_dir / "frames.csv"), "--plot", str(plot)]
+            seconds, per_frame = future.result()
+            print(f"{futures[future]} on {ground_truth}: {seconds:.0f} s "
+                  f"({per_frame} ms per frame)", file=sys.stderr)
+    evaluation = run([args.earshot, "eval", "--gt", str(ground_truth), "--plot", str(plot)]
                      + [str(work / f"{m}.csv") for m in methods]).stdout
     known, unknown = parse_eval(evaluation)
-    write_report(args, methods, known, unknown, evaluation, plot, test_dir)
+    return known, unknown, evaluation, plot
 
 
 def goal_lines(known, unknown):
@@ -143,23 +155,29 @@ def goal_lines(known, unknown):
     return lines
 
 
-def write_report(args, methods, known, unknown, evaluation, plot, test_dir):
-    frames_line = evaluation.splitlines()[0]
-    rows = []
+def table(methods, known, unknown):
+    rows = ["| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC | AP | best F1 | precision | recall |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for m in methods:
         k, u = known.get(m), unknown.get(m)
-        if not k or not u:
-            continue
-        rows.append(f"| {TITLES[m]} | {k[0]:.2f}° | {k[1]:.3f} | {k[2]:.2f}° | {k[3]:.3f} | "
-                    f"{k[4]:.2f}° | {k[5]:.3f} | {u[0]:.3f} | {u[1]:.3f} | {u[2]:.3f} | {u[3]:.3f} |")
+        if k and u:
+            rows.append(f"| {TITLES[m]} | {k[0]:.2f}° | {k[1]:.3f} | {k[2]:.2f}° | {k[3]:.3f} | "
+                        f"{k[4]:.2f}° | {k[5]:.3f} | {u[0]:.3f} | {u[1]:.3f} | {u[2]:.3f} | "
+                        f"{u[3]:.3f} |")
+    return "\n".join(rows)
+
+
+def write_report(args, methods, test, real):
+    known, unknown, evaluation, plot = test
+    real_known, real_unknown, real_evaluation, real_plot = real
+    frames_line = evaluation.splitlines()[0]
     paper = [f"| {TITLES[m]} | " + " | ".join(f"{v:.2f}°" if i % 2 == 0 else f"{v:.2f}"
                                               for i, v in enumerate(PAPER[m])) + " |"
              for m in methods if m in PAPER]
     models = []
     for m in NETWORKS:
         if m in methods:
-            info = run([args.earshot, "model", str(ROOT / "models" /
-                                                    f"{ {'tsnn': 'tsnn-gccfb', 'cnn': 'cnn-gccfb', 'mlp': 'mlp-gcc'}[m] }.eshm")]).stdout
+            info = run([args.earshot, "model", str(ROOT / "models" / MODEL_FILES[m])]).stdout
             models.append("    " + "\n    ".join(info.strip().splitlines()))
     text = f"""# Accuracy
 
@@ -170,43 +188,58 @@ E_a = 5°; the networks are the shipped float models in `models/`; thresholds ar
 `earshot eval`, so no number below is tuned on the test split. GEVD-MUSIC's noise recording
 is the first noise-only clip of the validation split.
 
-## Known number of sources (frames with N ≥ 1) and unknown number (all frames)
+## Simulated test split: known number of sources (frames with N ≥ 1) and unknown (all frames)
 
-| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC | AP | best F1 | precision | recall |
-| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |
-{chr(10).join(rows)}
+{table(methods, known, unknown)}
 
 Precision and recall are taken at the threshold of best F1.
 
-For comparison, the paper's results with a known number of sources (real recordings of loudspeakers on Pepper, SSLR; the
-networks trained on 506 k real frames):
+For comparison, the paper's results with a known number of sources (real recordings of
+loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
 
 | method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC |
 | --- | --- | --- | --- | --- | --- | --- |
 {chr(10).join(paper)}
 
-## Goals (issue 5)
+## Goals (issue 5, on the simulated test split)
 
 {chr(10).join(goal_lines(known, unknown))}
 
-## Precision and recall (unknown number of sources)
+## Precision and recall on the simulated test split (unknown number of sources)
 
 ![precision/recall of every method on the simulated test split]({plot.name})
+
+## Real recordings: the authors' three reference clips
+
+`tests/data/ref_*.wav` (real Pepper recordings of the authors' data, 102 frames; never seen
+in training, which is simulated only). GEVD-MUSIC's noise recording is `ref_noise_only.wav`
+itself, as in `docs/BASELINES.md`, which flatters it. Three short clips: a smoke test of the
+transfer from simulation to the robot, not a benchmark.
+
+{table(methods, real_known, real_unknown)}
+
+![precision/recall of every method on the reference clips]({real_plot.name})
 
 ## The models
 
 {chr(10).join(models)}
 
-## `earshot eval` output
+## `earshot eval` output, simulated test split
 
 ```
 {evaluation.rstrip()}
+```
+
+## `earshot eval` output, reference clips
+
+```
+{real_evaluation.rstrip()}
 ```
 """
     tmp = pathlib.Path(args.out).with_suffix(".partial")
     tmp.write_text(text)
     os.replace(tmp, args.out)
-    print(f"wrote {args.out} and {plot}", file=sys.stderr)
+    print(f"wrote {args.out}, {plot} and {real_plot}", file=sys.stderr)
 
 
 if __name__ == "__main__":
