@@ -7,10 +7,12 @@
 Adam, MSE loss, mini-batches of 256 (the paper). TSNN-GCCFB trains in two steps: stage 1
 alone against the DOA likelihood of every band position, then both stages end to end.
 A checkpoint is written after every epoch to --checkpoints; --resume continues from the
-last one. The run is seeded: the same data, seed and thread count give the same model.
+last one. The exported model is the end-to-end epoch with the lowest validation loss.
+The run is seeded: the same data, seed and thread count give the same model.
 """
 
 import argparse
+import copy
 import datetime
 import pathlib
 import sys
@@ -96,6 +98,7 @@ def main():
     optimizer = torch.optim.Adam(model.parameters(), lr=args.lr)
     done = 0
     history = []
+    best = None  # (history index, model state) of the end-to-end epoch with the lowest valid loss
     checkpoints = pathlib.Path(args.checkpoints) if args.checkpoints else None
     if checkpoints:
         checkpoints.mkdir(parents=True, exist_ok=True)
@@ -105,7 +108,7 @@ def main():
             model.load_state_dict(state["model"])
             if state["phase"] == schedule[state["done"] - 1][0]:
                 optimizer.load_state_dict(state["optimizer"])
-            done, history = state["done"], state["history"]
+            done, history, best = state["done"], state["history"], state.get("best")
             print(f"resumed after {done} of {len(schedule)} epochs", file=sys.stderr)
     started = time.monotonic()
     for step in range(done, len(schedule)):
@@ -125,9 +128,11 @@ def main():
               f"{valid_loss:.5f}, MAE {numbers['mae']:.2f} deg, ACC {numbers['acc']:.3f}, "
               f"P {numbers['precision']:.3f} R {numbers['recall']:.3f} (xi 0.5)",
               file=sys.stderr, flush=True)
+        if phase == "full" and (best is None or valid_loss < history[best[0]]["valid_loss"]):
+            best = (len(history) - 1, copy.deepcopy(model.state_dict()))
         if checkpoints:
             torch.save({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
-                        "phase": phase, "done": step + 1, "history": history},
+                        "phase": phase, "done": step + 1, "history": history, "best": best},
                        checkpoints / f"{model.architecture}-last.pt")
     seconds = time.monotonic() - started
 
@@ -137,12 +142,16 @@ def main():
                 "stage1_epochs": stage1_epochs, "batch": args.batch, "learning_rate": args.lr,
                 "seed": args.seed, "train_data": str(args.train),
                 "seconds_this_run": round(seconds, 1)}
-    if history:
-        last = history[-1]
-        training["final_train_loss"] = round(float(last["train_loss"]), 5)
-        training["valid_loss"] = round(float(last["valid_loss"]), 5)
-        training.update({f"valid_{k}": round(float(last[k]), 5)
+    # Early stopping on the validation split: the end-to-end epoch with the lowest loss.
+    if best is not None:
+        model.load_state_dict(best[1])
+        chosen = history[best[0]]
+        training["exported_epoch"] = chosen["epoch"]
+        training["train_loss"] = round(float(chosen["train_loss"]), 5)
+        training["valid_loss"] = round(float(chosen["valid_loss"]), 5)
+        training.update({f"valid_{k}": round(float(chosen[k]), 5)
                          for k in ("mae", "acc", "precision", "recall")})
+        print(f"exporting epoch {chosen['epoch']} (lowest validation loss)", file=sys.stderr)
     export.export(model, args.out, name, positions, training)
     print(f"wrote {args.out} ({sum(p.numel() for p in model.parameters())} parameters)",
           file=sys.stderr)
