@@ -177,7 +177,7 @@ def write_report(args, methods, test, real):
     models = []
     for m in NETWORKS:
         if m in methods:
-            info = run([args.earshot, "model", str(ROOT / "models" / MODEL_FILES[m])]).stdout
+            info = run([args.earshot, "model", f"models/{MODEL_FILES[m]}"], cwd=ROOT).stdout
             models.append("    " + "\n    ".join(info.strip().splitlines()))
     text = f"""# Accuracy
 
