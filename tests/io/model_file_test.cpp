@@ -219,9 +219,7 @@ TEST_P(ShippedModelGolden, ForwardEqualsPyTorchWithin1e4) {
 INSTANTIATE_TEST_SUITE_P(Architectures, ShippedModelGolden,
                          ::testing::Values("mlp-gcc", "cnn-gccfb", "tsnn-gccfb"),
                          [](const auto& param_info) {
-                           std::string n = param_info.param;
-                           for (char& c : n) c = c == '-' ? '_' : c;
-                           return n;
+                           return testing::test_name(param_info.param);
                          });
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "earshot/core/baselines.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/io/model_file.hpp"
+#include "support/test_support.hpp"
 
 // g++ 12 sees the free() in our replacement delete as mismatched with the new it inlined.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -75,9 +76,7 @@ INSTANTIATE_TEST_SUITE_P(Shipped, NoAllocation,
                                            NetworkArchitecture::cnn_gccfb,
                                            NetworkArchitecture::tsnn_gccfb),
                          [](const auto& param_info) {
-                           std::string n = to_string(param_info.param);
-                           for (char& c : n) c = c == '-' ? '_' : c;
-                           return n;
+                           return testing::test_name(to_string(param_info.param));
                          });
 
 }  // namespace

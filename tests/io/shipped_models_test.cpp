@@ -84,9 +84,7 @@ TEST_P(ShippedModelOnReference, FindsTheSpeakersAndIsQuietOnNoise) {
 INSTANTIATE_TEST_SUITE_P(Tsnn, ShippedModelOnReference,
                          ::testing::Values(NetworkArchitecture::tsnn_gccfb),
                          [](const auto& param_info) {
-                           std::string n = to_string(param_info.param);
-                           for (char& c : n) c = c == '-' ? '_' : c;
-                           return n;
+                           return testing::test_name(to_string(param_info.param));
                          });
 
 }  // namespace

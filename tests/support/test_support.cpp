@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <complex>
 #include <numbers>
@@ -20,6 +21,13 @@ std::filesystem::path test_data(const std::string& name) {
 
 std::filesystem::path source_tree(const std::string& relative) {
   return std::filesystem::path(EARSHOT_SOURCE_DIR) / relative;
+}
+
+std::string test_name(std::string text) {
+  for (char& c : text) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return text;
 }
 
 TempDir::TempDir() {

@@ -16,6 +16,8 @@ namespace earshot::testing {
 
 std::filesystem::path test_data(const std::string& name);  // tests/data/<name>
 std::filesystem::path source_tree(const std::string& relative);
+// A name usable in a GoogleTest parameter name: "tsnn-gccfb" -> "tsnn_gccfb".
+std::string test_name(std::string text);
 
 // A fresh folder under $TMPDIR, removed with its contents at the end of the scope.
 class TempDir {

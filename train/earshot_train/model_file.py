@@ -8,7 +8,9 @@ Layout, little-endian:
     u32 CRC-32 (IEEE 802.3, as zlib.crc32) of every byte before it
 """
 
+import os
 import struct
+import tomllib
 import zlib
 
 import numpy as np
@@ -68,13 +70,11 @@ def write(path, metadata, tensors):
     tmp = str(path) + ".partial"
     with open(tmp, "wb") as f:
         f.write(data)
-    import os
     os.replace(tmp, path)
 
 
 def read_positions(geometry_toml):
     """(name, [[x, y, z], ...]) of an array geometry file (data/arrays/*.toml)."""
-    import tomllib
     with open(geometry_toml, "rb") as f:
         geometry = tomllib.load(f)
     return geometry["name"], [m["position"] for m in geometry["microphones"]]
