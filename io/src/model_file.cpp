@@ -19,6 +19,13 @@ constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8;
 constexpr std::size_t kChecksumBytes = 4;
 constexpr std::uint32_t kTypeFloat32 = 1;
 
+// A little-endian unsigned integer of `width` bytes at `at`.
+std::uint64_t le(const std::vector<unsigned char>& b, std::size_t at, std::size_t width) {
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i < width; ++i) v |= std::uint64_t{b[at + i]} << (8 * i);
+  return v;
+}
+
 // Little-endian fields in order; every read is bounds-checked against the body's end.
 class Reader {
  public:
@@ -28,8 +35,7 @@ class Reader {
 
   std::uint64_t uint(std::size_t width, const std::string& what) {
     need(width, what);
-    std::uint64_t value = 0;
-    for (std::size_t i = 0; i < width; ++i) value |= std::uint64_t{bytes_[at_ + i]} << (8 * i);
+    const std::uint64_t value = le(bytes_, at_, width);
     at_ += width;
     return value;
   }
@@ -69,12 +75,6 @@ std::vector<unsigned char> read_bytes(const std::filesystem::path& path) {
                                    std::istreambuf_iterator<char>());
   if (in.bad()) throw FileError(quoted(path) + ": read error");
   return bytes;
-}
-
-std::uint64_t le(const std::vector<unsigned char>& b, std::size_t at, std::size_t width) {
-  std::uint64_t v = 0;
-  for (std::size_t i = 0; i < width; ++i) v |= std::uint64_t{b[at + i]} << (8 * i);
-  return v;
 }
 
 template <typename T>

@@ -7,7 +7,6 @@ the likelihood-coded targets of DESIGN.md from the set's frames.csv.
 
 import concurrent.futures
 import csv
-import math
 import os
 import pathlib
 import subprocess
