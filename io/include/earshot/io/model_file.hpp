@@ -3,6 +3,7 @@
 // network's tensors plus what it was trained for (feature settings, array geometry),
 // behind a magic, a format version, the file's size and a CRC-32.
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
