@@ -5,7 +5,9 @@ add_library(earshot_core
   src/mel_filterbank.cpp
   src/steering_table.cpp
   src/stft.cpp
-  src/feature_kernels_scalar.cpp
+  src/isa.cpp
+  src/kernels/feature_kernels_scalar.cpp
+  src/kernels/int8_kernels_scalar.cpp
   src/feature_extractor.cpp
   src/framing.cpp
   src/doa_coding.cpp
@@ -32,3 +34,43 @@ target_include_directories(earshot_core PUBLIC
 target_link_libraries(earshot_core PUBLIC PkgConfig::FFTW3F Eigen3::Eigen)
 target_compile_features(earshot_core PUBLIC cxx_std_20)
 earshot_target_defaults(earshot_core)
+
+# SIMD kernels (docs/PERFORMANCE.md): one file per kernel family and instruction set, each
+# with its own flags; x86 builds carry all three and choose at run time (core/src/isa.cpp),
+# a toolchain may fix the list (Pepper: sse41). -ffp-contract=off everywhere: the int8
+# paths must round exactly as the scalar reference does.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|i.86)$")
+  set(earshot_default_isas sse41 avx2 avx512)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  set(earshot_default_isas neon)
+else()
+  set(earshot_default_isas "")
+endif()
+set(EARSHOT_KERNEL_ISAS "${earshot_default_isas}" CACHE STRING
+    "SIMD kernel sets to build (sse41 avx2 avx512 | neon)")
+set(earshot_isa_flags_sse41 -mssse3 -msse4.1)
+set(earshot_isa_flags_avx2 -mavx2 -mfma)
+# GCC 12's own avx512fintrin.h trips -Wmaybe-uninitialized (GCC bug 105593).
+set(earshot_isa_flags_avx512 -mavx512f -mavx512bw -mavx512vl -mavx512vnni
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+set(earshot_isa_flags_neon "")
+set_source_files_properties(src/kernels/feature_kernels_scalar.cpp
+                            src/kernels/int8_kernels_scalar.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+foreach(isa IN LISTS EARSHOT_KERNEL_ISAS)
+  if(NOT DEFINED earshot_isa_flags_${isa})
+    message(FATAL_ERROR "EARSHOT_KERNEL_ISAS: unknown instruction set '${isa}'")
+  endif()
+  string(TOUPPER ${isa} ISA)
+  set(files src/kernels/feature_kernels_${isa}.cpp src/kernels/int8_kernels_${isa}.cpp)
+  target_sources(earshot_core PRIVATE ${files})
+  set_source_files_properties(${files} PROPERTIES
+                              COMPILE_OPTIONS "${earshot_isa_flags_${isa}};-ffp-contract=off")
+  target_compile_definitions(earshot_core PRIVATE EARSHOT_KERNELS_${ISA})
+  if(isa STREQUAL "neon")
+    # sdot: built for Armv8.2, chosen only when the CPU reports it.
+    target_sources(earshot_core PRIVATE src/kernels/int8_kernels_neon_dotprod.cpp)
+    set_source_files_properties(src/kernels/int8_kernels_neon_dotprod.cpp PROPERTIES
+                                COMPILE_OPTIONS "-march=armv8.2-a+dotprod;-ffp-contract=off")
+  endif()
+endforeach()

@@ -26,6 +26,7 @@ if(EARSHOT_BUILD_TESTS)
     core/synthetic_features_test.cpp
     core/feature_robustness_test.cpp
     core/feature_kernels_test.cpp
+    core/simd_kernels_test.cpp
     core/doa_coding_test.cpp
     core/evaluation_test.cpp
     core/baselines_test.cpp

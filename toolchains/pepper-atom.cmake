@@ -18,6 +18,9 @@ include(${CMAKE_CURRENT_LIST_DIR}/debian-multiarch.cmake)
 set(CMAKE_C_FLAGS_INIT "-m32 -march=silvermont -mtune=silvermont -mfpmath=sse")
 set(CMAKE_CXX_FLAGS_INIT "-m32 -march=silvermont -mtune=silvermont -mfpmath=sse")
 
+# The target fixes the SIMD kernels: SSE4.1 only (no AVX on the Atom).
+set(EARSHOT_KERNEL_ISAS sse41 CACHE STRING "" FORCE)
+
 # NAOqi OS is older than Debian 12: carry libstdc++ and libgcc inside the binaries.
 set(EARSHOT_STATIC_RUNTIME ON CACHE BOOL "" FORCE)
 

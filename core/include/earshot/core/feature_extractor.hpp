@@ -20,7 +20,7 @@ namespace earshot {
 class FeatureExtractor {
  public:
   FeatureExtractor(const ArrayGeometry& array, const FeatureConfig& config, FeatureKind kind,
-                   const FeatureKernels& kernels = scalar_feature_kernels());
+                   const FeatureKernels& kernels = feature_kernels(default_isa()));
 
   FeatureKind kind() const { return kind_; }
   const FeatureConfig& config() const { return config_; }

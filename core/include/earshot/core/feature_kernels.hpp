@@ -1,11 +1,12 @@
 #pragma once
-// The hot loops of GCC-PHAT and GCCFB behind a table of function pointers, so that
-// per-ISA implementations (SIMD issue) can replace the scalar reference one by one.
+// The hot loops of GCC-PHAT and GCCFB behind a table of function pointers, one table per
+// instruction set (core/src/kernels/feature_kernels_<isa>.cpp), the scalar one the reference.
 // Kernels never allocate, never throw and touch only the memory they are given.
 
 #include <complex>
 #include <cstddef>
 
+#include "earshot/core/isa.hpp"
 #include "earshot/core/mel_filterbank.hpp"
 #include "earshot/core/steering_table.hpp"
 
@@ -27,5 +28,8 @@ struct FeatureKernels {
 
 // The reference implementation: plain loops, the baseline for every other ISA.
 const FeatureKernels& scalar_feature_kernels();
+// The table of an ISA (neon-dotprod shares neon's); throws std::invalid_argument when it
+// is not compiled in.
+const FeatureKernels& feature_kernels(Isa isa);
 
 }  // namespace earshot
