@@ -25,8 +25,11 @@ add_library(earshot_core
   src/fft_convolution.cpp
   src/scene.cpp
   src/voice_activity.cpp
+  src/network_tensors.cpp
   src/networks.cpp
-  src/network_localizer.cpp)
+  src/network_localizer.cpp
+  src/quantization.cpp
+  src/quantized_networks.cpp)
 add_library(earshot::core ALIAS earshot_core)
 target_include_directories(earshot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

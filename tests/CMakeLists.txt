@@ -124,6 +124,8 @@ if(EARSHOT_BUILD_BENCHMARKS)
   if(EARSHOT_BUILD_IO)
     add_executable(earshot_networks_bench bench/networks_bench.cpp)  # loads the shipped models
     target_link_libraries(earshot_networks_bench PRIVATE earshot::io benchmark::benchmark)
+    target_compile_definitions(earshot_networks_bench PRIVATE
+                               EARSHOT_TEST_DATA_DIR="${EARSHOT_TEST_DATA_DIR}")
     earshot_target_defaults(earshot_networks_bench)
   endif()
 endif()

@@ -7,6 +7,7 @@ add_executable(earshot
   listen_command.cpp
   sim_command.cpp
   model_command.cpp
+  quantize_command.cpp
   pr_plot.cpp
   progress_bar.cpp)
 target_include_directories(earshot PRIVATE ${PROJECT_BINARY_DIR}/generated

@@ -13,6 +13,7 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/framing.hpp"
+#include "earshot/core/isa.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/localization_methods.hpp"
@@ -28,6 +29,8 @@ struct LocalizeOptions {
   std::string array = "pepper";
   std::string noise;
   std::string model;
+  std::string precision = "int8";
+  std::string isa = "auto";
   std::vector<std::string> inputs;
 };
 
@@ -37,11 +40,20 @@ struct Row {
   Prediction prediction;
 };
 
+io::MethodOptions method_options(const LocalizeOptions& options) {
+  io::MethodOptions method;
+  method.model = options.model;
+  method.noise = options.noise;
+  method.network.precision = precision_from_string(options.precision);
+  method.network.isa = options.isa == "auto" ? default_isa() : usable_isa_from_string(options.isa);
+  return method;
+}
+
 void run_localize(const LocalizeOptions& options) {
   const ArrayGeometry array = io::resolve_array(options.array);
   const FeatureConfig framing;
   std::unique_ptr<Localizer> localizer =
-      io::make_localizer(options.method, array, {options.model, options.noise});
+      io::make_localizer(options.method, array, method_options(options));
   DecodeOptions decode;
   // By default list every local maximum (baseline scores are not calibrated
   // likelihoods) and let `earshot eval` sweep the threshold.
@@ -116,6 +128,14 @@ void add_localize_command(CLI::App& app) {
                   "Noise-only recording of the array, for gevd-music's noise covariance");
   cmd->add_option("--model", options->model,
                   "Network model file for tsnn, cnn, mlp (default: the shipped model)");
+  cmd->add_option("--precision", options->precision,
+                  "Network arithmetic: int8 (the quantized model) or float (the reference)")
+      ->check(CLI::IsMember({"int8", "float"}))
+      ->capture_default_str();
+  cmd->add_option("--isa", options->isa,
+                  "SIMD kernels: auto (the best here, or $EARSHOT_ISA), scalar, sse41, avx2, "
+                  "avx512, neon, neon-dotprod")
+      ->capture_default_str();
   cmd->add_option("files", options->inputs, "Audio files (48 kHz, one channel per microphone)")
       ->required();
   cmd->callback([options] { run_localize(*options); });

@@ -11,6 +11,7 @@
 #include "listen_command.hpp"
 #include "localize_command.hpp"
 #include "model_command.hpp"
+#include "quantize_command.hpp"
 #include "sim_command.hpp"
 
 int main(int argc, char** argv) {
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   earshot::tools::add_listen_command(app);
   earshot::tools::add_sim_command(app);
   earshot::tools::add_model_command(app);
+  earshot::tools::add_quantize_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

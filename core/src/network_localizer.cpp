@@ -5,9 +5,9 @@
 namespace earshot {
 
 NetworkLocalizer::NetworkLocalizer(std::unique_ptr<Network> network, const ArrayGeometry& array,
-                                   const FeatureConfig& config)
+                                   const FeatureConfig& config, const FeatureKernels& kernels)
     : network_(std::move(network)),
-      extractor_(array, config, input_kind(network_->architecture())) {
+      extractor_(array, config, input_kind(network_->architecture()), kernels) {
   features_.resize(extractor_.output_size());
   if (features_.size() != network_->input_size()) {
     throw std::invalid_argument(std::string(to_string(network_->architecture())) + " takes " +

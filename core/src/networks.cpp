@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "earshot/core/doa_coding.hpp"
+#include "network_tensors.hpp"
 
 namespace earshot {
 
@@ -31,38 +32,40 @@ FeatureKind input_kind(NetworkArchitecture architecture) {
                                                       : FeatureKind::gccfb;
 }
 
+const char* to_string(Precision precision) {
+  return precision == Precision::int8 ? "int8" : "float";
+}
+
+Precision precision_from_string(const std::string& name) {
+  if (name == "float") return Precision::float32;
+  if (name == "int8") return Precision::int8;
+  throw std::invalid_argument("unknown precision '" + name + "': expected int8 or float");
+}
+
+const std::vector<std::string>& weight_layer_names(NetworkArchitecture architecture) {
+  static const std::vector<std::string> mlp = {"fc1", "fc2", "fc3", "out"};
+  static const std::vector<std::string> cnn = {"conv1", "conv2", "conv3", "conv4", "out"};
+  static const std::vector<std::string> tsnn = {"stage1.conv", "stage1.fc1", "stage1.fc2",
+                                                "stage2.conv", "stage2.out"};
+  switch (architecture) {
+    case NetworkArchitecture::mlp_gcc: return mlp;
+    case NetworkArchitecture::cnn_gccfb: return cnn;
+    case NetworkArchitecture::tsnn_gccfb: return tsnn;
+  }
+  return tsnn;
+}
+
 namespace {
 
-constexpr std::size_t kPairs = 6;
-
-std::string shape_text(const std::vector<std::size_t>& shape) {
-  std::string text = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    text += (i ? ", " : "") + (shape[i] ? std::to_string(shape[i]) : std::string("any"));
-  }
-  return text + "]";
-}
-
-// The tensor `name`, whose shape must equal `expected` (0 = any size there).
-const Tensor& expect(const TensorMap& tensors, const std::string& name,
-                     const std::vector<std::size_t>& expected) {
-  const auto found = tensors.find(name);
-  if (found == tensors.end()) throw std::invalid_argument("tensor '" + name + "' is missing");
-  const Tensor& t = found->second;
-  bool ok = t.shape.size() == expected.size();
-  for (std::size_t i = 0; ok && i < expected.size(); ++i) {
-    ok = expected[i] == 0 || expected[i] == t.shape[i];
-  }
-  if (!ok) {
-    throw std::invalid_argument("tensor '" + name + "' has shape " + shape_text(t.shape) +
-                                ", expected " + shape_text(expected));
-  }
-  return t;
-}
+using network_detail::check_size;
+using network_detail::expect;
+using network_detail::kPairs;
+using network_detail::sigmoid;
 
 // A layer y = W x + b over `columns` input columns: the fully connected layers, and the
 // convolutions once their input is laid out as columns (im2col).
 struct Dense {
+  std::string name;
   std::size_t out = 0;
   std::size_t in = 0;
   std::vector<float> weight;  // [out][in]
@@ -73,6 +76,7 @@ struct Dense {
                     const std::vector<std::size_t>& weight_shape) {
     const Tensor& w = expect(tensors, name + ".weight", weight_shape);
     Dense layer;
+    layer.name = name;
     layer.out = w.shape[0];
     layer.in = w.values.size() / layer.out;
     layer.weight = w.values;
@@ -82,8 +86,10 @@ struct Dense {
 
   std::size_t parameters() const { return weight.size() + bias.size(); }
 
-  // x: [in][columns], y: [out][columns].
-  void apply(const float* x, std::size_t columns, float* y, bool relu) const {
+  // x: [in][columns], y: [out][columns]. `observer` (calibration) sees x first.
+  void apply(const float* x, std::size_t columns, float* y, bool relu,
+             const LayerInputObserver& observer) const {
+    if (observer) observer(name, {x, in * columns});
     for (std::size_t o = 0; o < out; ++o) {
       const float* w = weight.data() + o * in;
       float* row = y + o * columns;
@@ -111,14 +117,6 @@ struct Dense {
   }
 };
 
-float sigmoid(float v) { return 1.0f / (1.0f + std::exp(-v)); }
-
-void check_size(std::span<const float> features, std::size_t expected, const char* what) {
-  if (features.size() != expected) {
-    throw std::invalid_argument(std::string(what) + ": " + std::to_string(features.size()) +
-                                " input values, expected " + std::to_string(expected));
-  }
-}
 
 class MlpGcc final : public Network {
  public:
@@ -134,6 +132,10 @@ class MlpGcc final : public Network {
     b_.resize(widest_);
   }
   NetworkArchitecture architecture() const override { return NetworkArchitecture::mlp_gcc; }
+  Precision precision() const override { return Precision::float32; }
+  void observe_layer_inputs(LayerInputObserver observer) override {
+    observer_ = std::move(observer);
+  }
   std::size_t input_size() const override { return input_; }
   std::size_t parameter_count() const override {
     std::size_t n = 0;
@@ -146,18 +148,19 @@ class MlpGcc final : public Network {
     return n;
   }
   void forward(std::span<const float> features, std::span<float> likelihood) override {
-    check_size(features, input_, "mlp-gcc");
+    check_size(features.size(), input_, "mlp-gcc");
     const float* x = features.data();
     for (std::size_t l = 0; l + 1 < layers_.size(); ++l) {
       float* y = (l % 2 == 0 ? a_ : b_).data();
-      layers_[l].apply(x, 1, y, true);
+      layers_[l].apply(x, 1, y, true, observer_);
       x = y;
     }
-    layers_.back().apply(x, 1, likelihood.data(), false);
+    layers_.back().apply(x, 1, likelihood.data(), false, observer_);
     for (float& v : likelihood.first(kAzimuthBins)) v = sigmoid(v);
   }
 
  private:
+  LayerInputObserver observer_;
   std::size_t input_;
   std::vector<Dense> layers_;
   std::size_t widest_ = 0;
@@ -226,6 +229,10 @@ class CnnGccfb final : public Network {
     b_.resize(act);
   }
   NetworkArchitecture architecture() const override { return NetworkArchitecture::cnn_gccfb; }
+  Precision precision() const override { return Precision::float32; }
+  void observe_layer_inputs(LayerInputObserver observer) override {
+    observer_ = std::move(observer);
+  }
   std::size_t input_size() const override { return input_; }
   std::size_t parameter_count() const override {
     std::size_t n = out_.parameters();
@@ -238,19 +245,20 @@ class CnnGccfb final : public Network {
     return n;
   }
   void forward(std::span<const float> features, std::span<float> likelihood) override {
-    check_size(features, input_, "cnn-gccfb");
+    check_size(features.size(), input_, "cnn-gccfb");
     const float* x = features.data();
     for (std::size_t l = 0; l < convs_.size(); ++l) {
       float* y = (l % 2 == 0 ? a_ : b_).data();
       convs_[l].im2col(x, col_.data());
-      convs_[l].dense.apply(col_.data(), convs_[l].columns(), y, true);
+      convs_[l].dense.apply(col_.data(), convs_[l].columns(), y, true, observer_);
       x = y;
     }
-    out_.apply(x, 1, likelihood.data(), false);
+    out_.apply(x, 1, likelihood.data(), false, observer_);
     for (float& v : likelihood.first(kAzimuthBins)) v = sigmoid(v);
   }
 
  private:
+  LayerInputObserver observer_;
   std::size_t input_ = 0;
   std::vector<Conv2d> convs_;
   Dense out_;
@@ -289,6 +297,10 @@ class TsnnGccfb final : public Network {
     h3_.resize(conv2_.out * kAzimuthBins);
   }
   NetworkArchitecture architecture() const override { return NetworkArchitecture::tsnn_gccfb; }
+  Precision precision() const override { return Precision::float32; }
+  void observe_layer_inputs(LayerInputObserver observer) override {
+    observer_ = std::move(observer);
+  }
   std::size_t input_size() const override { return input_; }
   std::size_t parameter_count() const override {
     return conv1_.parameters() + fc1_.parameters() + fc2_.parameters() + conv2_.parameters() +
@@ -299,7 +311,7 @@ class TsnnGccfb final : public Network {
            (conv2_.weight.size() + out_.weight.size()) * kAzimuthBins;
   }
   void forward(std::span<const float> features, std::span<float> likelihood) override {
-    check_size(features, input_, "tsnn-gccfb");
+    check_size(features.size(), input_, "tsnn-gccfb");
     // Stage 1, one subnet per band position p: column p holds bands p..p+window-1 of
     // every pair and delay, in the weight's [pair][band][delay] order.
     const float* x = features.data();
@@ -313,9 +325,9 @@ class TsnnGccfb final : public Network {
         }
       }
     }
-    conv1_.apply(col1_.data(), positions_, h1_.data(), true);
-    fc1_.apply(h1_.data(), positions_, h2_.data(), true);
-    fc2_.apply(h2_.data(), positions_, latent_.data(), true);  // [azimuth][position]
+    conv1_.apply(col1_.data(), positions_, h1_.data(), true, observer_);
+    fc1_.apply(h1_.data(), positions_, h2_.data(), true, observer_);
+    fc2_.apply(h2_.data(), positions_, latent_.data(), true, observer_);  // [azimuth][position]
     // Stage 2, one subnet per azimuth a over azimuths a-half..a+half (circular) of every
     // band position, in the weight's [position][offset] order.
     const std::size_t half = azimuth_window_ / 2;
@@ -328,12 +340,13 @@ class TsnnGccfb final : public Network {
         }
       }
     }
-    conv2_.apply(col2_.data(), kAzimuthBins, h3_.data(), true);
-    out_.apply(h3_.data(), kAzimuthBins, likelihood.data(), false);
+    conv2_.apply(col2_.data(), kAzimuthBins, h3_.data(), true, observer_);
+    out_.apply(h3_.data(), kAzimuthBins, likelihood.data(), false, observer_);
     for (float& v : likelihood.first(kAzimuthBins)) v = sigmoid(v);
   }
 
  private:
+  LayerInputObserver observer_;
   std::size_t bands_, delays_, input_ = 0, band_window_ = 0, positions_ = 0,
                                azimuth_window_ = 0;
   Dense conv1_, fc1_, fc2_, conv2_, out_;

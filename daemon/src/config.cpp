@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 #include <variant>
 
+#include "earshot/core/isa.hpp"
 #include "earshot/io/localization_methods.hpp"
 
 namespace earshot::daemon {
@@ -38,6 +39,10 @@ const std::vector<Key>& keys() {
       {"localization", "model", &DaemonConfig::model, 0, 0, "network model file"},
       {"localization", "noise", &DaemonConfig::noise, 0, 0,
        "noise-only recording (gevd-music)"},
+      {"localization", "precision", &DaemonConfig::precision, 0, 0,
+       "network arithmetic: int8 or float"},
+      {"localization", "isa", &DaemonConfig::isa, 0, 0,
+       "SIMD kernels: auto, scalar, sse41, avx2, avx512, neon or neon-dotprod"},
       {"localization", "threshold", &DaemonConfig::threshold, 0.0, 1.0,
        "detection threshold xi"},
       {"output", "frame_id", &DaemonConfig::frame_id, 0, 0, "frame_id of the messages"},
@@ -82,6 +87,17 @@ void set_string(const Key& key, const std::string& value, DaemonConfig& config,
     for (const std::string& n : io::method_names()) list += (list.empty() ? "" : ", ") + n;
     throw ConfigError(where + "key '" + full_name(key) + "': method '" + value +
                       "', expected one of " + list);
+  }
+  if (member == &DaemonConfig::precision && value != "int8" && value != "float") {
+    throw ConfigError(where + "key '" + full_name(key) + "': precision '" + value +
+                      "', expected int8 or float");
+  }
+  if (member == &DaemonConfig::isa && value != "auto") {
+    try {
+      usable_isa_from_string(value);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(where + "key '" + full_name(key) + "': " + e.what());
+    }
   }
   if (member == &DaemonConfig::sample_format && value != "auto" && value != "S16_LE" &&
       value != "S32_LE") {

@@ -88,7 +88,12 @@ FramePipeline make_pipeline(const daemon::DaemonConfig& config, const ArrayGeome
                             const FeatureConfig& framing) {
   DecodeOptions decode;
   decode.threshold = static_cast<float>(config.threshold);
-  return FramePipeline(io::make_localizer(config.method, array, {config.model, config.noise}),
+  io::MethodOptions method;
+  method.model = config.model;
+  method.noise = config.noise;
+  method.network.precision = precision_from_string(config.precision);
+  method.network.isa = config.isa == "auto" ? default_isa() : usable_isa_from_string(config.isa);
+  return FramePipeline(io::make_localizer(config.method, array, method),
                        array.size(), framing, decode);
 }
 
@@ -119,6 +124,7 @@ io::DdsStatus status_message(const daemon::DaemonConfig& config,
   status.latency_p50_ms = static_cast<float>(stats.latency_p50_us.load()) / 1e3f;
   status.latency_p99_ms = static_cast<float>(stats.latency_p99_us.load()) / 1e3f;
   status.model = config.model.empty() ? config.method : config.method + " " + config.model;
+  if (io::is_network_method(config.method)) status.model += " (" + config.precision + ")";
   return status;
 }
 
@@ -226,8 +232,14 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
   };
   notifier.ready();  // the device (or file) is open, the method loaded, DDS up
   publish_status("running");
-  std::fprintf(stderr, "earshotd %s: %s%s%s on %s, array '%s'%s\n", kVersion,
+  const std::string kernels = std::string(", ") +
+                              (io::is_network_method(config.method) ? config.precision + " " : "") +
+                              "kernels " +
+                              to_string(config.isa == "auto" ? default_isa()
+                                                             : isa_from_string(config.isa));
+  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s\n", kVersion,
                config.method.c_str(), config.model.empty() ? "" : " ", config.model.c_str(),
+               kernels.c_str(),
                input->description().c_str(), array.name().c_str(),
                input->live() ? "" : (args.pace == "fast" ? ", fast" : ", real time"));
   auto last_status = Clock::now();

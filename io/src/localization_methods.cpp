@@ -55,7 +55,7 @@ std::unique_ptr<Localizer> make_localizer(const std::string& method, const Array
     const std::filesystem::path model =
         options.model.empty() ? shipped_model_path(architecture)
                               : std::filesystem::path(options.model);
-    std::unique_ptr<Localizer> localizer = load_network_localizer(model, array);
+    std::unique_ptr<Localizer> localizer = load_network_localizer(model, array, options.network);
     if (localizer->name() != to_string(architecture)) {
       throw FileError(quoted(model) + ": holds a " + localizer->name() + " network, not " +
                       to_string(architecture) + " (method '" + method + "')");

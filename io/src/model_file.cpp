@@ -9,6 +9,9 @@
 #include <toml++/toml.h>
 
 #include "earshot/core/network_localizer.hpp"
+#include "earshot/core/quantization.hpp"
+#include "earshot/core/quantized_networks.hpp"
+#include "earshot/io/atomic_file.hpp"
 
 namespace earshot::io {
 
@@ -17,7 +20,8 @@ namespace {
 constexpr char kMagic[8] = {'E', 'A', 'R', 'S', 'H', 'O', 'T', 'M'};
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8;
 constexpr std::size_t kChecksumBytes = 4;
-constexpr std::uint32_t kTypeFloat32 = 1;
+constexpr std::uint32_t kTypeFloat32 = static_cast<std::uint32_t>(TensorType::float32);
+constexpr std::uint32_t kTypeInt8 = static_cast<std::uint32_t>(TensorType::int8);
 
 // A little-endian unsigned integer of `width` bytes at `at`.
 std::uint64_t le(const std::vector<unsigned char>& b, std::size_t at, std::size_t width) {
@@ -52,6 +56,12 @@ class Reader {
       const std::uint32_t bits = static_cast<std::uint32_t>(uint(4, what));
       std::memcpy(&out[i], &bits, 4);
     }
+  }
+  void int8s(std::vector<std::int8_t>& out, std::size_t count, const std::string& what) {
+    need(count, what);
+    out.resize(count);
+    std::memcpy(out.data(), bytes_.data() + at_, count);
+    at_ += count;
   }
   std::size_t remaining() const { return end_ - at_; }
 
@@ -169,9 +179,9 @@ ModelFile read_model_file(const std::filesystem::path& path) {
                     " bytes, shorter than the header");
   }
   const std::uint64_t version = le(bytes, 8, 4);
-  if (version != kModelFormatVersion) {
+  if (version < 1 || version > kModelFormatVersion) {
     throw FileError(quoted(path) + ": model format version " + std::to_string(version) +
-                    ", this earshot reads version " + std::to_string(kModelFormatVersion) +
+                    ", this earshot reads versions 1 to " + std::to_string(kModelFormatVersion) +
                     " (docs/MODEL_FORMAT.md)");
   }
   const std::uint64_t declared = le(bytes, 16, 8);
@@ -200,11 +210,14 @@ ModelFile read_model_file(const std::filesystem::path& path) {
     const std::string label = "tensor " + std::to_string(t);
     std::string name = reader.text(static_cast<std::size_t>(reader.uint(4, label)), label);
     const std::uint64_t type = reader.uint(4, name);
-    if (type != kTypeFloat32) {
+    // int8 tensors (quantized models) came with version 2.
+    if (type != kTypeFloat32 && !(type == kTypeInt8 && version >= 2)) {
       throw FileError(quoted(path) + ": tensor '" + name + "' has type " +
-                      std::to_string(type) + ", expected 1 (float32)");
+                      std::to_string(type) + ", expected 1 (float32)" +
+                      (version >= 2 ? " or 2 (int8)" : ""));
     }
     Tensor tensor;
+    tensor.type = static_cast<TensorType>(type);
     const std::uint64_t rank = reader.uint(4, name);
     if (rank == 0 || rank > 8) {
       throw FileError(quoted(path) + ": tensor '" + name + "' has rank " +
@@ -220,7 +233,11 @@ ModelFile read_model_file(const std::filesystem::path& path) {
       }
       tensor.shape.push_back(static_cast<std::size_t>(dim));
     }
-    reader.floats(tensor.values, static_cast<std::size_t>(elements), "tensor '" + name + "'");
+    if (tensor.type == TensorType::int8) {
+      reader.int8s(tensor.int8s, static_cast<std::size_t>(elements), "tensor '" + name + "'");
+    } else {
+      reader.floats(tensor.values, static_cast<std::size_t>(elements), "tensor '" + name + "'");
+    }
     if (!model.tensors.emplace(name, std::move(tensor)).second) {
       throw FileError(quoted(path) + ": tensor '" + name + "' appears twice");
     }
@@ -230,6 +247,45 @@ ModelFile read_model_file(const std::filesystem::path& path) {
                     " bytes after the last tensor");
   }
   return model;
+}
+
+void write_model_file(const std::filesystem::path& path, const ModelFile& model) {
+  std::vector<unsigned char> bytes(kMagic, kMagic + sizeof kMagic);
+  auto put = [&bytes](std::uint64_t value, std::size_t width) {
+    for (std::size_t i = 0; i < width; ++i) bytes.push_back(static_cast<unsigned char>(value >> (8 * i)));
+  };
+  auto put_bytes = [&bytes](const void* data, std::size_t size) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    bytes.insert(bytes.end(), b, b + size);
+  };
+  put(kModelFormatVersion, 4);
+  put(0, 4);  // flags
+  put(0, 8);  // the file size, filled in below
+  put(model.metadata.size(), 4);
+  put_bytes(model.metadata.data(), model.metadata.size());
+  put(model.tensors.size(), 4);
+  for (const auto& [name, tensor] : model.tensors) {
+    put(name.size(), 4);
+    put_bytes(name.data(), name.size());
+    put(static_cast<std::uint32_t>(tensor.type), 4);
+    put(tensor.shape.size(), 4);
+    for (std::size_t dim : tensor.shape) put(dim, 4);
+    if (tensor.type == TensorType::int8) {
+      put_bytes(tensor.int8s.data(), tensor.int8s.size());
+    } else {
+      for (float v : tensor.values) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &v, 4);
+        put(bits, 4);
+      }
+    }
+  }
+  const std::uint64_t size = bytes.size() + kChecksumBytes;
+  for (std::size_t i = 0; i < 8; ++i) bytes[16 + i] = static_cast<unsigned char>(size >> (8 * i));
+  put(crc32(bytes.data(), bytes.size()), 4);
+  write_file_atomically(path, [&bytes](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  });
 }
 
 void check_model_matches(const ModelFile& model, const std::filesystem::path& path,
@@ -290,12 +346,23 @@ std::filesystem::path shipped_model_path(NetworkArchitecture architecture) {
 
 std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& path,
                                                   const ArrayGeometry& array,
+                                                  const NetworkOptions& options,
                                                   const FeatureConfig& features) {
   const ModelFile model = read_model_file(path);
   check_model_matches(model, path, array, features);
+  if (options.precision == Precision::int8 &&
+      !has_int8_tensors(model.architecture, model.tensors)) {
+    throw FileError(quoted(path) + ": the model has no int8 tensors: quantize it with "
+                    "`earshot quantize` or choose --precision float");
+  }
   try {
-    return std::make_unique<NetworkLocalizer>(
-        make_network(model.architecture, model.tensors, features), array, features);
+    std::unique_ptr<Network> network =
+        options.precision == Precision::int8
+            ? make_int8_network(model.architecture, model.tensors, features,
+                                int8_kernels(options.isa))
+            : make_network(model.architecture, model.tensors, features);
+    return std::make_unique<NetworkLocalizer>(std::move(network), array, features,
+                                              feature_kernels(options.isa));
   } catch (const std::invalid_argument& e) {
     throw FileError(quoted(path) + ": " + e.what());
   }

@@ -1,18 +1,30 @@
-// Per-frame cost of the shipped networks' float forward pass (the reference for the
-// int8 path), and of the whole network method (features + forward). Run:
+// Per-frame cost of the shipped networks: the float reference forward pass, the int8
+// forward pass on every instruction set this CPU runs, and the whole frame (features +
+// network + peak decoding, through FramePipeline) on a real recording, with its p50 and
+// p99 over single frames. Run (docs/PERFORMANCE.md):
 //   build/host/tests/earshot_networks_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/core/frame_pipeline.hpp"
+#include "earshot/core/isa.hpp"
 #include "earshot/core/networks.hpp"
+#include "earshot/core/quantized_networks.hpp"
+#include "earshot/io/audio_file.hpp"
 #include "earshot/io/model_file.hpp"
 
 namespace earshot {
 namespace {
+
+constexpr NetworkArchitecture kArchitectures[] = {
+    NetworkArchitecture::mlp_gcc, NetworkArchitecture::cnn_gccfb, NetworkArchitecture::tsnn_gccfb};
 
 std::vector<float> uniform(std::size_t n, float low, float high, unsigned seed) {
   std::mt19937 rng(seed);
@@ -22,9 +34,21 @@ std::vector<float> uniform(std::size_t n, float low, float high, unsigned seed) 
   return v;
 }
 
-void forward(benchmark::State& state, NetworkArchitecture architecture) {
-  const io::ModelFile model = io::read_model_file(io::shipped_model_path(architecture));
-  auto network = make_network(model.architecture, model.tensors);
+const io::ModelFile& shipped(NetworkArchitecture architecture) {
+  static std::vector<io::ModelFile> models;
+  for (const io::ModelFile& m : models) {
+    if (m.architecture == architecture) return m;
+  }
+  models.push_back(io::read_model_file(io::shipped_model_path(architecture)));
+  return models.back();
+}
+
+void forward(benchmark::State& state, NetworkArchitecture architecture, Precision precision,
+             Isa isa) {
+  const io::ModelFile& model = shipped(architecture);
+  auto network = precision == Precision::int8
+                     ? make_int8_network(model.architecture, model.tensors, {}, int8_kernels(isa))
+                     : make_network(model.architecture, model.tensors);
   const std::vector<float> features = uniform(network->input_size(), -0.2f, 0.2f, 1);
   std::vector<float> out(kAzimuthBins);
   for (auto _ : state) {
@@ -34,28 +58,81 @@ void forward(benchmark::State& state, NetworkArchitecture architecture) {
   state.counters["GMAC/s"] = benchmark::Counter(
       static_cast<double>(network->multiply_accumulates()) * 1e-9,
       benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string(to_string(architecture)) + " float forward per frame");
 }
 
-void whole_method(benchmark::State& state, NetworkArchitecture architecture) {
-  auto localizer =
-      io::load_network_localizer(io::shipped_model_path(architecture), ArrayGeometry::pepper());
-  const std::vector<float> window = uniform(localizer->input_size(), -0.3f, 0.3f, 2);
-  std::vector<float> out(kAzimuthBins);
+// Hops of ref_two_speakers.wav through the pipeline, each completing a frame; every
+// frame timed on its own for the percentiles.
+void whole_frame(benchmark::State& state, NetworkArchitecture architecture, Precision precision,
+                 Isa isa) {
+  const ArrayGeometry array = ArrayGeometry::pepper();
+  io::NetworkOptions options;
+  options.precision = precision;
+  options.isa = isa;
+  DecodeOptions decode;
+  decode.threshold = 0.5f;
+  FramePipeline pipeline(
+      io::load_network_localizer(io::shipped_model_path(architecture), array, options),
+      array.size(), {}, decode);
+  io::AudioRequirements required;
+  required.sample_rate_hz = 48000;
+  required.channels = static_cast<int>(array.size());
+  const io::AudioClip clip =
+      io::read_audio_file(std::string(EARSHOT_TEST_DATA_DIR) + "/ref_two_speakers.wav", required);
+  const std::size_t hop = pipeline.hop_samples();
+  const std::size_t hops = clip.interleaved.size() / hop;
+  FrameResult result;
+  std::uint64_t stream = 0;
+  pipeline.push_hop({clip.interleaved.data(), hop}, 0, result);  // the first half window
+  std::vector<double> seconds;
+  seconds.reserve(1 << 16);
   for (auto _ : state) {
-    localizer->localize(window, out);
-    benchmark::DoNotOptimize(out.data());
+    stream += 4096;
+    const std::size_t h = 1 + (stream / 4096 - 1) % (hops - 1);  // never hop 0 twice in a row
+    const auto start = std::chrono::steady_clock::now();
+    pipeline.push_hop({clip.interleaved.data() + h * hop, hop}, stream, result);
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    benchmark::DoNotOptimize(result.count);
   }
-  state.SetLabel(std::string(to_string(architecture)) + " features + float forward per frame");
+  std::sort(seconds.begin(), seconds.end());
+  auto percentile = [&](double p) {
+    return seconds.empty() ? 0.0 : seconds[static_cast<std::size_t>(p * double(seconds.size() - 1))];
+  };
+  state.counters["p50_ms"] = percentile(0.50) * 1e3;
+  state.counters["p99_ms"] = percentile(0.99) * 1e3;
 }
 
-BENCHMARK_CAPTURE(forward, mlp_gcc, NetworkArchitecture::mlp_gcc)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(forward, cnn_gccfb, NetworkArchitecture::cnn_gccfb)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(forward, tsnn_gccfb, NetworkArchitecture::tsnn_gccfb)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(whole_method, tsnn_gccfb, NetworkArchitecture::tsnn_gccfb)
-    ->Unit(benchmark::kMillisecond);
+void register_all() {
+  for (NetworkArchitecture a : kArchitectures) {
+    const std::string name = to_string(a);
+    benchmark::RegisterBenchmark((name + "/float").c_str(), forward, a, Precision::float32,
+                                 Isa::scalar)
+        ->Unit(benchmark::kMillisecond);
+    for (Isa isa : usable_isas()) {
+      benchmark::RegisterBenchmark((name + "/int8/" + to_string(isa)).c_str(), forward, a,
+                                   Precision::int8, isa)
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+  const NetworkArchitecture tsnn = NetworkArchitecture::tsnn_gccfb;
+  benchmark::RegisterBenchmark("whole-frame/tsnn-gccfb/float", whole_frame, tsnn,
+                               Precision::float32, best_isa())
+      ->Unit(benchmark::kMillisecond);
+  for (Isa isa : usable_isas()) {
+    benchmark::RegisterBenchmark(("whole-frame/tsnn-gccfb/int8/" + std::string(to_string(isa))).c_str(),
+                                 whole_frame, tsnn, Precision::int8, isa)
+        ->Unit(benchmark::kMillisecond);
+  }
+}
 
 }  // namespace
 }  // namespace earshot
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  earshot::register_all();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -80,7 +80,7 @@ std::string pepper_metadata(const std::string& architecture = "mlp-gcc",
 Tensor filled(std::vector<std::size_t> shape, float value) {
   std::size_t n = 1;
   for (std::size_t d : shape) n *= d;
-  return {std::move(shape), std::vector<float>(n, value)};
+  return {std::move(shape), TensorType::float32, std::vector<float>(n, value), {}};
 }
 
 // An MLP whose answer is known by hand: with every weight w and bias c,

@@ -19,9 +19,11 @@ class NetworkLocalizer final : public Localizer {
   // Throws std::invalid_argument when the network's input does not match the features
   // this array and configuration give.
   NetworkLocalizer(std::unique_ptr<Network> network, const ArrayGeometry& array,
-                   const FeatureConfig& config = {});
+                   const FeatureConfig& config = {},
+                   const FeatureKernels& kernels = feature_kernels(default_isa()));
 
   std::string name() const override { return to_string(network_->architecture()); }
+  Network& network() { return *network_; }
   std::size_t input_size() const override { return extractor_.input_size(); }
   void localize(std::span<const float> interleaved_window, std::span<float> scores) override;
 

@@ -26,6 +26,8 @@ struct DaemonConfig {
   std::string method = "tsnn";  // the shipped TSNN-GCCFB (docs/ACCURACY.md)
   std::string model;   // network model file; empty = the shipped one (networks only)
   std::string noise;   // noise-only recording for gevd-music
+  std::string precision = "int8";  // networks: int8 (quantized model) or float (reference)
+  std::string isa = "auto";        // SIMD kernels: auto (best, or $EARSHOT_ISA) or a name
   // DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).
   double threshold = 0.5;
   // [output]

@@ -9,6 +9,7 @@
 #include "earshot/core/array_geometry.hpp"
 #include "earshot/core/localizer.hpp"
 #include "earshot/core/networks.hpp"
+#include "earshot/io/model_file.hpp"
 
 namespace earshot::io {
 
@@ -22,6 +23,7 @@ NetworkArchitecture network_of_method(const std::string& name);
 struct MethodOptions {
   std::string model;        // networks: model file; empty = the shipped one
   std::string noise;        // baselines: noise-only recording (gevd-music needs it)
+  NetworkOptions network;   // networks: int8 (default) or float, and the ISA
 };
 
 // Throws FileError for a bad model or noise file, std::invalid_argument for a bad

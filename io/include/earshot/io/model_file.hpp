@@ -11,13 +11,15 @@
 
 #include "earshot/core/array_geometry.hpp"
 #include "earshot/core/feature_config.hpp"
+#include "earshot/core/isa.hpp"
 #include "earshot/core/localizer.hpp"
 #include "earshot/core/networks.hpp"
 #include "earshot/io/error.hpp"
 
 namespace earshot::io {
 
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+// 1: float32 tensors; 2: int8 tensors too (quantized models). Both are read.
+inline constexpr std::uint32_t kModelFormatVersion = 2;
 
 struct ModelFile {
   NetworkArchitecture architecture = NetworkArchitecture::tsnn_gccfb;
@@ -33,6 +35,10 @@ struct ModelFile {
 // unknown format version, a checksum mismatch (corrupt), bad metadata or tensors.
 ModelFile read_model_file(const std::filesystem::path& path);
 
+// Writes `model` (metadata and tensors as they are) in the current format version, whole
+// or not at all. Throws FileError naming the file.
+void write_model_file(const std::filesystem::path& path, const ModelFile& model);
+
 // IEEE 802.3 CRC-32 (zlib's crc32), the checksum of model files.
 std::uint32_t crc32(const unsigned char* data, std::size_t size);
 
@@ -45,9 +51,16 @@ void check_model_matches(const ModelFile& model, const std::filesystem::path& pa
 // models, then the source tree's models/. Throws FileError listing where it looked.
 std::filesystem::path shipped_model_path(NetworkArchitecture architecture);
 
-// read + check + build: the network as a localization method for this array.
+struct NetworkOptions {
+  Precision precision = Precision::int8;
+  Isa isa = default_isa();  // for the features and the int8 kernels
+};
+
+// read + check + build: the network as a localization method for this array. int8 needs
+// a quantized model (`earshot quantize`); FileError says so otherwise.
 std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& path,
                                                   const ArrayGeometry& array,
+                                                  const NetworkOptions& options = {},
                                                   const FeatureConfig& features = {});
 
 }  // namespace earshot::io
