@@ -8,6 +8,7 @@ add_library(earshot_core
   src/isa.cpp
   src/kernels/feature_kernels_scalar.cpp
   src/kernels/int8_kernels_scalar.cpp
+  src/kernels/float_kernels_scalar.cpp
   src/feature_extractor.cpp
   src/framing.cpp
   src/doa_coding.cpp
@@ -40,8 +41,8 @@ earshot_target_defaults(earshot_core)
 
 # SIMD kernels (docs/PERFORMANCE.md): one file per kernel family and instruction set, each
 # with its own flags; x86 builds carry all three and choose at run time (core/src/isa.cpp),
-# a toolchain may fix the list (Pepper: sse41). -ffp-contract=off everywhere: the int8
-# paths must round exactly as the scalar reference does.
+# a toolchain may fix the list (Pepper: sse41). -ffp-contract=off for the feature and int8
+# files: the int8 paths must round exactly as the scalar reference does.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|i.86)$")
   set(earshot_default_isas sse41 avx2 avx512)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
@@ -66,9 +67,12 @@ foreach(isa IN LISTS EARSHOT_KERNEL_ISAS)
   endif()
   string(TOUPPER ${isa} ISA)
   set(files src/kernels/feature_kernels_${isa}.cpp src/kernels/int8_kernels_${isa}.cpp)
-  target_sources(earshot_core PRIVATE ${files})
+  target_sources(earshot_core PRIVATE ${files} src/kernels/float_kernels_${isa}.cpp)
   set_source_files_properties(${files} PROPERTIES
                               COMPILE_OPTIONS "${earshot_isa_flags_${isa}};-ffp-contract=off")
+  # The float layers may fuse multiply and add: they are compared with a tolerance.
+  set_source_files_properties(src/kernels/float_kernels_${isa}.cpp PROPERTIES
+                              COMPILE_OPTIONS "${earshot_isa_flags_${isa}}")
   target_compile_definitions(earshot_core PRIVATE EARSHOT_KERNELS_${ISA})
   if(isa STREQUAL "neon")
     # sdot: built for Armv8.2, chosen only when the CPU reports it.

@@ -23,12 +23,14 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-NETWORKS = ["tsnn", "cnn", "mlp"]
+NETWORKS = ["tsnn", "cnn", "mlp"]  # int8, the default precision
+FLOAT_NETWORKS = [f"{m}-float" for m in NETWORKS]  # the float reference of the same models
 MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
 BASELINES = ["srp-phat", "srp-nonlin", "mvdr-snr", "sevd-music", "gevd-music"]
 TITLES = {"tsnn": "TSNN-GCCFB", "cnn": "CNN-GCCFB", "mlp": "MLP-GCC", "srp-phat": "SRP-PHAT",
           "srp-nonlin": "SRP-NONLIN", "mvdr-snr": "MVDR-SNR", "sevd-music": "SEVD-MUSIC",
-          "gevd-music": "GEVD-MUSIC"}
+          "gevd-music": "GEVD-MUSIC", "tsnn-float": "TSNN-GCCFB (float)",
+          "cnn-float": "CNN-GCCFB (float)", "mlp-float": "MLP-GCC (float)"}
 # The paper's table of results with a known number of sources, loudspeaker test set
 # (overall MAE/ACC, N = 1, N = 2), copied from docs/paper-he-motlicek-odobez-icra2018.tex.
 PAPER = {"mlp": (4.89, 0.92, 4.18, 0.94, 9.21, 0.77), "cnn": (4.80, 0.90, 4.11, 0.93, 9.06, 0.73),
@@ -57,7 +59,10 @@ def first_noise_clip(valid_dir):
 
 
 def localize(earshot, method, audio, out, noise):
-    command = [earshot, "localize", "--method", method]
+    if method.endswith("-float"):
+        command = [earshot, "localize", "--method", method[:-len("-float")], "--precision", "float"]
+    else:
+        command = [earshot, "localize", "--method", method]
     if method == "gevd-music":
         command += ["--noise", str(noise)]
     started = time.monotonic()
@@ -95,7 +100,7 @@ def main():
     parser.add_argument("--out", default=str(ROOT / "docs/ACCURACY.md"))
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--force", action="store_true", help="recompute every method")
-    parser.add_argument("--methods", default=",".join(NETWORKS + BASELINES))
+    parser.add_argument("--methods", default=",".join(NETWORKS + FLOAT_NETWORKS + BASELINES))
     args = parser.parse_args()
     earshot = args.earshot
     test_dir, valid_dir, work = pathlib.Path(args.set), pathlib.Path(args.valid), pathlib.Path(args.work)
@@ -115,7 +120,8 @@ def main():
     real = evaluate_set(args, methods, sorted(reference.glob("ref_*.wav")),
                         reference / "gt_frames.csv", reference / "ref_noise_only.wav",
                         work / "reference", out.with_name("accuracy-reference-pr.svg"))
-    write_report(args, methods, test, real)
+    differences = likelihood_differences(args, methods, test_dir)
+    write_report(args, methods, test, real, differences)
 
 
 def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
@@ -133,6 +139,37 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
                      + [str(work / f"{m}.csv") for m in methods]).stdout
     known, unknown = parse_eval(evaluation)
     return known, unknown, evaluation, plot
+
+
+def likelihood_differences(args, methods, test_dir):
+    """network -> `earshot model --int8-vs-float` line over every test frame."""
+    lines = {}
+    for m in NETWORKS:
+        if m in methods and f"{m}-float" in methods:
+            out = run([args.earshot, "model", str(ROOT / "models" / MODEL_FILES[m]),
+                       "--int8-vs-float", str(test_dir / "audio")]).stdout
+            found = re.search(r"int8 vs float: .*", out)
+            lines[m] = found.group(0) if found else "?"
+            print(f"{m}: {lines[m]}", file=sys.stderr)
+    return lines
+
+
+def int8_lines(known, differences):
+    rows = ["| network | MAE int8 | MAE float | Δ MAE | ACC int8 | ACC float | Δ ACC | largest / mean Δ likelihood |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    goals = []
+    for m in NETWORKS:
+        f = f"{m}-float"
+        if m in known and f in known:
+            d_mae, d_acc = known[m][0] - known[f][0], known[m][1] - known[f][1]
+            found = re.search(r"largest ([0-9.]+) .*mean ([0-9.]+)", differences.get(m, ""))
+            likelihood = f"{found.group(1)} / {found.group(2)}" if found else "?"
+            rows.append(f"| {TITLES[m]} | {known[m][0]:.2f}° | {known[f][0]:.2f}° | {d_mae:+.2f}° | "
+                        f"{known[m][1]:.3f} | {known[f][1]:.3f} | {d_acc:+.3f} | {likelihood} |")
+            ok = abs(d_mae) <= 0.3 and abs(d_acc) <= 0.01
+            goals.append(f"- {'met' if ok else '**missed**'}: {TITLES[m]} int8 within 0.3° MAE "
+                         f"and 0.01 ACC of float: {d_mae:+.2f}°, {d_acc:+.3f}")
+    return "\n".join(rows), "\n".join(goals)
 
 
 def goal_lines(known, unknown):
@@ -167,13 +204,14 @@ def table(methods, known, unknown):
     return "\n".join(rows)
 
 
-def write_report(args, methods, test, real):
+def write_report(args, methods, test, real, differences):
     known, unknown, evaluation, plot = test
     real_known, real_unknown, real_evaluation, real_plot = real
     frames_line = evaluation.splitlines()[0]
     paper = [f"| {TITLES[m]} | " + " | ".join(f"{v:.2f}°" if i % 2 == 0 else f"{v:.2f}"
                                               for i, v in enumerate(PAPER[m])) + " |"
              for m in methods if m in PAPER]
+    int8_table, int8_goals = int8_lines(known, differences)
     models = []
     for m in NETWORKS:
         if m in methods:
@@ -184,7 +222,8 @@ def write_report(args, methods, test, real):
 Generated by `/usr/bin/python3 scripts/accuracy_report.py` on {datetime.date.today().isoformat()}
 (do not edit by hand). Test data: the simulated test split, `data/specs/test.toml` (speakers,
 voices, texts and seed apart from the training split). {frames_line.split(': ', 1)[1]}.
-E_a = 5°; the networks are the shipped float models in `models/`; thresholds are swept by
+E_a = 5°; the networks are the shipped models in `models/`, in int8 (the default precision,
+`docs/QUANTIZATION.md`) and as the float reference; thresholds are swept by
 `earshot eval`, so no number below is tuned on the test split. GEVD-MUSIC's noise recording
 is the first noise-only clip of the validation split.
 
@@ -204,6 +243,16 @@ loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
 ## Goals (issue 5, on the simulated test split)
 
 {chr(10).join(goal_lines(known, unknown))}
+
+## int8 versus float (issue 6, simulated test split)
+
+The same shipped models run in int8 and in float over every test frame (known number of
+sources for MAE and ACC; the likelihood difference from `earshot model --int8-vs-float`
+over all 360 bins of every frame):
+
+{int8_table}
+
+{int8_goals}
 
 ## Precision and recall on the simulated test split (unknown number of sources)
 

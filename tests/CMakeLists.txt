@@ -52,7 +52,9 @@ if(EARSHOT_BUILD_TESTS)
       io/capture_loop_test.cpp
       io/alsa_capture_test.cpp
       io/realtime_test.cpp
-      io/model_file_test.cpp)
+      io/model_file_test.cpp
+      io/quantized_models_test.cpp
+      io/simd_real_input_test.cpp)
     if(NOT CMAKE_CROSSCOMPILING)
       # The shipped TSNN over three whole clips: minutes under qemu. The emulated builds
       # check the same forward pass on the golden frames (model_file_test.cpp).

@@ -8,6 +8,7 @@ add_executable(earshot
   sim_command.cpp
   model_command.cpp
   quantize_command.cpp
+  recording_frames.cpp
   pr_plot.cpp
   progress_bar.cpp)
 target_include_directories(earshot PRIVATE ${PROJECT_BINARY_DIR}/generated

@@ -6,11 +6,17 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/core/feature_extractor.hpp"
+#include "earshot/core/quantization.hpp"
+#include "earshot/core/quantized_networks.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/model_file.hpp"
 #include "earshot/io/npy_file.hpp"
+#include "progress_bar.hpp"
+#include "recording_frames.hpp"
 
 namespace earshot::tools {
 
@@ -21,7 +27,48 @@ struct ModelOptions {
   std::string array = "pepper";
   std::string golden;
   double tolerance = 1e-4;
+  std::vector<std::string> compare;  // recordings for --int8-vs-float
+  std::size_t max_frames = 0;
 };
+
+// The largest and mean |int8 - float| likelihood over every frame of the recordings.
+void int8_vs_float(const io::ModelFile& model, const ArrayGeometry& array,
+                   const ModelOptions& options) {
+  if (!has_int8_tensors(model.architecture, model.tensors)) {
+    throw io::FileError("'" + options.path + "': the model has no int8 tensors (earshot quantize)");
+  }
+  const FeatureConfig features;
+  const RecordingFrames frames(options.compare, array, features, options.max_frames);
+  FeatureExtractor extractor(array, features, model.feature_kind);
+  auto reference = make_network(model.architecture, model.tensors, features);
+  auto quantized = make_int8_network(model.architecture, model.tensors, features);
+  std::vector<float> x(extractor.output_size()), y(kAzimuthBins), y8(kAzimuthBins);
+  double largest = 0.0, total = 0.0;
+  std::size_t where = 0, azimuth = 0;
+  ProgressBar progress("int8 vs float", frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    extractor.compute(frames.window(i), x);
+    reference->forward(x, y);
+    quantized->forward(x, y8);
+    for (std::size_t a = 0; a < kAzimuthBins; ++a) {
+      const double d = std::abs(static_cast<double>(y8[a]) - y[a]);
+      total += d;
+      if (d > largest) {
+        largest = d;
+        where = i;
+        azimuth = a;
+      }
+    }
+    progress.update(i + 1);
+  }
+  progress.finish();
+  const double count = static_cast<double>(frames.size() * kAzimuthBins);
+  std::printf("int8 vs float: %zu frames of %zu file(s); likelihood difference largest %.4f "
+              "(%s, azimuth %zu), mean %.5f\n",
+              frames.size(), frames.file_count(), largest,
+              frames.size() ? frames.describe(where).c_str() : "-", azimuth,
+              count > 0 ? total / count : 0.0);
+}
 
 // The largest |C++ - PyTorch| over the golden frames.
 double golden_difference(Network& network, const std::string& prefix) {
@@ -57,6 +104,9 @@ int run_model(const ModelOptions& options) {
               model.array_name.c_str(), model.positions.size());
   std::printf("  %zu parameters, %.1f M multiply-accumulates per frame\n",
               network->parameter_count(), static_cast<double>(network->multiply_accumulates()) / 1e6);
+  std::printf("  int8 tensors: %s\n", has_int8_tensors(model.architecture, model.tensors)
+                                          ? "yes (the default precision)"
+                                          : "no (float only: `earshot quantize` adds them)");
   const std::string::size_type training = model.metadata.find("[training]");
   if (training != std::string::npos) {
     std::string text = model.metadata.substr(training);
@@ -65,6 +115,7 @@ int run_model(const ModelOptions& options) {
       std::printf("  %s\n", text.substr(at, end - at).c_str());
     }
   }
+  if (!options.compare.empty()) int8_vs_float(model, array, options);
   if (!options.golden.empty() && golden_difference(*network, options.golden) > options.tolerance) {
     std::fprintf(stderr, "earshot model: the C++ forward pass differs from PyTorch's by more "
                          "than %g\n", options.tolerance);
@@ -86,6 +137,12 @@ void add_model_command(CLI::App& app) {
   cmd->add_option("--golden", options->golden,
                   "PREFIX of PREFIX-input.npy and PREFIX-output.npy (train/train.py --golden)");
   cmd->add_option("--tolerance", options->tolerance, "Largest allowed difference")
+      ->capture_default_str();
+  cmd->add_option("--int8-vs-float", options->compare,
+                  "Recordings (WAV files or folders): report the largest and mean difference "
+                  "between the int8 and float likelihoods over all their frames");
+  cmd->add_option("--max-frames", options->max_frames,
+                  "With --int8-vs-float: at most this many frames, spread evenly (0: all)")
       ->capture_default_str();
   cmd->callback([options] {
     if (const int code = run_model(*options); code != 0) throw CLI::RuntimeError(code);

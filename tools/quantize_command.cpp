@@ -11,13 +11,12 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/feature_extractor.hpp"
-#include "earshot/core/framing.hpp"
 #include "earshot/core/quantization.hpp"
 #include "earshot/core/quantized_networks.hpp"
-#include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/model_file.hpp"
 #include "progress_bar.hpp"
+#include "recording_frames.hpp"
 
 namespace earshot::tools {
 
@@ -31,37 +30,11 @@ struct QuantizeOptions {
   std::size_t max_frames = 4000;
 };
 
-// Every .wav under the given files and folders, sorted within each folder.
-std::vector<std::filesystem::path> calibration_files(const std::vector<std::string>& inputs) {
-  std::vector<std::filesystem::path> files;
-  for (const std::string& input : inputs) {
-    if (std::filesystem::is_directory(input)) {
-      std::vector<std::filesystem::path> found;
-      for (const auto& entry : std::filesystem::recursive_directory_iterator(input)) {
-        if (entry.is_regular_file() && entry.path().extension() == ".wav") found.push_back(entry.path());
-      }
-      if (found.empty()) throw io::FileError("'" + input + "': no .wav files in this folder");
-      std::sort(found.begin(), found.end());
-      files.insert(files.end(), found.begin(), found.end());
-    } else if (std::filesystem::is_regular_file(input)) {
-      files.emplace_back(input);
-    } else {
-      throw io::FileError("'" + input + "': no such file or folder");
-    }
-  }
-  return files;
-}
-
 // The metadata without a [quantization] table an earlier run appended.
 std::string without_quantization(const std::string& metadata) {
   const std::string::size_type at = metadata.find("\n[quantization]");
   return at == std::string::npos ? metadata : metadata.substr(0, at + 1);
 }
-
-struct Frame {
-  std::size_t clip;
-  std::size_t index;
-};
 
 void run_quantize(const QuantizeOptions& options) {
   io::ModelFile model = io::read_model_file(options.model);
@@ -73,41 +46,15 @@ void run_quantize(const QuantizeOptions& options) {
   }
   std::unique_ptr<Network> network = make_network(model.architecture, model.tensors, features);
 
-  io::AudioRequirements required;
-  required.sample_rate_hz = features.sample_rate_hz;
-  required.channels = static_cast<int>(array.size());
-  required.min_frames = features.window;
-  std::vector<io::AudioClip> clips;
-  std::vector<Frame> frames;
-  for (const std::filesystem::path& file : calibration_files(options.calibration)) {
-    clips.push_back(io::read_audio_file(file, required));
-    for (std::size_t f = 0; f < frame_count(clips.back().frames, features); ++f) {
-      frames.push_back({clips.size() - 1, f});
-    }
-  }
-  // At most max_frames, spread evenly over the whole set.
-  if (frames.size() > options.max_frames) {
-    std::vector<Frame> kept;
-    for (std::size_t i = 0; i < options.max_frames; ++i) {
-      kept.push_back(frames[i * frames.size() / options.max_frames]);
-    }
-    frames = std::move(kept);
-  }
-
+  const RecordingFrames frames(options.calibration, array, features, options.max_frames);
   FeatureExtractor extractor(array, features, model.feature_kind, scalar_feature_kernels());
   std::vector<float> x(extractor.output_size());
   std::vector<float> y(kAzimuthBins);
-  auto features_of = [&](const Frame& frame) {
-    const io::AudioClip& clip = clips[frame.clip];
-    extractor.compute({clip.interleaved.data() + frame_start(frame.index, features) * array.size(),
-                       extractor.input_size()},
-                      x);
-  };
   ActivationRanges ranges(*network);
   {
     ProgressBar progress("calibrating", frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      features_of(frames[i]);
+      extractor.compute(frames.window(i), x);
       network->forward(x, y);
       progress.update(i + 1);
     }
@@ -125,7 +72,7 @@ void run_quantize(const QuantizeOptions& options) {
   {
     ProgressBar progress("checking int8", frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
-      features_of(frames[i]);
+      extractor.compute(frames.window(i), x);
       network->forward(x, y);
       quantized->forward(x, y8);
       for (std::size_t a = 0; a < kAzimuthBins; ++a) {
@@ -136,7 +83,7 @@ void run_quantize(const QuantizeOptions& options) {
       progress.update(i + 1);
     }
   }
-  const double mean = frames.empty() ? 0.0 : total / static_cast<double>(frames.size() * kAzimuthBins);
+  const double mean = frames.size() == 0 ? 0.0 : total / static_cast<double>(frames.size() * kAzimuthBins);
 
   std::string sets;
   for (const std::string& c : options.calibration) {
@@ -157,7 +104,7 @@ void run_quantize(const QuantizeOptions& options) {
   io::write_model_file(options.out, model);
   std::printf("%s: %s quantized on %zu frames of %zu file(s); int8 vs float likelihood: largest "
               "difference %.4f, mean %.5f\n",
-              options.out.c_str(), to_string(model.architecture), frames.size(), clips.size(),
+              options.out.c_str(), to_string(model.architecture), frames.size(), frames.file_count(),
               largest, mean);
 }
 

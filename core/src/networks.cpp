@@ -70,13 +70,15 @@ struct Dense {
   std::size_t in = 0;
   std::vector<float> weight;  // [out][in]
   std::vector<float> bias;    // [out]
+  const FloatKernels* kernels = nullptr;
 
   // weight shape [out, trailing...] with the trailing dims flattened into `in`.
   static Dense from(const TensorMap& tensors, const std::string& name,
-                    const std::vector<std::size_t>& weight_shape) {
+                    const std::vector<std::size_t>& weight_shape, const FloatKernels& k) {
     const Tensor& w = expect(tensors, name + ".weight", weight_shape);
     Dense layer;
     layer.name = name;
+    layer.kernels = &k;
     layer.out = w.shape[0];
     layer.in = w.values.size() / layer.out;
     layer.weight = w.values;
@@ -90,43 +92,19 @@ struct Dense {
   void apply(const float* x, std::size_t columns, float* y, bool relu,
              const LayerInputObserver& observer) const {
     if (observer) observer(name, {x, in * columns});
-    for (std::size_t o = 0; o < out; ++o) {
-      const float* w = weight.data() + o * in;
-      float* row = y + o * columns;
-      if (columns == 1) {
-        // Four partial sums: independent chains the compiler can pipeline.
-        float s[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        std::size_t k = 0;
-        for (; k + 4 <= in; k += 4) {
-          for (std::size_t j = 0; j < 4; ++j) s[j] += w[k + j] * x[k + j];
-        }
-        for (; k < in; ++k) s[0] += w[k] * x[k];
-        row[0] = bias[o] + ((s[0] + s[1]) + (s[2] + s[3]));
-      } else {
-        std::fill(row, row + columns, bias[o]);
-        for (std::size_t k = 0; k < in; ++k) {
-          const float wk = w[k];
-          const float* xk = x + k * columns;
-          for (std::size_t n = 0; n < columns; ++n) row[n] += wk * xk[n];
-        }
-      }
-      if (relu) {
-        for (std::size_t n = 0; n < columns; ++n) row[n] = std::max(row[n], 0.0f);
-      }
-    }
+    kernels->dense(weight.data(), bias.data(), out, in, x, columns, y, relu);
   }
 };
 
-
 class MlpGcc final : public Network {
  public:
-  MlpGcc(const TensorMap& tensors, const FeatureConfig& features)
+  MlpGcc(const TensorMap& tensors, const FeatureConfig& features, const FloatKernels& k)
       : input_(kPairs * features.delay_count()) {
-    layers_.push_back(Dense::from(tensors, "fc1", {0, input_}));
+    layers_.push_back(Dense::from(tensors, "fc1", {0, input_}, k));
     for (const char* name : {"fc2", "fc3"}) {
-      layers_.push_back(Dense::from(tensors, name, {0, layers_.back().out}));
+      layers_.push_back(Dense::from(tensors, name, {0, layers_.back().out}, k));
     }
-    layers_.push_back(Dense::from(tensors, "out", {kAzimuthBins, layers_.back().out}));
+    layers_.push_back(Dense::from(tensors, "out", {kAzimuthBins, layers_.back().out}, k));
     for (const Dense& d : layers_) widest_ = std::max(widest_, d.out);
     a_.resize(widest_);
     b_.resize(widest_);
@@ -173,9 +151,10 @@ struct Conv2d {
   Dense dense;
   std::size_t channels, height, width, kernel, stride, pad, out_height, out_width;
 
-  Conv2d(const TensorMap& tensors, const std::string& name, std::size_t c, std::size_t h,
+  Conv2d(const TensorMap& tensors, const std::string& name, const FloatKernels& kernels,
+         std::size_t c, std::size_t h,
          std::size_t w, std::size_t k, std::size_t s, std::size_t p)
-      : dense(Dense::from(tensors, name, {0, c, k, k})), channels(c), height(h), width(w),
+      : dense(Dense::from(tensors, name, {0, c, k, k}, kernels)), channels(c), height(h), width(w),
         kernel(k), stride(s), pad(p), out_height((h + 2 * p - k) / s + 1),
         out_width((w + 2 * p - k) / s + 1) {}
 
@@ -209,16 +188,16 @@ struct Conv2d {
 
 class CnnGccfb final : public Network {
  public:
-  CnnGccfb(const TensorMap& tensors, const FeatureConfig& features) {
+  CnnGccfb(const TensorMap& tensors, const FeatureConfig& features, const FloatKernels& k) {
     std::size_t c = kPairs, h = features.mel_bands, w = features.delay_count();
     input_ = c * h * w;
     for (const char* name : {"conv1", "conv2", "conv3", "conv4"}) {
-      convs_.emplace_back(tensors, name, c, h, w, 5, 2, 2);
+      convs_.emplace_back(tensors, name, k, c, h, w, 5, 2, 2);
       c = convs_.back().dense.out;
       h = convs_.back().out_height;
       w = convs_.back().out_width;
     }
-    out_ = Dense::from(tensors, "out", {kAzimuthBins, c * h * w});
+    out_ = Dense::from(tensors, "out", {kAzimuthBins, c * h * w}, k);
     std::size_t col = 0, act = 0;
     for (const Conv2d& conv : convs_) {
       col = std::max(col, conv.dense.in * conv.columns());
@@ -267,7 +246,7 @@ class CnnGccfb final : public Network {
 
 class TsnnGccfb final : public Network {
  public:
-  TsnnGccfb(const TensorMap& tensors, const FeatureConfig& features)
+  TsnnGccfb(const TensorMap& tensors, const FeatureConfig& features, const FloatKernels& k)
       : bands_(features.mel_bands), delays_(features.delay_count()) {
     input_ = kPairs * bands_ * delays_;
     const Tensor& w = expect(tensors, "stage1.conv.weight", {0, kPairs, 0, delays_});
@@ -278,17 +257,17 @@ class TsnnGccfb final : public Network {
                                   std::to_string(bands_) + " bands");
     }
     positions_ = bands_ - band_window_ + 1;
-    conv1_ = Dense::from(tensors, "stage1.conv", {0, kPairs, band_window_, delays_});
-    fc1_ = Dense::from(tensors, "stage1.fc1", {0, conv1_.out});
-    fc2_ = Dense::from(tensors, "stage1.fc2", {kAzimuthBins, fc1_.out});
+    conv1_ = Dense::from(tensors, "stage1.conv", {0, kPairs, band_window_, delays_}, k);
+    fc1_ = Dense::from(tensors, "stage1.fc1", {0, conv1_.out}, k);
+    fc2_ = Dense::from(tensors, "stage1.fc2", {kAzimuthBins, fc1_.out}, k);
     const Tensor& w2 = expect(tensors, "stage2.conv.weight", {0, positions_, 0});
     azimuth_window_ = w2.shape[2];
     if (azimuth_window_ % 2 == 0 || azimuth_window_ > kAzimuthBins) {
       throw std::invalid_argument("tensor 'stage2.conv.weight': the azimuth window must be "
                                   "odd and at most 360, not " + std::to_string(azimuth_window_));
     }
-    conv2_ = Dense::from(tensors, "stage2.conv", {0, positions_, azimuth_window_});
-    out_ = Dense::from(tensors, "stage2.out", {1, conv2_.out});
+    conv2_ = Dense::from(tensors, "stage2.conv", {0, positions_, azimuth_window_}, k);
+    out_ = Dense::from(tensors, "stage2.out", {1, conv2_.out}, k);
     col1_.resize(conv1_.in * positions_);
     h1_.resize(conv1_.out * positions_);
     h2_.resize(fc1_.out * positions_);
@@ -356,11 +335,12 @@ class TsnnGccfb final : public Network {
 }  // namespace
 
 std::unique_ptr<Network> make_network(NetworkArchitecture architecture,
-                                      const TensorMap& tensors, const FeatureConfig& features) {
+                                      const TensorMap& tensors, const FeatureConfig& features,
+                                      const FloatKernels& kernels) {
   switch (architecture) {
-    case NetworkArchitecture::mlp_gcc: return std::make_unique<MlpGcc>(tensors, features);
-    case NetworkArchitecture::cnn_gccfb: return std::make_unique<CnnGccfb>(tensors, features);
-    case NetworkArchitecture::tsnn_gccfb: return std::make_unique<TsnnGccfb>(tensors, features);
+    case NetworkArchitecture::mlp_gcc: return std::make_unique<MlpGcc>(tensors, features, kernels);
+    case NetworkArchitecture::cnn_gccfb: return std::make_unique<CnnGccfb>(tensors, features, kernels);
+    case NetworkArchitecture::tsnn_gccfb: return std::make_unique<TsnnGccfb>(tensors, features, kernels);
   }
   throw std::invalid_argument("unknown network architecture");
 }

@@ -43,10 +43,11 @@ TensorMap quantize_tensors(NetworkArchitecture architecture, const TensorMap& te
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const std::string& layer = layers[l];
     const auto range = largest_input.find(layer);
-    if (range == largest_input.end() || !std::isfinite(range->second) || range->second <= 0.0f) {
-      throw std::invalid_argument("calibration: layer '" + layer +
-                                  "' saw no nonzero finite input (is the calibration set silent?)");
+    if (range == largest_input.end() || !std::isfinite(range->second) || range->second < 0.0f) {
+      throw std::invalid_argument("calibration: no finite input range for layer '" + layer + "'");
     }
+    // A layer that only ever saw zeros (a dead ReLU layer) can take any step: 1 / steps.
+    const float largest_in = range->second > 0.0f ? range->second : 1.0f;
     const auto found = tensors.find(layer + ".weight");
     if (found == tensors.end() || found->second.type != TensorType::float32 ||
         found->second.shape.empty() || found->second.values.empty()) {
@@ -78,7 +79,7 @@ TensorMap quantize_tensors(NetworkArchitecture architecture, const TensorMap& te
     quantized.emplace(layer + ".weight_int8", std::move(q));
     quantized.emplace(layer + ".weight_scale", std::move(scale));
     quantized.emplace(layer + ".input_scale",
-                      Tensor{{1}, TensorType::float32, {range->second / static_cast<float>(steps)}, {}});
+                      Tensor{{1}, TensorType::float32, {largest_in / static_cast<float>(steps)}, {}});
   }
   return quantized;
 }

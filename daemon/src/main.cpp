@@ -232,16 +232,14 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
   };
   notifier.ready();  // the device (or file) is open, the method loaded, DDS up
   publish_status("running");
-  const std::string kernels = std::string(", ") +
-                              (io::is_network_method(config.method) ? config.precision + " " : "") +
-                              "kernels " +
-                              to_string(config.isa == "auto" ? default_isa()
-                                                             : isa_from_string(config.isa));
-  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s\n", kVersion,
+  const std::string precision =
+      io::is_network_method(config.method) ? " (" + config.precision + ")" : "";
+  const Isa kernels = config.isa == "auto" ? default_isa() : isa_from_string(config.isa);
+  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s\n", kVersion,
                config.method.c_str(), config.model.empty() ? "" : " ", config.model.c_str(),
-               kernels.c_str(),
-               input->description().c_str(), array.name().c_str(),
-               input->live() ? "" : (args.pace == "fast" ? ", fast" : ", real time"));
+               precision.c_str(), input->description().c_str(), array.name().c_str(),
+               input->live() ? "" : (args.pace == "fast" ? ", fast" : ", real time"),
+               to_string(kernels));
   auto last_status = Clock::now();
   std::optional<Clock::time_point> stop_requested;
   const timespec poll{0, 100'000'000};

@@ -360,7 +360,8 @@ std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& p
         options.precision == Precision::int8
             ? make_int8_network(model.architecture, model.tensors, features,
                                 int8_kernels(options.isa))
-            : make_network(model.architecture, model.tensors, features);
+            : make_network(model.architecture, model.tensors, features,
+                           float_kernels(options.isa));
     return std::make_unique<NetworkLocalizer>(std::move(network), array, features,
                                               feature_kernels(options.isa));
   } catch (const std::invalid_argument& e) {

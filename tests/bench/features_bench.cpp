@@ -1,13 +1,15 @@
-// Per-frame cost of the feature pipeline and of its kernels (scalar reference), the
-// baseline of the SIMD work. Run: build/tests/earshot_features_bench
-//   --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Per-frame cost of the feature pipeline and of its two kernels, on every instruction
+// set this CPU runs (the scalar reference included), all in one run. Run:
+//   build/host/tests/earshot_features_bench --benchmark_repetitions=7 --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include "earshot/core/feature_extractor.hpp"
+#include "earshot/core/isa.hpp"
 
 namespace earshot {
 namespace {
@@ -20,8 +22,8 @@ std::vector<float> noise_frame(std::size_t samples) {
   return frame;
 }
 
-void run_extractor(benchmark::State& state, FeatureKind kind) {
-  FeatureExtractor extractor(ArrayGeometry::pepper(), {}, kind, scalar_feature_kernels());
+void extractor_frame(benchmark::State& state, FeatureKind kind, Isa isa) {
+  FeatureExtractor extractor(ArrayGeometry::pepper(), {}, kind, feature_kernels(isa));
   const std::vector<float> frame = noise_frame(extractor.input_size());
   std::vector<float> out(extractor.output_size());
   for (auto _ : state) {
@@ -29,15 +31,9 @@ void run_extractor(benchmark::State& state, FeatureKind kind) {
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetLabel(std::string(to_string(kind)) + " per frame, scalar");
 }
 
-void BM_GccfbFrame_scalar(benchmark::State& state) { run_extractor(state, FeatureKind::gccfb); }
-void BM_GccPhatFrame_scalar(benchmark::State& state) {
-  run_extractor(state, FeatureKind::gcc_phat);
-}
-
-void BM_Stft4Channels(benchmark::State& state) {
+void stft_4_channels(benchmark::State& state) {
   Stft stft(8192, 4);
   const std::vector<float> frame = noise_frame(8192 * 4);
   for (auto _ : state) {
@@ -47,7 +43,8 @@ void BM_Stft4Channels(benchmark::State& state) {
 }
 
 // The two kernels of one GCCFB frame: 6 pairs of each.
-void BM_PhatCrossSpectrum6Pairs_scalar(benchmark::State& state) {
+void phat_6_pairs(benchmark::State& state, Isa isa) {
+  const FeatureKernels& kernels = feature_kernels(isa);
   const FeatureConfig config;
   Stft stft(8192, 4);
   stft.transform(noise_frame(8192 * 4));
@@ -55,14 +52,15 @@ void BM_PhatCrossSpectrum6Pairs_scalar(benchmark::State& state) {
   std::vector<float> re(config.gccfb_bins()), im(config.gccfb_bins());
   for (auto _ : state) {
     for (const MicPair& pair : pepper.pairs()) {
-      scalar_feature_kernels().phat_cross_spectrum(stft.spectrum(pair.i), stft.spectrum(pair.j),
-                                                   config.gccfb_bins(), re.data(), im.data());
+      kernels.phat_cross_spectrum(stft.spectrum(pair.i), stft.spectrum(pair.j),
+                                  config.gccfb_bins(), re.data(), im.data());
     }
     benchmark::DoNotOptimize(re.data());
   }
 }
 
-void BM_GccfbSteeredSums6Pairs_scalar(benchmark::State& state) {
+void steered_sums_6_pairs(benchmark::State& state, Isa isa) {
+  const FeatureKernels& kernels = feature_kernels(isa);
   const FeatureConfig config;
   const MelFilterbank bank(config);
   const SteeringTable steering(config);
@@ -71,20 +69,38 @@ void BM_GccfbSteeredSums6Pairs_scalar(benchmark::State& state) {
   std::vector<float> out(40 * 51);
   for (auto _ : state) {
     for (int p = 0; p < 6; ++p) {
-      scalar_feature_kernels().gccfb_steered_sums(re.data(), im.data(), bank, steering,
-                                                  out.data());
+      kernels.gccfb_steered_sums(re.data(), im.data(), bank, steering, out.data());
       benchmark::DoNotOptimize(out.data());
     }
   }
 }
 
-BENCHMARK(BM_GccfbFrame_scalar)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_GccPhatFrame_scalar)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Stft4Channels)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PhatCrossSpectrum6Pairs_scalar)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_GccfbSteeredSums6Pairs_scalar)->Unit(benchmark::kMicrosecond);
+void register_all() {
+  benchmark::RegisterBenchmark("stft/4x8192", stft_4_channels)->Unit(benchmark::kMicrosecond);
+  for (Isa isa : usable_isas()) {
+    const std::string name = to_string(isa);
+    benchmark::RegisterBenchmark(("gccfb-frame/" + name).c_str(), extractor_frame,
+                                 FeatureKind::gccfb, isa)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("gcc-phat-frame/" + name).c_str(), extractor_frame,
+                                 FeatureKind::gcc_phat, isa)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("phat-cross-spectrum-6-pairs/" + name).c_str(), phat_6_pairs, isa)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("gccfb-steered-sums-6-pairs/" + name).c_str(),
+                                 steered_sums_6_pairs, isa)
+        ->Unit(benchmark::kMicrosecond);
+  }
+}
 
 }  // namespace
 }  // namespace earshot
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  earshot::register_all();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

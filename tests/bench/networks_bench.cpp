@@ -48,7 +48,7 @@ void forward(benchmark::State& state, NetworkArchitecture architecture, Precisio
   const io::ModelFile& model = shipped(architecture);
   auto network = precision == Precision::int8
                      ? make_int8_network(model.architecture, model.tensors, {}, int8_kernels(isa))
-                     : make_network(model.architecture, model.tensors);
+                     : make_network(model.architecture, model.tensors, {}, float_kernels(isa));
   const std::vector<float> features = uniform(network->input_size(), -0.2f, 0.2f, 1);
   std::vector<float> out(kAzimuthBins);
   for (auto _ : state) {
@@ -105,9 +105,11 @@ void whole_frame(benchmark::State& state, NetworkArchitecture architecture, Prec
 void register_all() {
   for (NetworkArchitecture a : kArchitectures) {
     const std::string name = to_string(a);
-    benchmark::RegisterBenchmark((name + "/float").c_str(), forward, a, Precision::float32,
-                                 Isa::scalar)
-        ->Unit(benchmark::kMillisecond);
+    for (Isa isa : usable_isas()) {
+      benchmark::RegisterBenchmark((name + "/float/" + to_string(isa)).c_str(), forward, a,
+                                   Precision::float32, isa)
+          ->Unit(benchmark::kMillisecond);
+    }
     for (Isa isa : usable_isas()) {
       benchmark::RegisterBenchmark((name + "/int8/" + to_string(isa)).c_str(), forward, a,
                                    Precision::int8, isa)
@@ -115,8 +117,8 @@ void register_all() {
     }
   }
   const NetworkArchitecture tsnn = NetworkArchitecture::tsnn_gccfb;
-  benchmark::RegisterBenchmark("whole-frame/tsnn-gccfb/float", whole_frame, tsnn,
-                               Precision::float32, best_isa())
+  benchmark::RegisterBenchmark(("whole-frame/tsnn-gccfb/float/" + std::string(to_string(best_isa()))).c_str(),
+                               whole_frame, tsnn, Precision::float32, best_isa())
       ->Unit(benchmark::kMillisecond);
   for (Isa isa : usable_isas()) {
     benchmark::RegisterBenchmark(("whole-frame/tsnn-gccfb/int8/" + std::string(to_string(isa))).c_str(),

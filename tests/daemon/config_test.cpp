@@ -46,7 +46,20 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.capture_priority, defaults.capture_priority);
   EXPECT_EQ(config.worker_cpu, defaults.worker_cpu);
   EXPECT_EQ(config.lock_memory, defaults.lock_memory);
-  EXPECT_EQ(config_keys().size(), 21u);
+  EXPECT_EQ(config.precision, defaults.precision);
+  EXPECT_EQ(config.isa, defaults.isa);
+  EXPECT_EQ(config_keys().size(), 23u);
+}
+
+TEST(DaemonConfig, PrecisionAndIsaAreChecked) {
+  EXPECT_THAT(error_of("[localization]\nprecision = 'int4'\n"),
+              HasSubstr("key 'localization.precision': precision 'int4', expected int8 or float"));
+  EXPECT_THAT(error_of("[localization]\nisa = 'avx3'\n"),
+              HasSubstr("key 'localization.isa': unknown instruction set 'avx3'"));
+#if defined(__x86_64__) || defined(__i386__)
+  EXPECT_THAT(error_of("[localization]\nisa = 'neon'\n"),
+              HasSubstr("instruction set 'neon' is not compiled into this build"));
+#endif
 }
 
 TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {

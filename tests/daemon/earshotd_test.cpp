@@ -91,7 +91,8 @@ TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
                        testing::test_data("ref_one_speaker.wav").string() + " --pace fast",
       dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_THAT(run.err, HasSubstr("tsnn " + testing::source_tree("models/tsnn-gccfb.eshm").string()));
+  EXPECT_THAT(run.err, HasSubstr("tsnn " + testing::source_tree("models/tsnn-gccfb.eshm").string() +
+                                 " (int8) on"));
   const io::GroundTruth truth = io::read_ground_truth(testing::test_data("gt_frames.csv"));
   std::size_t labelled = 0, found = 0;
   for (const JsonFrame& frame : parse_jsonl(run.out)) {

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -148,8 +149,19 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   write_bytes(dir / "flipped.eshm", flipped);
   EXPECT_THAT(error_of(dir / "flipped.eshm"), HasSubstr("corrupt model file: checksum mismatch"));
 
-  write_bytes(dir / "v2.eshm", model_bytes(pepper_metadata(), small_mlp(0.01f, 0.0f), 2));
-  EXPECT_THAT(error_of(dir / "v2.eshm"), HasSubstr("model format version 2, this earshot reads version 1"));
+  write_bytes(dir / "v3.eshm", model_bytes(pepper_metadata(), small_mlp(0.01f, 0.0f), 3));
+  EXPECT_THAT(error_of(dir / "v3.eshm"),
+              HasSubstr("model format version 3, this earshot reads versions 1 to 2"));
+  // int8 tensors came with version 2: a version-1 file holding one is refused.
+  std::vector<unsigned char> int8_in_v1 = good;
+  const std::string first = "fc1.bias";  // tensors are written in name order
+  const auto at = std::search(int8_in_v1.begin(), int8_in_v1.end(), first.begin(), first.end());
+  ASSERT_NE(at, int8_in_v1.end());
+  set_u32(int8_in_v1, static_cast<std::size_t>(at - int8_in_v1.begin()) + first.size(), 2);
+  set_u32(int8_in_v1, int8_in_v1.size() - 4, io::crc32(int8_in_v1.data(), int8_in_v1.size() - 4));
+  write_bytes(dir / "int8v1.eshm", int8_in_v1);
+  EXPECT_THAT(error_of(dir / "int8v1.eshm"),
+              HasSubstr("tensor 'fc1.bias' has type 2, expected 1 (float32)"));
 
   write_bytes(dir / "wav.eshm", file_bytes(testing::test_data("ref_noise_only.wav")));
   EXPECT_THAT(error_of(dir / "wav.eshm"), HasSubstr("not an earshot model file"));

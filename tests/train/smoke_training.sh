@@ -39,16 +39,22 @@ for arch in mlp cnn tsnn; do
     --valid "$tmp/features" --out "$tmp/$arch.eshm" --epochs 1 --stage1-epochs 1 \
     --batch 16 --max-batches 2 --checkpoints "$tmp/checkpoints" --golden "$tmp/$arch"
   "$earshot" model "$tmp/$arch.eshm" --golden "$tmp/$arch"
-  "$earshot" localize --method "$arch" --model "$tmp/$arch.eshm" --threshold 0 \
-    "$tmp"/set/audio/*.wav >"$tmp/$arch.csv"
-  rows=$(($(wc -l <"$tmp/$arch.csv") - 1))
-  frames=$(($(wc -l <"$tmp/set/frames.csv") - 1))
-  echo "$arch: $rows predictions for $frames frames"
-  # Every frame has at least one local maximum at threshold 0.
-  if [ "$rows" -lt "$frames" ]; then
-    echo "smoke_training: $arch gave $rows predictions for $frames frames" >&2
-    exit 1
-  fi
+  # int8 (the default) needs the quantized model; float runs on the exported one.
+  "$earshot" quantize "$tmp/$arch.eshm" --calibration "$tmp/set/audio" --out "$tmp/$arch-int8.eshm"
+  for precision in int8 float; do
+    model="$tmp/$arch.eshm"
+    [ "$precision" = int8 ] && model="$tmp/$arch-int8.eshm"
+    "$earshot" localize --method "$arch" --model "$model" --precision "$precision" \
+      --threshold 0 "$tmp"/set/audio/*.wav >"$tmp/$arch-$precision.csv"
+    rows=$(($(wc -l <"$tmp/$arch-$precision.csv") - 1))
+    frames=$(($(wc -l <"$tmp/set/frames.csv") - 1))
+    echo "$arch ($precision): $rows predictions for $frames frames"
+    # Every frame has at least one local maximum at threshold 0.
+    if [ "$rows" -lt "$frames" ]; then
+      echo "smoke_training: $arch ($precision) gave $rows predictions for $frames frames" >&2
+      exit 1
+    fi
+  done
 done
 # Resuming a finished run trains nothing more and exports the same model.
 "$python" "$src/train/train.py" --arch mlp --train "$tmp/features" --valid "$tmp/features" \
@@ -56,4 +62,4 @@ done
   --checkpoints "$tmp/checkpoints" --resume 2>"$tmp/resume.log"
 grep "resumed after 1 of 1 epochs" "$tmp/resume.log"
 "$earshot" model "$tmp/mlp-again.eshm" --golden "$tmp/mlp"
-echo "smoke training: all three architectures trained, exported, loaded and run"
+echo "smoke training: all three architectures trained, exported, quantized, loaded and run"

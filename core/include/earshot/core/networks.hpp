@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "earshot/core/feature_config.hpp"
+#include "earshot/core/float_kernels.hpp"
 
 namespace earshot {
 
@@ -70,6 +71,7 @@ const std::vector<std::string>& weight_layer_names(NetworkArchitecture architect
 // layout; throws std::invalid_argument naming the tensor, its shape and the expected one.
 std::unique_ptr<Network> make_network(NetworkArchitecture architecture,
                                       const TensorMap& tensors,
-                                      const FeatureConfig& features = {});
+                                      const FeatureConfig& features = {},
+                                      const FloatKernels& kernels = float_kernels(default_isa()));
 
 }  // namespace earshot

@@ -37,8 +37,7 @@ class ActivationRanges {
 };
 
 // The int8 tensors for `tensors` (a float model) from the ranges. Throws
-// std::invalid_argument when a layer's weights or range are missing or not finite, or
-// when a layer never saw a nonzero input.
+// std::invalid_argument when a layer's weights or range are missing or not finite.
 TensorMap quantize_tensors(NetworkArchitecture architecture, const TensorMap& tensors,
                            const std::map<std::string, float>& largest_input);
 

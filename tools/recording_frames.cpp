@@ -1,0 +1,65 @@
+#include "recording_frames.hpp"
+
+#include <algorithm>
+
+#include "earshot/core/framing.hpp"
+#include "earshot/io/error.hpp"
+
+namespace earshot::tools {
+
+namespace {
+
+std::vector<std::filesystem::path> wav_files(const std::vector<std::string>& inputs) {
+  std::vector<std::filesystem::path> files;
+  for (const std::string& input : inputs) {
+    if (std::filesystem::is_directory(input)) {
+      std::vector<std::filesystem::path> found;
+      for (const auto& entry : std::filesystem::recursive_directory_iterator(input)) {
+        if (entry.is_regular_file() && entry.path().extension() == ".wav") found.push_back(entry.path());
+      }
+      if (found.empty()) throw io::FileError("'" + input + "': no .wav files in this folder");
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (std::filesystem::is_regular_file(input)) {
+      files.emplace_back(input);
+    } else {
+      throw io::FileError("'" + input + "': no such file or folder");
+    }
+  }
+  return files;
+}
+
+}  // namespace
+
+RecordingFrames::RecordingFrames(const std::vector<std::string>& inputs,
+                                 const ArrayGeometry& array, const FeatureConfig& framing,
+                                 std::size_t max_frames)
+    : framing_(framing), channels_(array.size()), paths_(wav_files(inputs)) {
+  io::AudioRequirements required;
+  required.sample_rate_hz = framing.sample_rate_hz;
+  required.channels = static_cast<int>(array.size());
+  required.min_frames = framing.window;
+  for (const std::filesystem::path& path : paths_) {
+    clips_.push_back(io::read_audio_file(path, required));
+    for (std::size_t f = 0; f < frame_count(clips_.back().frames, framing); ++f) {
+      frames_.push_back({clips_.size() - 1, f});
+    }
+  }
+  if (max_frames > 0 && frames_.size() > max_frames) {
+    std::vector<Frame> kept;
+    for (std::size_t i = 0; i < max_frames; ++i) kept.push_back(frames_[i * frames_.size() / max_frames]);
+    frames_ = std::move(kept);
+  }
+}
+
+std::span<const float> RecordingFrames::window(std::size_t i) const {
+  const Frame& frame = frames_[i];
+  return {clips_[frame.clip].interleaved.data() + frame_start(frame.index, framing_) * channels_,
+          framing_.window * channels_};
+}
+
+std::string RecordingFrames::describe(std::size_t i) const {
+  return paths_[frames_[i].clip].stem().string() + " frame " + std::to_string(frames_[i].index);
+}
+
+}  // namespace earshot::tools

@@ -1,0 +1,45 @@
+#pragma once
+// The frames of a set of recordings (WAV files, or folders searched for them), for the
+// commands that run a network over many frames: `earshot quantize` (calibration) and
+// `earshot model --int8-vs-float`.
+
+#include <cstddef>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "earshot/core/array_geometry.hpp"
+#include "earshot/core/feature_config.hpp"
+#include "earshot/io/audio_file.hpp"
+
+namespace earshot::tools {
+
+class RecordingFrames {
+ public:
+  // Every .wav under the given files and folders (sorted within a folder), read whole;
+  // at most max_frames frames, spread evenly over the set (0: all). Throws FileError
+  // naming a missing path, a folder without WAVs or a bad file.
+  RecordingFrames(const std::vector<std::string>& inputs, const ArrayGeometry& array,
+                  const FeatureConfig& framing, std::size_t max_frames = 0);
+
+  std::size_t size() const { return frames_.size(); }
+  std::size_t file_count() const { return clips_.size(); }
+  // The interleaved window of frame i.
+  std::span<const float> window(std::size_t i) const;
+  // "clip frame k" of frame i, for messages.
+  std::string describe(std::size_t i) const;
+
+ private:
+  struct Frame {
+    std::size_t clip;
+    std::size_t index;
+  };
+  FeatureConfig framing_;
+  std::size_t channels_;
+  std::vector<std::filesystem::path> paths_;
+  std::vector<io::AudioClip> clips_;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace earshot::tools
