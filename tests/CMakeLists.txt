@@ -112,7 +112,8 @@ if(EARSHOT_BUILD_TESTS)
       tools/features_cli_test.cpp
       tools/localize_eval_cli_test.cpp
       tools/listen_cli_test.cpp
-      tools/sim_cli_test.cpp)
+      tools/sim_cli_test.cpp
+      tools/quantize_cli_test.cpp)
   endif()
 endif()
 
@@ -123,6 +124,20 @@ if(EARSHOT_BUILD_BENCHMARKS)
     target_link_libraries(earshot_${bench}_bench PRIVATE earshot::core benchmark::benchmark)
     earshot_target_defaults(earshot_${bench}_bench)
   endforeach()
+  # The peak of each instruction mix (x86 only: the cross builds carry no benchmarks).
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$" AND
+     "sse41" IN_LIST EARSHOT_KERNEL_ISAS AND "avx2" IN_LIST EARSHOT_KERNEL_ISAS AND
+     "avx512" IN_LIST EARSHOT_KERNEL_ISAS)
+    add_executable(earshot_peak_bench bench/peak_bench.cpp bench/peak/peak_sse41.cpp
+                                      bench/peak/peak_avx2.cpp bench/peak/peak_avx512.cpp)
+    set_source_files_properties(bench/peak/peak_sse41.cpp PROPERTIES COMPILE_OPTIONS "-mssse3;-msse4.1")
+    set_source_files_properties(bench/peak/peak_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+    set_source_files_properties(bench/peak/peak_avx512.cpp PROPERTIES
+                                COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni;-Wno-uninitialized;-Wno-maybe-uninitialized")  # GCC bug 105593
+    target_include_directories(earshot_peak_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+    target_link_libraries(earshot_peak_bench PRIVATE earshot::core benchmark::benchmark)
+    earshot_target_defaults(earshot_peak_bench)
+  endif()
   if(EARSHOT_BUILD_IO)
     add_executable(earshot_networks_bench bench/networks_bench.cpp)  # loads the shipped models
     target_link_libraries(earshot_networks_bench PRIVATE earshot::io benchmark::benchmark)

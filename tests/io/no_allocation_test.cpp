@@ -13,6 +13,7 @@
 #include "earshot/core/baselines.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/io/model_file.hpp"
+#include "earshot/core/isa.hpp"
 #include "support/test_support.hpp"
 
 // g++ 12 sees the free() in our replacement delete as mismatched with the new it inlined.
@@ -59,10 +60,18 @@ TEST(NoAllocation, PerFrameOfEachBaselineWithWhiteNoise) {
 
 class NoAllocation : public ::testing::TestWithParam<NetworkArchitecture> {};
 
-TEST_P(NoAllocation, PerFrameOfANetworkMethod) {
-  auto localizer =
-      io::load_network_localizer(io::shipped_model_path(GetParam()), ArrayGeometry::pepper());
-  EXPECT_EQ(allocations_per_three_frames(*localizer), 0u);
+TEST_P(NoAllocation, PerFrameOfANetworkMethodInInt8AndFloatOnEveryIsa) {
+  for (Precision precision : {Precision::int8, Precision::float32}) {
+    for (Isa isa : usable_isas()) {
+      io::NetworkOptions options;
+      options.precision = precision;
+      options.isa = isa;
+      auto localizer = io::load_network_localizer(io::shipped_model_path(GetParam()),
+                                                  ArrayGeometry::pepper(), options);
+      EXPECT_EQ(allocations_per_three_frames(*localizer), 0u)
+          << to_string(precision) << " on " << to_string(isa);
+    }
+  }
 }
 
 TEST(NoAllocation, TheCounterSeesAnAllocation) {

@@ -1,0 +1,77 @@
+// `earshot quantize`, `earshot model --int8-vs-float` and `earshot localize --precision`
+// end to end on the shipped CNN-GCCFB and a reference recording.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "support/test_support.hpp"
+#include "tools/cli_runner.hpp"
+
+namespace earshot {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::CliRun;
+using testing::run_cli;
+
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+TEST(QuantizeCli, QuantizesAModelThatLocalizesInInt8) {
+  testing::TempDir dir;
+  const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();
+  const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  const std::string out = (dir / "cnn-int8.eshm").string();
+  const CliRun quantize =
+      run_cli("quantize " + model + " --calibration " + clip + " --out " + out, dir);
+  ASSERT_EQ(quantize.exit_code, 0) << quantize.err;
+  EXPECT_THAT(quantize.out, HasSubstr("cnn-gccfb quantized on 34 frames of 1 file(s)"));
+
+  const CliRun described = run_cli("model " + out, dir);
+  ASSERT_EQ(described.exit_code, 0) << described.err;
+  EXPECT_THAT(described.out, HasSubstr("int8 tensors: yes"));
+  EXPECT_THAT(described.out, HasSubstr("calibration_frames = 34"));
+
+  const CliRun compared = run_cli("model " + out + " --int8-vs-float " + clip, dir);
+  ASSERT_EQ(compared.exit_code, 0) << compared.err;
+  EXPECT_THAT(compared.out, HasSubstr("int8 vs float: 34 frames of 1 file(s)"));
+
+  // Both precisions give a prediction in every frame at threshold 0.
+  for (const char* precision : {"int8", "float"}) {
+    const CliRun localized = run_cli("localize --method cnn --model " + out + " --precision " +
+                                         precision + " --threshold 0 " + clip,
+                                     dir);
+    ASSERT_EQ(localized.exit_code, 0) << localized.err;
+    EXPECT_GE(lines(localized.out), 35u) << precision;  // header + >= 1 row per frame
+  }
+}
+
+TEST(QuantizeCli, BadInputIsNamed) {
+  testing::TempDir dir;
+  const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();
+  const CliRun missing = run_cli("quantize " + model + " --calibration " +
+                                     (dir / "nowhere").string() + " --out " +
+                                     (dir / "x.eshm").string(),
+                                 dir);
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_THAT(missing.err, HasSubstr("nowhere': no such file or folder"));
+
+  const CliRun isa = run_cli("localize --method cnn --isa avx3 " +
+                                 testing::test_data("ref_one_speaker.wav").string(),
+                             dir);
+  EXPECT_NE(isa.exit_code, 0);
+  EXPECT_THAT(isa.err, HasSubstr("unknown instruction set 'avx3'"));
+
+  const CliRun forced = testing::run_program(EARSHOT_CLI, "localize --method cnn " +
+                                             testing::test_data("ref_one_speaker.wav").string(),
+                                             dir, "EARSHOT_ISA=avx3");
+  EXPECT_NE(forced.exit_code, 0);
+  EXPECT_THAT(forced.err, HasSubstr("EARSHOT_ISA: unknown instruction set 'avx3'"));
+}
+
+}  // namespace
+}  // namespace earshot
