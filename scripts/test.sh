@@ -54,6 +54,7 @@ for target in $targets; do
       build/host/tests/earshot_features_bench --benchmark_min_time=0.05 || status=1
       build/host/tests/earshot_baselines_bench --benchmark_min_time=0.05 || status=1
       build/host/tests/earshot_networks_bench --benchmark_min_time=0.05 || status=1
+      build/host/tests/earshot_peak_bench --benchmark_min_time=0.05 || status=1
       ;;
     pepper)
       configure_and_build build/pepper -DCMAKE_TOOLCHAIN_FILE=toolchains/pepper-atom.cmake \

@@ -60,7 +60,8 @@ void run_quantize(const QuantizeOptions& options) {
     }
   }
   ranges.stop();
-  for (auto& [name, tensor] : quantize_tensors(model.architecture, model.tensors, ranges.largest())) {
+  for (auto& [name, tensor] :
+       quantize_tensors(model.architecture, model.tensors, ranges.largest())) {
     model.tensors.emplace(name, std::move(tensor));
   }
 
@@ -83,7 +84,8 @@ void run_quantize(const QuantizeOptions& options) {
       progress.update(i + 1);
     }
   }
-  const double mean = frames.size() == 0 ? 0.0 : total / static_cast<double>(frames.size() * kAzimuthBins);
+  const double mean =
+      frames.size() == 0 ? 0.0 : total / static_cast<double>(frames.size() * kAzimuthBins);
 
   std::string sets;
   for (const std::string& c : options.calibration) {
@@ -102,10 +104,11 @@ void run_quantize(const QuantizeOptions& options) {
                 sets.c_str(), frames.size(), largest, mean);
   model.metadata = without_quantization(model.metadata) + text;
   io::write_model_file(options.out, model);
-  std::printf("%s: %s quantized on %zu frames of %zu file(s); int8 vs float likelihood: largest "
-              "difference %.4f, mean %.5f\n",
-              options.out.c_str(), to_string(model.architecture), frames.size(), frames.file_count(),
-              largest, mean);
+  std::printf(
+      "%s: %s quantized on %zu frames of %zu file(s); int8 vs float likelihood: largest "
+      "difference %.4f, mean %.5f\n",
+      options.out.c_str(), to_string(model.architecture), frames.size(), frames.file_count(),
+      largest, mean);
 }
 
 }  // namespace

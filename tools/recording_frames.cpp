@@ -15,7 +15,8 @@ std::vector<std::filesystem::path> wav_files(const std::vector<std::string>& inp
     if (std::filesystem::is_directory(input)) {
       std::vector<std::filesystem::path> found;
       for (const auto& entry : std::filesystem::recursive_directory_iterator(input)) {
-        if (entry.is_regular_file() && entry.path().extension() == ".wav") found.push_back(entry.path());
+        if (entry.is_regular_file() && entry.path().extension() == ".wav")
+          found.push_back(entry.path());
       }
       if (found.empty()) throw io::FileError("'" + input + "': no .wav files in this folder");
       std::sort(found.begin(), found.end());
@@ -31,9 +32,8 @@ std::vector<std::filesystem::path> wav_files(const std::vector<std::string>& inp
 
 }  // namespace
 
-RecordingFrames::RecordingFrames(const std::vector<std::string>& inputs,
-                                 const ArrayGeometry& array, const FeatureConfig& framing,
-                                 std::size_t max_frames)
+RecordingFrames::RecordingFrames(const std::vector<std::string>& inputs, const ArrayGeometry& array,
+                                 const FeatureConfig& framing, std::size_t max_frames)
     : framing_(framing), channels_(array.size()), paths_(wav_files(inputs)) {
   io::AudioRequirements required;
   required.sample_rate_hz = framing.sample_rate_hz;
@@ -47,7 +47,8 @@ RecordingFrames::RecordingFrames(const std::vector<std::string>& inputs,
   }
   if (max_frames > 0 && frames_.size() > max_frames) {
     std::vector<Frame> kept;
-    for (std::size_t i = 0; i < max_frames; ++i) kept.push_back(frames_[i * frames_.size() / max_frames]);
+    for (std::size_t i = 0; i < max_frames; ++i)
+      kept.push_back(frames_[i * frames_.size() / max_frames]);
     frames_ = std::move(kept);
   }
 }

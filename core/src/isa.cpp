@@ -12,26 +12,31 @@ namespace earshot {
 
 namespace {
 
-constexpr Isa kAll[] = {Isa::scalar, Isa::sse41, Isa::avx2, Isa::avx512, Isa::neon,
-                        Isa::neon_dotprod};
+constexpr Isa kAll[] = {Isa::scalar, Isa::sse41, Isa::avx2,
+                        Isa::avx512, Isa::neon,  Isa::neon_dotprod};
 
 bool cpu_has(Isa isa) {
   switch (isa) {
-    case Isa::scalar: return true;
+    case Isa::scalar:
+      return true;
 #if defined(__i386__) || defined(__x86_64__)
     // libgcc's checks include the OS saving the wider registers (XGETBV).
     case Isa::sse41:
       return __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("sse4.1");
-    case Isa::avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::avx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     case Isa::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
              __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vnni");
 #endif
 #if defined(__aarch64__)
-    case Isa::neon: return true;  // part of the aarch64 baseline
-    case Isa::neon_dotprod: return (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;
+    case Isa::neon:
+      return true;  // part of the aarch64 baseline
+    case Isa::neon_dotprod:
+      return (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;
 #endif
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -39,12 +44,18 @@ bool cpu_has(Isa isa) {
 
 const char* to_string(Isa isa) {
   switch (isa) {
-    case Isa::scalar: return "scalar";
-    case Isa::sse41: return "sse41";
-    case Isa::avx2: return "avx2";
-    case Isa::avx512: return "avx512";
-    case Isa::neon: return "neon";
-    case Isa::neon_dotprod: return "neon-dotprod";
+    case Isa::scalar:
+      return "scalar";
+    case Isa::sse41:
+      return "sse41";
+    case Isa::avx2:
+      return "avx2";
+    case Isa::avx512:
+      return "avx512";
+    case Isa::neon:
+      return "neon";
+    case Isa::neon_dotprod:
+      return "neon-dotprod";
   }
   return "?";
 }
@@ -59,21 +70,28 @@ Isa isa_from_string(const std::string& name) {
 
 bool isa_compiled(Isa isa) {
   switch (isa) {
-    case Isa::scalar: return true;
+    case Isa::scalar:
+      return true;
 #ifdef EARSHOT_KERNELS_SSE41
-    case Isa::sse41: return true;
+    case Isa::sse41:
+      return true;
 #endif
 #ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2: return true;
+    case Isa::avx2:
+      return true;
 #endif
 #ifdef EARSHOT_KERNELS_AVX512
-    case Isa::avx512: return true;
+    case Isa::avx512:
+      return true;
 #endif
 #ifdef EARSHOT_KERNELS_NEON
-    case Isa::neon: return true;
-    case Isa::neon_dotprod: return true;
+    case Isa::neon:
+      return true;
+    case Isa::neon_dotprod:
+      return true;
 #endif
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -97,10 +115,10 @@ Isa usable_isa_from_string(const std::string& name) {
   if (!isa_runs_here(isa)) {
     std::string usable;
     for (Isa u : usable_isas()) usable += std::string(usable.empty() ? "" : ", ") + to_string(u);
-    throw std::invalid_argument(std::string("instruction set '") + name + "' " +
-                                (isa_compiled(isa) ? "is not supported by this CPU"
-                                                   : "is not compiled into this build") +
-                                " (usable here: " + usable + ")");
+    throw std::invalid_argument(
+        std::string("instruction set '") + name + "' " +
+        (isa_compiled(isa) ? "is not supported by this CPU" : "is not compiled into this build") +
+        " (usable here: " + usable + ")");
   }
   return isa;
 }

@@ -20,8 +20,8 @@ const Tensor& expect(const TensorMap& tensors, const std::string& name,
   const Tensor& t = found->second;
   if (t.type != type) {
     throw std::invalid_argument("tensor '" + name + "' is " +
-                                (t.type == TensorType::int8 ? "int8" : "float32") +
-                                ", expected " + (type == TensorType::int8 ? "int8" : "float32"));
+                                (t.type == TensorType::int8 ? "int8" : "float32") + ", expected " +
+                                (type == TensorType::int8 ? "int8" : "float32"));
   }
   bool ok = t.shape.size() == expected.size();
   for (std::size_t i = 0; ok && i < expected.size(); ++i) {

@@ -11,7 +11,8 @@ namespace earshot {
 namespace {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace
@@ -78,8 +79,9 @@ TensorMap quantize_tensors(NetworkArchitecture architecture, const TensorMap& te
     const int steps = l == 0 ? kActivationMax - kInputZeroPoint : kActivationMax;
     quantized.emplace(layer + ".weight_int8", std::move(q));
     quantized.emplace(layer + ".weight_scale", std::move(scale));
-    quantized.emplace(layer + ".input_scale",
-                      Tensor{{1}, TensorType::float32, {largest_in / static_cast<float>(steps)}, {}});
+    quantized.emplace(
+        layer + ".input_scale",
+        Tensor{{1}, TensorType::float32, {largest_in / static_cast<float>(steps)}, {}});
   }
   return quantized;
 }

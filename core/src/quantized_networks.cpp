@@ -63,7 +63,8 @@ struct Int8Dense {
       for (std::size_t k = 0; k < layer.in; ++k) {
         const std::int8_t v = wq.int8s[o * layer.in + (source_of ? source_of(k) : k)];
         if (v == -128) {
-          throw std::invalid_argument("tensor '" + name + ".weight_int8' holds -128: weights "
+          throw std::invalid_argument("tensor '" + name +
+                                      ".weight_int8' holds -128: weights "
                                       "must lie in [-127, 127]");
         }
         w[o * layer.in + k] = v;
@@ -163,14 +164,20 @@ struct Int8Conv2d {
   Int8Conv2d(const TensorMap& tensors, const std::string& name, std::size_t c, std::size_t h,
              std::size_t w, std::size_t k, std::size_t s, std::size_t p, int zero_point,
              const Int8Kernels& kernels)
-      : channels(c), height(h), width(w), kernel(k), stride(s), pad(p),
-        out_height((h + 2 * p - k) / s + 1), out_width((w + 2 * p - k) / s + 1),
+      : channels(c),
+        height(h),
+        width(w),
+        kernel(k),
+        stride(s),
+        pad(p),
+        out_height((h + 2 * p - k) / s + 1),
+        out_width((w + 2 * p - k) / s + 1),
         pad_value(static_cast<std::uint8_t>(zero_point)) {
-    dense = Int8Dense::from(tensors, name, {0, c, k, k}, zero_point, kernels,
-                            [c, k](std::size_t dest) {
-                              const std::size_t ch = dest % c, ij = dest / c;  // [i][j][ch]
-                              return ch * k * k + ij;                          // [ch][i][j]
-                            });
+    dense =
+        Int8Dense::from(tensors, name, {0, c, k, k}, zero_point, kernels, [c, k](std::size_t dest) {
+          const std::size_t ch = dest % c, ij = dest / c;  // [i][j][ch]
+          return ch * k * k + ij;                          // [ch][i][j]
+        });
   }
   std::size_t columns() const { return out_height * out_width; }
 
@@ -180,16 +187,19 @@ struct Int8Conv2d {
       for (std::size_t ow = 0; ow < out_width; ++ow) {
         std::uint8_t* column = col + (oh * out_width + ow) * depth;
         for (std::size_t i = 0; i < kernel; ++i) {
-          const long long ih = static_cast<long long>(oh * stride + i) - static_cast<long long>(pad);
+          const long long ih =
+              static_cast<long long>(oh * stride + i) - static_cast<long long>(pad);
           for (std::size_t j = 0; j < kernel; ++j) {
-            const long long iw = static_cast<long long>(ow * stride + j) - static_cast<long long>(pad);
+            const long long iw =
+                static_cast<long long>(ow * stride + j) - static_cast<long long>(pad);
             std::uint8_t* dst = column + (i * kernel + j) * channels;
             if (ih < 0 || iw < 0 || ih >= static_cast<long long>(height) ||
                 iw >= static_cast<long long>(width)) {
               std::fill(dst, dst + channels, pad_value);
             } else {
               const std::uint8_t* src =
-                  x + (static_cast<std::size_t>(ih) * width + static_cast<std::size_t>(iw)) * channels;
+                  x +
+                  (static_cast<std::size_t>(ih) * width + static_cast<std::size_t>(iw)) * channels;
               std::copy(src, src + channels, dst);
             }
           }
@@ -250,7 +260,8 @@ class Int8CnnGccfb final : public Network {
                              chw_.data());
     // [pair][band][delay] -> [band][delay][pair]
     for (std::size_t p = 0; p < kPairs; ++p) {
-      for (std::size_t i = 0; i < bands_ * delays_; ++i) a_[i * kPairs + p] = chw_[p * bands_ * delays_ + i];
+      for (std::size_t i = 0; i < bands_ * delays_; ++i)
+        a_[i * kPairs + p] = chw_[p * bands_ * delays_ + i];
     }
     std::uint8_t* x = a_.data();
     for (std::size_t l = 0; l < convs_.size(); ++l) {
@@ -281,8 +292,8 @@ class Int8TsnnGccfb final : public Network {
   Int8TsnnGccfb(const TensorMap& tensors, const FeatureConfig& features, const Int8Kernels& k)
       : kernels_(&k), bands_(features.mel_bands), delays_(features.delay_count()) {
     input_ = kPairs * bands_ * delays_;
-    const Tensor& w1 = expect(tensors, "stage1.conv.weight_int8", {0, kPairs, 0, delays_},
-                              TensorType::int8);
+    const Tensor& w1 =
+        expect(tensors, "stage1.conv.weight_int8", {0, kPairs, 0, delays_}, TensorType::int8);
     window_ = w1.shape[2];
     if (window_ == 0 || window_ > bands_) {
       throw std::invalid_argument("tensor 'stage1.conv.weight_int8': a band window of " +
@@ -292,20 +303,22 @@ class Int8TsnnGccfb final : public Network {
     positions_ = bands_ - window_ + 1;
     // Stored [out][pair][band][delay]; used [out][band][pair][delay], the input's layout.
     const std::size_t pairs = kPairs, window = window_, delays = delays_;
-    conv1_ = Int8Dense::from(tensors, "stage1.conv", {0, kPairs, window_, delays_},
-                             kInputZeroPoint, k, [=](std::size_t dest) {
+    conv1_ = Int8Dense::from(tensors, "stage1.conv", {0, kPairs, window_, delays_}, kInputZeroPoint,
+                             k, [=](std::size_t dest) {
                                const std::size_t d = dest % delays, bp = dest / delays;
                                const std::size_t pair = bp % pairs, band = bp / pairs;
                                return (pair * window + band) * delays + d;
                              });
     fc1_ = Int8Dense::from(tensors, "stage1.fc1", {0, conv1_.out}, 0, k);
     fc2_ = Int8Dense::from(tensors, "stage1.fc2", {kAzimuthBins, fc1_.out}, 0, k);
-    const Tensor& w2 = expect(tensors, "stage2.conv.weight_int8", {0, positions_, 0},
-                              TensorType::int8);
+    const Tensor& w2 =
+        expect(tensors, "stage2.conv.weight_int8", {0, positions_, 0}, TensorType::int8);
     azimuth_window_ = w2.shape[2];
     if (azimuth_window_ % 2 == 0 || azimuth_window_ > kAzimuthBins) {
-      throw std::invalid_argument("tensor 'stage2.conv.weight_int8': the azimuth window must "
-                                  "be odd and at most 360, not " + std::to_string(azimuth_window_));
+      throw std::invalid_argument(
+          "tensor 'stage2.conv.weight_int8': the azimuth window must "
+          "be odd and at most 360, not " +
+          std::to_string(azimuth_window_));
     }
     // Stored [out][position][offset]; used [out][offset][position], the padded latent's layout.
     const std::size_t positions = positions_, offsets = azimuth_window_;
@@ -326,8 +339,7 @@ class Int8TsnnGccfb final : public Network {
     latent_by_position_ = activation_buffer(kAzimuthBins * positions_);
     padded_latent_ = activation_buffer((kAzimuthBins + azimuth_window_ - 1) * positions_);
     h3_ = activation_buffer(conv2_.out * kAzimuthBins);
-    c_.resize(std::max({conv1_.out, fc1_.out, fc2_.out}) * positions_ +
-              conv2_.out * kAzimuthBins);
+    c_.resize(std::max({conv1_.out, fc1_.out, fc2_.out}) * positions_ + conv2_.out * kAzimuthBins);
   }
   NetworkArchitecture architecture() const override { return NetworkArchitecture::tsnn_gccfb; }
   Precision precision() const override { return Precision::int8; }
@@ -364,7 +376,8 @@ class Int8TsnnGccfb final : public Network {
     for (std::size_t row = 0; row < kAzimuthBins + 2 * half; ++row) {
       const std::size_t azimuth = (row + kAzimuthBins - half) % kAzimuthBins;
       std::uint8_t* dst = padded_latent_.data() + row * positions_;
-      for (std::size_t p = 0; p < positions_; ++p) dst[p] = latent_by_position_[p * kAzimuthBins + azimuth];
+      for (std::size_t p = 0; p < positions_; ++p)
+        dst[p] = latent_by_position_[p * kAzimuthBins + azimuth];
     }
     conv2_.gemm(padded_latent_.data(), positions_, kAzimuthBins, c_.data());
     conv2_.requantize(c_.data(), kAzimuthBins, h3_.data());
@@ -387,11 +400,11 @@ class Int8TsnnGccfb final : public Network {
 }  // namespace
 
 std::unique_ptr<Network> make_int8_network(NetworkArchitecture architecture,
-                                           const TensorMap& tensors,
-                                           const FeatureConfig& features,
+                                           const TensorMap& tensors, const FeatureConfig& features,
                                            const Int8Kernels& kernels) {
   switch (architecture) {
-    case NetworkArchitecture::mlp_gcc: return std::make_unique<Int8MlpGcc>(tensors, features, kernels);
+    case NetworkArchitecture::mlp_gcc:
+      return std::make_unique<Int8MlpGcc>(tensors, features, kernels);
     case NetworkArchitecture::cnn_gccfb:
       return std::make_unique<Int8CnnGccfb>(tensors, features, kernels);
     case NetworkArchitecture::tsnn_gccfb:

@@ -115,8 +115,8 @@ std::vector<std::int32_t> reference_gemm(const std::vector<std::int8_t>& w, std:
   return c;
 }
 
-void check_gemm(const Int8Kernels& kernels, std::size_t rows, std::size_t depth,
-                std::size_t ldx, std::size_t columns, std::mt19937& rng, const std::string& what) {
+void check_gemm(const Int8Kernels& kernels, std::size_t rows, std::size_t depth, std::size_t ldx,
+                std::size_t columns, std::mt19937& rng, const std::string& what) {
   std::uniform_int_distribution<int> weight(-127, 127), activation(0, 127), junk(0, 255);
   std::vector<std::int8_t> w(rows * depth);
   for (std::int8_t& v : w) v = static_cast<std::int8_t>(weight(rng));

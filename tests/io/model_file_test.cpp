@@ -78,27 +78,6 @@ std::string pepper_metadata(const std::string& architecture = "mlp-gcc",
          "[0.0313, 0.0343, 0.0], [0.0313, -0.0343, 0.0]]\n";
 }
 
-Tensor filled(std::vector<std::size_t> shape, float value) {
-  std::size_t n = 1;
-  for (std::size_t d : shape) n *= d;
-  return {std::move(shape), TensorType::float32, std::vector<float>(n, value), {}};
-}
-
-// An MLP whose answer is known by hand: with every weight w and bias c,
-// each hidden unit of layer 1 is relu(306 w + c), and so on.
-TensorMap small_mlp(float w, float c, std::size_t hidden = 3) {
-  TensorMap t;
-  t["fc1.weight"] = filled({hidden, 306}, w);
-  t["fc1.bias"] = filled({hidden}, c);
-  t["fc2.weight"] = filled({hidden, hidden}, w);
-  t["fc2.bias"] = filled({hidden}, c);
-  t["fc3.weight"] = filled({hidden, hidden}, w);
-  t["fc3.bias"] = filled({hidden}, c);
-  t["out.weight"] = filled({360, hidden}, w);
-  t["out.bias"] = filled({360}, c);
-  return t;
-}
-
 std::string error_of(const std::filesystem::path& path) {
   try {
     const io::ModelFile model = io::read_model_file(path);
@@ -118,7 +97,7 @@ TEST(ModelFile, Crc32IsZlibs) {
 
 TEST(ModelFile, HandMadeMlpGivesTheHandComputedLikelihood) {
   testing::TempDir dir;
-  write_bytes(dir / "m.eshm", model_bytes(pepper_metadata(), small_mlp(0.01f, -0.5f)));
+  write_bytes(dir / "m.eshm", model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, -0.5f)));
   const io::ModelFile model = io::read_model_file(dir / "m.eshm");
   EXPECT_EQ(model.architecture, NetworkArchitecture::mlp_gcc);
   EXPECT_EQ(model.array_name, "pepper");
@@ -136,7 +115,7 @@ TEST(ModelFile, HandMadeMlpGivesTheHandComputedLikelihood) {
 
 TEST(ModelFile, RefusesEachBadFileByName) {
   testing::TempDir dir;
-  const std::vector<unsigned char> good = model_bytes(pepper_metadata(), small_mlp(0.01f, 0.0f));
+  const std::vector<unsigned char> good = model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f));
   write_bytes(dir / "good.eshm", good);
   EXPECT_EQ(error_of(dir / "good.eshm"), "");
 
@@ -149,7 +128,7 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   write_bytes(dir / "flipped.eshm", flipped);
   EXPECT_THAT(error_of(dir / "flipped.eshm"), HasSubstr("corrupt model file: checksum mismatch"));
 
-  write_bytes(dir / "v3.eshm", model_bytes(pepper_metadata(), small_mlp(0.01f, 0.0f), 3));
+  write_bytes(dir / "v3.eshm", model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f), 3));
   EXPECT_THAT(error_of(dir / "v3.eshm"),
               HasSubstr("model format version 3, this earshot reads versions 1 to 2"));
   // int8 tensors came with version 2: a version-1 file holding one is refused.
@@ -167,33 +146,33 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   EXPECT_THAT(error_of(dir / "wav.eshm"), HasSubstr("not an earshot model file"));
 
   write_bytes(dir / "array.eshm",
-              model_bytes(pepper_metadata("mlp-gcc", "gcc", 40, -0.03), small_mlp(0.01f, 0.0f)));
+              model_bytes(pepper_metadata("mlp-gcc", "gcc", 40, -0.03), testing::uniform_mlp(0.01f, 0.0f)));
   EXPECT_THAT(error_of(dir / "array.eshm"),
               HasSubstr("made for the array 'pepper' (microphone 0 at (-0.0300, 0.0343, 0.0000) m)"));
 
   write_bytes(dir / "bands.eshm",
-              model_bytes(pepper_metadata("mlp-gcc", "gcc", 32), small_mlp(0.01f, 0.0f)));
+              model_bytes(pepper_metadata("mlp-gcc", "gcc", 32), testing::uniform_mlp(0.01f, 0.0f)));
   EXPECT_THAT(error_of(dir / "bands.eshm"),
               HasSubstr("features.mel_bands = 32, this earshot computes 40"));
 
   write_bytes(dir / "kind.eshm",
-              model_bytes(pepper_metadata("mlp-gcc", "gccfb"), small_mlp(0.01f, 0.0f)));
+              model_bytes(pepper_metadata("mlp-gcc", "gccfb"), testing::uniform_mlp(0.01f, 0.0f)));
   EXPECT_THAT(error_of(dir / "kind.eshm"), HasSubstr("made for gccfb features, but mlp-gcc takes gcc"));
 
-  TensorMap missing = small_mlp(0.01f, 0.0f);
+  TensorMap missing = testing::uniform_mlp(0.01f, 0.0f);
   missing.erase("fc3.bias");
   write_bytes(dir / "missing.eshm", model_bytes(pepper_metadata(), missing));
   EXPECT_THAT(error_of(dir / "missing.eshm"), HasSubstr("tensor 'fc3.bias' is missing"));
 
-  TensorMap wrong = small_mlp(0.01f, 0.0f);
-  wrong["fc1.weight"] = filled({3, 300}, 0.0f);
+  TensorMap wrong = testing::uniform_mlp(0.01f, 0.0f);
+  wrong["fc1.weight"] = testing::filled_tensor({3, 300}, 0.0f);
   write_bytes(dir / "wrong.eshm", model_bytes(pepper_metadata(), wrong));
   EXPECT_THAT(error_of(dir / "wrong.eshm"),
               HasSubstr("tensor 'fc1.weight' has shape [3, 300], expected [any, 306]"));
 
   std::string no_arch = pepper_metadata();
   no_arch.replace(0, no_arch.find('\n'), "architecture = \"rnn\"");
-  write_bytes(dir / "arch.eshm", model_bytes(no_arch, small_mlp(0.01f, 0.0f)));
+  write_bytes(dir / "arch.eshm", model_bytes(no_arch, testing::uniform_mlp(0.01f, 0.0f)));
   EXPECT_THAT(error_of(dir / "arch.eshm"), HasSubstr("unknown network architecture 'rnn'"));
 }
 

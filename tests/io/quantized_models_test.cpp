@@ -23,37 +23,16 @@ namespace {
 
 using ::testing::HasSubstr;
 
-Tensor filled(std::vector<std::size_t> shape, float value) {
-  std::size_t n = 1;
-  for (std::size_t d : shape) n *= d;
-  return {std::move(shape), TensorType::float32, std::vector<float>(n, value), {}};
-}
-
-// Every weight w, every bias c: each layer's units are equal, so the answer is a chain
-// of hand-computable numbers.
-TensorMap uniform_mlp(float w, float c, std::size_t hidden = 3) {
-  TensorMap t;
-  t["fc1.weight"] = filled({hidden, 306}, w);
-  t["fc1.bias"] = filled({hidden}, c);
-  t["fc2.weight"] = filled({hidden, hidden}, w);
-  t["fc2.bias"] = filled({hidden}, c);
-  t["fc3.weight"] = filled({hidden, hidden}, w);
-  t["fc3.bias"] = filled({hidden}, c);
-  t["out.weight"] = filled({360, hidden}, w);
-  t["out.bias"] = filled({360}, c);
-  return t;
-}
-
 TEST(Quantization, WeightsPerChannelAndInputSteps) {
-  TensorMap t = uniform_mlp(0.01f, 0.0f);
+  TensorMap t = testing::uniform_mlp(0.01f, 0.0f);
   // Row 0 of fc1: largest |w| 0.5 -> scale 0.5/127; -0.25 is -63.5 steps -> -64 (ties to
   // even); 0.01 is 2.54 steps -> 3. Row 1: all zero -> scale 1, weights 0.
   std::fill(t["fc1.weight"].values.begin(), t["fc1.weight"].values.begin() + 612, 0.0f);
   t["fc1.weight"].values[0] = 0.5f;
   t["fc1.weight"].values[1] = -0.25f;
   t["fc1.weight"].values[2] = 0.01f;
-  const std::map<std::string, float> ranges = {{"fc1", 2.0f}, {"fc2", 3.0f}, {"fc3", 0.0f},
-                                               {"out", 1.0f}};
+  const std::map<std::string, float> ranges = {
+      {"fc1", 2.0f}, {"fc2", 3.0f}, {"fc3", 0.0f}, {"out", 1.0f}};
   const TensorMap q = quantize_tensors(NetworkArchitecture::mlp_gcc, t, ranges);
   const Tensor& w = q.at("fc1.weight_int8");
   EXPECT_EQ(w.type, TensorType::int8);
@@ -81,7 +60,7 @@ TEST(Quantization, CalibratedMlpReproducesTheHandComputedChain) {
   // 3 * 0.01 * 3.56 + 0.5 = 0.6068, layer 3 = 0.518204, output 0.51554612 -> sigmoid.
   // Calibrated on this very input, every activation sits exactly on its largest step,
   // so int8 gives the float answer.
-  TensorMap t = uniform_mlp(0.01f, 0.5f);
+  TensorMap t = testing::uniform_mlp(0.01f, 0.5f);
   auto net = make_network(NetworkArchitecture::mlp_gcc, t);
   std::vector<float> x(306, 1.0f), y(360);
   {
@@ -92,7 +71,8 @@ TEST(Quantization, CalibratedMlpReproducesTheHandComputedChain) {
     EXPECT_NEAR(ranges.largest().at("fc3"), 0.6068f, 1e-5f);
     EXPECT_NEAR(ranges.largest().at("out"), 0.518204f, 1e-5f);
     EXPECT_EQ(ranges.observations(), 4u);
-    for (auto& [name, tensor] : quantize_tensors(NetworkArchitecture::mlp_gcc, t, ranges.largest())) {
+    for (auto& [name, tensor] :
+         quantize_tensors(NetworkArchitecture::mlp_gcc, t, ranges.largest())) {
       t.emplace(name, std::move(tensor));
     }
   }
@@ -147,18 +127,21 @@ TEST(QuantizedModelFile, Int8NeedsAQuantizedModel) {
   }
   io::NetworkOptions as_float;
   as_float.precision = Precision::float32;
-  EXPECT_NO_THROW(io::load_network_localizer(dir / "float.eshm", ArrayGeometry::pepper(), as_float));
+  EXPECT_NO_THROW(
+      io::load_network_localizer(dir / "float.eshm", ArrayGeometry::pepper(), as_float));
   // A wrong int8 tensor is named with what was expected.
   io::ModelFile bad = io::read_model_file(testing::source_tree("models/mlp-gcc.eshm"));
   bad.tensors.at("fc2.weight_int8").type = TensorType::float32;
-  EXPECT_THAT([&] {
-    try {
-      make_int8_network(NetworkArchitecture::mlp_gcc, bad.tensors);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }(), HasSubstr("tensor 'fc2.weight_int8' is float32, expected int8"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          make_int8_network(NetworkArchitecture::mlp_gcc, bad.tensors);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("tensor 'fc2.weight_int8' is float32, expected int8"));
 }
 
 // Documented in docs/QUANTIZATION.md: the largest |int8 - float| likelihood on the 16
@@ -175,7 +158,8 @@ TEST_P(ShippedInt8, AgreesWithFloatAndIsTheSameOnEveryIsa) {
   ASSERT_TRUE(has_int8_tensors(model.architecture, model.tensors)) << arch << " is not quantized";
   auto reference = make_network(model.architecture, model.tensors, {}, scalar_float_kernels());
   auto scalar = make_int8_network(model.architecture, model.tensors, {}, scalar_int8_kernels());
-  const io::NpyArray input = io::read_npy(testing::test_data("models/" + arch + "-golden-input.npy"));
+  const io::NpyArray input =
+      io::read_npy(testing::test_data("models/" + arch + "-golden-input.npy"));
   const std::size_t frames = input.shape[0], n = reference->input_size();
   std::vector<float> y_float(kAzimuthBins), y_scalar(kAzimuthBins), y(kAzimuthBins);
   double worst = 0.0;
@@ -195,7 +179,8 @@ TEST_P(ShippedInt8, AgreesWithFloatAndIsTheSameOnEveryIsa) {
   }
   EXPECT_LE(worst, int8_bound(arch)) << arch;
   RecordProperty("largest_int8_float_difference", std::to_string(worst));
-  std::printf("%s: largest |int8 - float| on %zu golden frames: %.4f\n", arch.c_str(), frames, worst);
+  std::printf("%s: largest |int8 - float| on %zu golden frames: %.4f\n", arch.c_str(), frames,
+              worst);
 }
 
 INSTANTIATE_TEST_SUITE_P(Architectures, ShippedInt8,

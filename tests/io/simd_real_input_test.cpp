@@ -15,14 +15,16 @@
 namespace earshot {
 namespace {
 
-std::vector<float> all_frames(const io::AudioClip& clip, FeatureKind kind, const FeatureKernels& k) {
+std::vector<float> all_frames(const io::AudioClip& clip, FeatureKind kind,
+                              const FeatureKernels& k) {
   const FeatureConfig config;
   FeatureExtractor extractor(ArrayGeometry::pepper(), config, kind, k);
   const std::size_t frames = frame_count(clip.frames, config);
   std::vector<float> out(frames * extractor.output_size());
   for (std::size_t f = 0; f < frames; ++f) {
-    extractor.compute({clip.interleaved.data() + frame_start(f, config) * 4, extractor.input_size()},
-                      {out.data() + f * extractor.output_size(), extractor.output_size()});
+    extractor.compute(
+        {clip.interleaved.data() + frame_start(f, config) * 4, extractor.input_size()},
+        {out.data() + f * extractor.output_size(), extractor.output_size()});
   }
   return out;
 }
@@ -39,8 +41,8 @@ TEST(SimdFeaturesOnRealInput, EveryPathMatchesTheScalarReference) {
       const std::size_t frame_size = kind == FeatureKind::gccfb ? 6 * 40 * 51 : 6 * 51;
       for (Isa isa : usable_isas()) {
         if (isa == Isa::scalar) continue;
-        const testing::FrameComparison c =
-            testing::compare_frames(all_frames(clip, kind, feature_kernels(isa)), reference, frame_size);
+        const testing::FrameComparison c = testing::compare_frames(
+            all_frames(clip, kind, feature_kernels(isa)), reference, frame_size);
         EXPECT_LE(c.worst_relative_error, 1e-5)
             << name << " " << to_string(kind) << " on " << to_string(isa) << ": frame "
             << c.worst_frame << " index " << c.worst_index << " " << c.value << " vs "

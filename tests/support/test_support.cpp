@@ -133,4 +133,23 @@ std::size_t argmax(const float* first, std::size_t n) {
   return static_cast<std::size_t>(std::max_element(first, first + n) - first);
 }
 
+Tensor filled_tensor(std::vector<std::size_t> shape, float value) {
+  std::size_t n = 1;
+  for (std::size_t d : shape) n *= d;
+  return {std::move(shape), TensorType::float32, std::vector<float>(n, value), {}};
+}
+
+TensorMap uniform_mlp(float w, float c, std::size_t hidden) {
+  TensorMap t;
+  t["fc1.weight"] = filled_tensor({hidden, 306}, w);
+  t["fc1.bias"] = filled_tensor({hidden}, c);
+  t["fc2.weight"] = filled_tensor({hidden, hidden}, w);
+  t["fc2.bias"] = filled_tensor({hidden}, c);
+  t["fc3.weight"] = filled_tensor({hidden, hidden}, w);
+  t["fc3.bias"] = filled_tensor({hidden}, c);
+  t["out.weight"] = filled_tensor({360, hidden}, w);
+  t["out.bias"] = filled_tensor({360}, c);
+  return t;
+}
+
 }  // namespace earshot::testing

@@ -11,6 +11,7 @@
 
 #include "earshot/core/array_geometry.hpp"
 #include "earshot/core/feature_config.hpp"
+#include "earshot/core/networks.hpp"
 
 namespace earshot::testing {
 
@@ -75,5 +76,11 @@ FrameComparison compare_frames(const std::vector<float>& values,
 
 // Index of the largest value in [first, first + n).
 std::size_t argmax(const float* first, std::size_t n);
+
+// A float32 tensor of `shape` with every value `value`.
+Tensor filled_tensor(std::vector<std::size_t> shape, float value);
+// An MLP-GCC whose answer is known by hand: every weight w, every bias c, `hidden` units
+// per layer, so each layer's units are equal (layer 1: relu(306 w + c), and so on).
+TensorMap uniform_mlp(float w, float c, std::size_t hidden = 3);
 
 }  // namespace earshot::testing

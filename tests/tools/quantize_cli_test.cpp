@@ -13,8 +13,8 @@
 namespace earshot {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::CliRun;
+using ::testing::HasSubstr;
 using testing::run_cli;
 
 std::size_t lines(const std::string& text) {
@@ -53,22 +53,22 @@ TEST(QuantizeCli, QuantizesAModelThatLocalizesInInt8) {
 TEST(QuantizeCli, BadInputIsNamed) {
   testing::TempDir dir;
   const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();
-  const CliRun missing = run_cli("quantize " + model + " --calibration " +
-                                     (dir / "nowhere").string() + " --out " +
-                                     (dir / "x.eshm").string(),
-                                 dir);
+  const CliRun missing =
+      run_cli("quantize " + model + " --calibration " + (dir / "nowhere").string() + " --out " +
+                  (dir / "x.eshm").string(),
+              dir);
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_THAT(missing.err, HasSubstr("nowhere': no such file or folder"));
 
-  const CliRun isa = run_cli("localize --method cnn --isa avx3 " +
-                                 testing::test_data("ref_one_speaker.wav").string(),
-                             dir);
+  const CliRun isa = run_cli(
+      "localize --method cnn --isa avx3 " + testing::test_data("ref_one_speaker.wav").string(),
+      dir);
   EXPECT_NE(isa.exit_code, 0);
   EXPECT_THAT(isa.err, HasSubstr("unknown instruction set 'avx3'"));
 
-  const CliRun forced = testing::run_program(EARSHOT_CLI, "localize --method cnn " +
-                                             testing::test_data("ref_one_speaker.wav").string(),
-                                             dir, "EARSHOT_ISA=avx3");
+  const CliRun forced = testing::run_program(
+      EARSHOT_CLI, "localize --method cnn " + testing::test_data("ref_one_speaker.wav").string(),
+      dir, "EARSHOT_ISA=avx3");
   EXPECT_NE(forced.exit_code, 0);
   EXPECT_THAT(forced.err, HasSubstr("EARSHOT_ISA: unknown instruction set 'avx3'"));
 }

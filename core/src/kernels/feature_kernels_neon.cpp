@@ -25,7 +25,8 @@ struct Neon {
   static F sqrt(F a) { return vsqrtq_f32(a); }
   static F div(F a, F b) { return vdivq_f32(a, b); }
   static F where_positive(F m, F v) {
-    return vreinterpretq_f32_u32(vandq_u32(vcgtq_f32(m, vdupq_n_f32(0.0f)), vreinterpretq_u32_f32(v)));
+    return vreinterpretq_f32_u32(
+        vandq_u32(vcgtq_f32(m, vdupq_n_f32(0.0f)), vreinterpretq_u32_f32(v)));
   }
   static void load_complex(const float* p, F& re, F& im) {
     const float32x4x2_t pairs = vld2q_f32(p);

@@ -21,21 +21,27 @@ const FloatKernels& neon_float_kernels();
 
 const FloatKernels& float_kernels(Isa isa) {
   switch (isa) {
-    case Isa::scalar: return scalar_float_kernels();
+    case Isa::scalar:
+      return scalar_float_kernels();
 #ifdef EARSHOT_KERNELS_SSE41
-    case Isa::sse41: return sse41_float_kernels();
+    case Isa::sse41:
+      return sse41_float_kernels();
 #endif
 #ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2: return avx2_float_kernels();
+    case Isa::avx2:
+      return avx2_float_kernels();
 #endif
 #ifdef EARSHOT_KERNELS_AVX512
-    case Isa::avx512: return avx512_float_kernels();
+    case Isa::avx512:
+      return avx512_float_kernels();
 #endif
 #ifdef EARSHOT_KERNELS_NEON
     case Isa::neon:
-    case Isa::neon_dotprod: return neon_float_kernels();
+    case Isa::neon_dotprod:
+      return neon_float_kernels();
 #endif
-    default: break;
+    default:
+      break;
   }
   throw std::invalid_argument(std::string("no float kernels for '") + to_string(isa) +
                               "' in this build");

@@ -55,7 +55,8 @@ void gemm_block(const std::int8_t* panel, std::size_t panel_bytes, std::size_t d
   }
   for (std::size_t k = 0; k < depth4; k += 4) {
     typename T::Vec w[P];
-    for (int p = 0; p < P; ++p) w[p] = T::load(panel + static_cast<std::size_t>(p) * panel_bytes + k * R);
+    for (int p = 0; p < P; ++p)
+      w[p] = T::load(panel + static_cast<std::size_t>(p) * panel_bytes + k * R);
     for (int n = 0; n < C; ++n) {
       const typename T::Vec xb = T::broadcast(x + static_cast<std::size_t>(n) * ldx + k);
       for (int p = 0; p < P; ++p) acc[p][n] = T::dot(acc[p][n], xb, w[p]);
@@ -65,7 +66,8 @@ void gemm_block(const std::int8_t* panel, std::size_t panel_bytes, std::size_t d
     const std::size_t first = static_cast<std::size_t>(p) * R;
     if (first >= rows_left) break;
     const std::size_t valid = rows_left - first < R ? rows_left - first : R;
-    for (int n = 0; n < C; ++n) T::store(acc[p][n], c + static_cast<std::size_t>(n) * ldc + first, valid);
+    for (int n = 0; n < C; ++n)
+      T::store(acc[p][n], c + static_cast<std::size_t>(n) * ldc + first, valid);
   }
 }
 
@@ -129,7 +131,8 @@ void requantize(const std::int32_t* c, const std::int32_t* offset, const float* 
                T::loadf(bias + i));
     T::store_u8(T::round(T::min(T::max(T::mul(y, inv), lo), hi)), q + i);
   }
-  for (; i < n; ++i) q[i] = requantize_one(c[i], offset[i], scale[i], bias[i], output_inverse_scale);
+  for (; i < n; ++i)
+    q[i] = requantize_one(c[i], offset[i], scale[i], bias[i], output_inverse_scale);
 }
 
 template <class T>
@@ -137,10 +140,10 @@ void dequantize(const std::int32_t* c, const std::int32_t* offset, const float* 
                 const float* bias, std::size_t n, float* y) {
   std::size_t i = 0;
   for (; i + T::kLanes <= n; i += T::kLanes) {
-    T::storef(T::add(T::mul(T::cvt(T::sub(T::loadi(c + i), T::loadi(offset + i))),
-                            T::loadf(scale + i)),
-                     T::loadf(bias + i)),
-              y + i);
+    T::storef(
+        T::add(T::mul(T::cvt(T::sub(T::loadi(c + i), T::loadi(offset + i))), T::loadf(scale + i)),
+               T::loadf(bias + i)),
+        y + i);
   }
   for (; i < n; ++i) y[i] = dequantize_one(c[i], offset[i], scale[i], bias[i]);
 }
@@ -163,7 +166,7 @@ void quantize_input(const float* x, std::size_t n, float inverse_scale, std::uin
 
 template <class T>
 constexpr Int8Kernels make_int8_kernels(const char* name) {
-  return Int8Kernels{name,          T::kRows,        pack_weights<T>,   gemm<T>,
+  return Int8Kernels{name,          T::kRows,      pack_weights<T>,  gemm<T>,
                      requantize<T>, dequantize<T>, quantize_input<T>};
 }
 

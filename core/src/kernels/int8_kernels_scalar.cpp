@@ -15,7 +15,8 @@ void pack_weights_scalar(const std::int8_t* w, std::size_t rows, std::size_t dep
                          std::int8_t* packed) {
   const std::size_t depth4 = round_up(depth, 4);
   for (std::size_t o = 0; o < rows; ++o) {
-    for (std::size_t k = 0; k < depth4; ++k) packed[o * depth4 + k] = k < depth ? w[o * depth + k] : 0;
+    for (std::size_t k = 0; k < depth4; ++k)
+      packed[o * depth4 + k] = k < depth ? w[o * depth + k] : 0;
   }
 }
 
@@ -44,7 +45,8 @@ void requantize_scalar(const std::int32_t* c, const std::int32_t* offset, const 
 
 void dequantize_scalar(const std::int32_t* c, const std::int32_t* offset, const float* scale,
                        const float* bias, std::size_t n, float* y) {
-  for (std::size_t i = 0; i < n; ++i) y[i] = kernels::dequantize_one(c[i], offset[i], scale[i], bias[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    y[i] = kernels::dequantize_one(c[i], offset[i], scale[i], bias[i]);
 }
 
 void quantize_input_scalar(const float* x, std::size_t n, float inverse_scale, std::uint8_t* q) {
@@ -54,9 +56,12 @@ void quantize_input_scalar(const float* x, std::size_t n, float inverse_scale, s
 }  // namespace
 
 const Int8Kernels& scalar_int8_kernels() {
-  static const Int8Kernels kernels{"scalar",          1,
-                                   pack_weights_scalar, gemm_scalar,
-                                   requantize_scalar,   dequantize_scalar,
+  static const Int8Kernels kernels{"scalar",
+                                   1,
+                                   pack_weights_scalar,
+                                   gemm_scalar,
+                                   requantize_scalar,
+                                   dequantize_scalar,
                                    quantize_input_scalar};
   return kernels;
 }
@@ -70,21 +75,28 @@ const Int8Kernels& neon_dotprod_int8_kernels();
 
 const Int8Kernels& int8_kernels(Isa isa) {
   switch (isa) {
-    case Isa::scalar: return scalar_int8_kernels();
+    case Isa::scalar:
+      return scalar_int8_kernels();
 #ifdef EARSHOT_KERNELS_SSE41
-    case Isa::sse41: return sse41_int8_kernels();
+    case Isa::sse41:
+      return sse41_int8_kernels();
 #endif
 #ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2: return avx2_int8_kernels();
+    case Isa::avx2:
+      return avx2_int8_kernels();
 #endif
 #ifdef EARSHOT_KERNELS_AVX512
-    case Isa::avx512: return avx512_int8_kernels();
+    case Isa::avx512:
+      return avx512_int8_kernels();
 #endif
 #ifdef EARSHOT_KERNELS_NEON
-    case Isa::neon: return neon_int8_kernels();
-    case Isa::neon_dotprod: return neon_dotprod_int8_kernels();
+    case Isa::neon:
+      return neon_int8_kernels();
+    case Isa::neon_dotprod:
+      return neon_dotprod_int8_kernels();
 #endif
-    default: break;
+    default:
+      break;
   }
   throw std::invalid_argument(std::string("no int8 kernels for '") + to_string(isa) +
                               "' in this build");

@@ -22,7 +22,9 @@ struct Sse41 {
   using Vec = __m128i;
   using Acc = __m128i;
   static Acc zero() { return _mm_setzero_si128(); }
-  static Vec load(const std::int8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static Vec load(const std::int8_t* p) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  }
   static Vec broadcast(const std::uint8_t* p) {
     std::int32_t v;
     std::memcpy(&v, p, 4);
@@ -45,7 +47,9 @@ struct Sse41 {
   static constexpr std::size_t kLanes = 4;
   using F = __m128;
   using I = __m128i;
-  static I loadi(const std::int32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static I loadi(const std::int32_t* p) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  }
   static F loadf(const float* p) { return _mm_loadu_ps(p); }
   static F set1(float v) { return _mm_set1_ps(v); }
   static I sub(I a, I b) { return _mm_sub_epi32(a, b); }

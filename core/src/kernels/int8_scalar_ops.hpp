@@ -5,6 +5,7 @@
 // differently from the SIMD paths' separate multiply and add.
 
 #include <math.h>  // nearbyintf: the C library's, not an inline C++ overload
+
 #include <cstdint>
 
 #include "earshot/core/int8_kernels.hpp"

@@ -10,8 +10,8 @@
 namespace earshot::peak {
 
 // int8: the GEMM's inner operation (u8 x s8 products summed into int32).
-std::uint64_t int8_sse41(std::size_t iterations, std::int32_t seed);   // pmaddubsw + pmaddwd + paddd
-std::uint64_t int8_avx2(std::size_t iterations, std::int32_t seed);    // the same, 256-bit
+std::uint64_t int8_sse41(std::size_t iterations, std::int32_t seed);  // pmaddubsw + pmaddwd + paddd
+std::uint64_t int8_avx2(std::size_t iterations, std::int32_t seed);   // the same, 256-bit
 std::uint64_t int8_avx512(std::size_t iterations, std::int32_t seed);  // vpdpbusd
 // float multiply-accumulate: the features' steered sums and the float networks.
 std::uint64_t float_sse41(std::size_t iterations, float seed);   // mulps + addps

@@ -14,8 +14,8 @@ struct FloatKernels {
   const char* name;
   // y[o][n] = bias[o] + sum_k w[o][k] x[k][n] (ReLU'd if relu) for o < out, n < columns;
   // w [out][in], x [in][columns], y [out][columns].
-  void (*dense)(const float* w, const float* bias, std::size_t out, std::size_t in,
-                const float* x, std::size_t columns, float* y, bool relu);
+  void (*dense)(const float* w, const float* bias, std::size_t out, std::size_t in, const float* x,
+                std::size_t columns, float* y, bool relu);
 };
 
 const FloatKernels& scalar_float_kernels();

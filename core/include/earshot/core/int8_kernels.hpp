@@ -39,8 +39,7 @@ struct Int8Kernels {
   // A ReLU layer's output, requantized: with y = float(c[i] - offset[i]) * scale[i] + bias[i],
   // q[i] = nearbyint(clamp(y * output_inverse_scale, 0, 127)).
   void (*requantize)(const std::int32_t* c, const std::int32_t* offset, const float* scale,
-                     const float* bias, std::size_t n, float output_inverse_scale,
-                     std::uint8_t* q);
+                     const float* bias, std::size_t n, float output_inverse_scale, std::uint8_t* q);
 
   // The last layer's output in float: y[i] = float(c[i] - offset[i]) * scale[i] + bias[i].
   void (*dequantize)(const std::int32_t* c, const std::int32_t* offset, const float* scale,

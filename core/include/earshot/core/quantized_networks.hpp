@@ -14,9 +14,8 @@
 namespace earshot {
 
 // Throws std::invalid_argument naming a missing, mis-typed or mis-shaped tensor.
-std::unique_ptr<Network> make_int8_network(NetworkArchitecture architecture,
-                                           const TensorMap& tensors,
-                                           const FeatureConfig& features = {},
-                                           const Int8Kernels& kernels = int8_kernels(default_isa()));
+std::unique_ptr<Network> make_int8_network(
+    NetworkArchitecture architecture, const TensorMap& tensors, const FeatureConfig& features = {},
+    const Int8Kernels& kernels = int8_kernels(default_isa()));
 
 }  // namespace earshot
