@@ -81,7 +81,7 @@ def main():
     peak = run_bench(host / "earshot_peak_bench", args.repetitions)
     features = run_bench(host / "earshot_features_bench", args.repetitions)
     networks = run_bench(host / "earshot_networks_bench", args.repetitions,
-                         ["--benchmark_filter=^(mlp|cnn|tsnn)"])
+                         ["--benchmark_filter=^(mlp|cnn|tsnn|gemm)"])
     # One long run per whole-frame case: its p50/p99 are over single frames.
     whole = run_bench(host / "earshot_networks_bench", 1,
                       ["--benchmark_filter=^whole-frame", "--benchmark_min_time=3"])
@@ -106,7 +106,7 @@ def main():
     for isa, (int8_mix, float_mix) in mixes.items():
         i, f = peak.get(f"peak/int8/{isa}"), peak.get(f"peak/float/{isa}")
         if i and f:
-            peak_int8[isa], peak_float[isa] = i["GMAC/s"] / 1e9, f["GMAC/s"] / 1e9
+            peak_int8[isa], peak_float[isa] = i["GMAC/s"], f["GMAC/s"]
             lines.append(f"| {isa} | {peak_int8[isa]:.1f} | {int8_mix} | {peak_float[isa]:.1f} | "
                          f"{float_mix} |")
 
@@ -132,9 +132,9 @@ def main():
                 f, i = results.get(f"{key}/float/{isa}"), results.get(f"{key}/int8/{isa}")
                 if not (f and i):
                     continue
-                macs = i["GMAC/s"] * ms(i) * 1e-3
+                macs = i["GMAC/s"] * 1e9 * ms(i) * 1e-3
                 def rate(b, peaks):
-                    g = b["GMAC/s"] / 1e9
+                    g = b["GMAC/s"]
                     return f"{g:.1f} ({100 * g / peaks[isa]:.0f} %)" if isa in peaks else f"{g:.1f}"
                 out.append(f"| {title_} | {macs / 1e6:.1f} M | {isa} | {ms(f):.3f} | "
                            f"{rate(f, peak_float)} | {ms(i):.3f} | {rate(i, peak_int8)} | "
@@ -152,6 +152,32 @@ def main():
                            "`core/src/kernels/float_kernels_<isa>.cpp`); the int8 rows the quantized "
                            "networks on the hand-written int8 kernels. \"scalar\" is the build's "
                            "baseline (x86-64: SSE2, auto-vectorized by GCC at -O3).")
+    lines += ["", "### Where TSNN-GCCFB's int8 frame goes: each GEMM alone", "",
+              "Its five int8 GEMMs timed one by one (random weights and activations, the "
+              "frame's shapes: rows × depth × columns); what the forward pass takes beyond "
+              "their sum is quantizing the input, requantizing, the circular latent copy and "
+              "the sigmoid.", "",
+              "| GEMM | rows × depth × columns | " + " | ".join(f"{isa} µs (GMAC/s, % of peak)" for isa in mixes) + " |",
+              "| --- | --- | " + " | ".join("---" for _ in mixes) + " |"]
+    shapes = {"stage1.conv": "500 × 1530 × 36", "stage1.fc1": "500 × 500 × 36",
+              "stage1.fc2": "360 × 500 × 36", "stage2.conv": "500 × 396 × 360",
+              "stage2.out": "1 × 500 × 360"}
+    sums = {isa: 0.0 for isa in mixes}
+    for shape, dims in shapes.items():
+        cells = []
+        for isa in mixes:
+            b = networks.get(f"gemm/tsnn-gccfb/{shape}/{isa}")
+            if b:
+                sums[isa] += ms(b) * 1e3
+                pct = f", {100 * b['GMAC/s'] / peak_int8[isa]:.0f} %" if isa in peak_int8 else ""
+                cells.append(f"{ms(b) * 1e3:.1f} ({b['GMAC/s']:.0f}{pct})")
+            else:
+                cells.append("–")
+        lines.append(f"| {shape} | {dims} | " + " | ".join(cells) + " |")
+    whole_net = [networks.get(f"tsnn-gccfb/int8/{isa}") for isa in mixes]
+    lines.append("| sum of the GEMMs / the whole int8 forward | | " + " | ".join(
+        f"{sums[isa]:.0f} / {ms(b) * 1e3:.0f} µs" if b else "–" for isa, b in zip(mixes, whole_net)) + " |")
+
     lines += network_table(silvermont, "### With Pepper's flags (`build/silvermont`)",
                            f"The same benchmarks built for x86-64 with `{SILVERMONT_FLAGS}` and only "
                            "the SSE4.1 kernels, run on this machine: Pepper's instruction set (its "

@@ -130,10 +130,11 @@ if(EARSHOT_BUILD_BENCHMARKS)
      "avx512" IN_LIST EARSHOT_KERNEL_ISAS)
     add_executable(earshot_peak_bench bench/peak_bench.cpp bench/peak/peak_sse41.cpp
                                       bench/peak/peak_avx2.cpp bench/peak/peak_avx512.cpp)
+    # Inline assembly of each instruction set: the assembler needs the extensions enabled.
     set_source_files_properties(bench/peak/peak_sse41.cpp PROPERTIES COMPILE_OPTIONS "-mssse3;-msse4.1")
     set_source_files_properties(bench/peak/peak_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
     set_source_files_properties(bench/peak/peak_avx512.cpp PROPERTIES
-                                COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni;-Wno-uninitialized;-Wno-maybe-uninitialized")  # GCC bug 105593
+                                COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni")
     target_include_directories(earshot_peak_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench)
     target_link_libraries(earshot_peak_bench PRIVATE earshot::core benchmark::benchmark)
     earshot_target_defaults(earshot_peak_bench)
@@ -158,7 +159,8 @@ if(EARSHOT_BUILD_TESTS AND EARSHOT_BUILD_DAEMON AND EARSHOT_BUILD_TOOLS AND VALG
       --earshotd $<TARGET_FILE:earshotd> --earshot $<TARGET_FILE:earshot>)
   add_test(NAME LatencyGate.PassesOnTheCommittedBaseline
            COMMAND ${latency_gate} --report ${PROJECT_BINARY_DIR}/latency-report.md)
-  # 5 M extra loop turns per frame (about 20 M instructions, 15 % more): must be caught.
+  # 5 M extra loop turns per frame (about 20 M instructions, nearly doubling the 21.5 M of a
+  # TSNN-GCCFB int8 frame): must be caught.
   add_test(NAME LatencyGate.CatchesAnInjectedSlowdown
            COMMAND ${latency_gate} --clips one_speaker --no-wall-clock --extra-work 5000000
                    --expect-regression)

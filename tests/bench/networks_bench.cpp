@@ -14,6 +14,7 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/frame_pipeline.hpp"
+#include "earshot/core/int8_kernels.hpp"
 #include "earshot/core/isa.hpp"
 #include "earshot/core/networks.hpp"
 #include "earshot/core/quantized_networks.hpp"
@@ -102,7 +103,48 @@ void whole_frame(benchmark::State& state, NetworkArchitecture architecture, Prec
   state.counters["p99_ms"] = percentile(0.99) * 1e3;
 }
 
+// One int8 GEMM of TSNN-GCCFB's forward pass alone (random weights and activations): where
+// the frame's time goes, layer by layer.
+struct GemmShape {
+  const char* name;
+  std::size_t rows, depth, ldx, columns;
+};
+constexpr GemmShape kTsnnGemms[] = {
+    {"stage1.conv", 500, 1530, 306, 36}, {"stage1.fc1", 500, 500, 500, 36},
+    {"stage1.fc2", 360, 500, 500, 36},   {"stage2.conv", 500, 396, 36, 360},
+    {"stage2.out", 1, 500, 500, 360}};
+
+void tsnn_gemm(benchmark::State& state, GemmShape shape, Isa isa) {
+  const Int8Kernels& kernels = int8_kernels(isa);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> weight(-127, 127), activation(0, 127);
+  std::vector<std::int8_t> w(shape.rows * shape.depth);
+  for (std::int8_t& v : w) v = static_cast<std::int8_t>(weight(rng));
+  std::vector<std::int8_t> packed(packed_weight_bytes(kernels, shape.rows, shape.depth));
+  kernels.pack_weights(w.data(), shape.rows, shape.depth, packed.data());
+  std::vector<std::uint8_t> x((shape.columns - 1) * shape.ldx + shape.depth + 64);
+  for (std::uint8_t& v : x) v = static_cast<std::uint8_t>(activation(rng));
+  std::vector<std::int32_t> c(shape.rows * shape.columns);
+  for (auto _ : state) {
+    kernels.gemm(packed.data(), shape.rows, shape.depth, x.data(), shape.ldx, shape.columns,
+                 c.data(), shape.rows);
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.counters["GMAC/s"] = benchmark::Counter(
+      static_cast<double>(shape.rows * shape.depth * shape.columns) * 1e-9,
+      benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void register_all() {
+  for (Isa isa : usable_isas()) {
+    if (isa == Isa::scalar) continue;
+    for (const GemmShape& shape : kTsnnGemms) {
+      benchmark::RegisterBenchmark(
+          ("gemm/tsnn-gccfb/" + std::string(shape.name) + "/" + to_string(isa)).c_str(),
+          tsnn_gemm, shape, isa)
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
   for (NetworkArchitecture a : kArchitectures) {
     const std::string name = to_string(a);
     for (Isa isa : usable_isas()) {

@@ -40,7 +40,8 @@ STAGES = {
     "frame": r"earshot::daemon::Worker::take\(",
     "pipeline": r"earshot::FramePipeline::push_hop\(",
     "method": r"Localizer::localize\(",
-    "covariance": r"earshot::SpatialCovarianceEstimator::estimate\(",
+    "features": r"earshot::FeatureExtractor::compute\(",
+    "network": r"Int8TsnnGccfb::forward\(",
     "decoding": r"earshot::decode_likelihood\(",
     "enqueue": r"earshot::daemon::PublishQueue::publish\(",
     "dds_write": r"earshot::io::DdsPublisher::publish\(earshot::FrameResult",
@@ -57,10 +58,11 @@ def loopback_dds(tag):
 
 
 def earshotd_command(args, clip, pace, scratch):
-    # SRP-PHAT pinned: the baseline was measured with it (the float networks are the
-    # reference for the int8 path; the gate moves to the shipped network with it).
-    config = scratch / "srp-phat.toml"
-    config.write_text('[localization]\nmethod = "srp-phat"\nthreshold = 0.7\n')
+    # The shipped default (TSNN-GCCFB in int8) with the AVX2 kernels pinned: valgrind
+    # runs AVX2 but not AVX-512, and a fixed ISA keeps the count comparable between machines.
+    config = scratch / "tsnn-int8.toml"
+    config.write_text('[localization]\nmethod = "tsnn"\nprecision = "int8"\nisa = "avx2"\n'
+                      'threshold = 0.5\n')
     command = [args.earshotd, "--config", str(config), "--replay", str(clip), "--pace", pace,
                "--output", "none"]
     if args.extra_work:

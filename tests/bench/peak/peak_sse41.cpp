@@ -1,42 +1,123 @@
-#include <immintrin.h>
-
+// Generated peak loop (see peak_loops.hpp): one asm block, so that the accumulators stay
+// in registers and nothing is hoisted out of the loop. x86-64 only.
 #include "peak_loops.hpp"
 
 namespace earshot::peak {
 
 std::uint64_t int8_sse41(std::size_t iterations, std::int32_t seed) {
-  constexpr int kAcc = 10;
-  __m128i acc[kAcc];
-  for (int i = 0; i < kAcc; ++i) acc[i] = _mm_set1_epi32(seed + i);
-  const __m128i x = _mm_set1_epi8(static_cast<char>(seed & 0x7f)), w = _mm_set1_epi8(3);
-  const __m128i ones = _mm_set1_epi16(1);
-  for (std::size_t n = 0; n < iterations; ++n) {
-    for (int i = 0; i < kAcc; ++i) {
-      acc[i] = _mm_add_epi32(acc[i], _mm_madd_epi16(_mm_maddubs_epi16(x, w), ones));
-    }
-    __asm__ volatile("" : "+x"(acc[0]), "+x"(acc[1]), "+x"(acc[2]), "+x"(acc[3]), "+x"(acc[4]));
-  }
-  __m128i sum = acc[0];
-  for (int i = 1; i < kAcc; ++i) sum = _mm_add_epi32(sum, acc[i]);
-  volatile int sink = _mm_cvtsi128_si32(sum);
-  (void)sink;
-  return static_cast<std::uint64_t>(iterations) * kAcc * 16;
+  (void)seed;  // the operands are zero: the throughput does not depend on them
+  std::size_t n = iterations;
+  if (n == 0) return 0;
+  // 8 accumulators: pmaddubsw + pmaddwd + paddd per 16 MAC
+  __asm__ volatile(
+      "pxor %%xmm0, %%xmm0\n\t"
+      "pxor %%xmm1, %%xmm1\n\t"
+      "pxor %%xmm2, %%xmm2\n\t"
+      "pxor %%xmm3, %%xmm3\n\t"
+      "pxor %%xmm4, %%xmm4\n\t"
+      "pxor %%xmm5, %%xmm5\n\t"
+      "pxor %%xmm6, %%xmm6\n\t"
+      "pxor %%xmm7, %%xmm7\n\t"
+      "pxor %%xmm8, %%xmm8\n\t"
+      "pxor %%xmm9, %%xmm9\n\t"
+      "pxor %%xmm10, %%xmm10\n\t"
+      "pxor %%xmm11, %%xmm11\n\t"
+      "pxor %%xmm12, %%xmm12\n\t"
+      "pxor %%xmm13, %%xmm13\n\t"
+      "pxor %%xmm14, %%xmm14\n\t"
+      "1:\n\t"
+      "movdqa %%xmm12, %%xmm8\n\t"
+      "pmaddubsw %%xmm13, %%xmm8\n\t"
+      "pmaddwd %%xmm14, %%xmm8\n\t"
+      "paddd %%xmm8, %%xmm0\n\t"
+      "movdqa %%xmm12, %%xmm9\n\t"
+      "pmaddubsw %%xmm13, %%xmm9\n\t"
+      "pmaddwd %%xmm14, %%xmm9\n\t"
+      "paddd %%xmm9, %%xmm1\n\t"
+      "movdqa %%xmm12, %%xmm10\n\t"
+      "pmaddubsw %%xmm13, %%xmm10\n\t"
+      "pmaddwd %%xmm14, %%xmm10\n\t"
+      "paddd %%xmm10, %%xmm2\n\t"
+      "movdqa %%xmm12, %%xmm11\n\t"
+      "pmaddubsw %%xmm13, %%xmm11\n\t"
+      "pmaddwd %%xmm14, %%xmm11\n\t"
+      "paddd %%xmm11, %%xmm3\n\t"
+      "movdqa %%xmm12, %%xmm8\n\t"
+      "pmaddubsw %%xmm13, %%xmm8\n\t"
+      "pmaddwd %%xmm14, %%xmm8\n\t"
+      "paddd %%xmm8, %%xmm4\n\t"
+      "movdqa %%xmm12, %%xmm9\n\t"
+      "pmaddubsw %%xmm13, %%xmm9\n\t"
+      "pmaddwd %%xmm14, %%xmm9\n\t"
+      "paddd %%xmm9, %%xmm5\n\t"
+      "movdqa %%xmm12, %%xmm10\n\t"
+      "pmaddubsw %%xmm13, %%xmm10\n\t"
+      "pmaddwd %%xmm14, %%xmm10\n\t"
+      "paddd %%xmm10, %%xmm6\n\t"
+      "movdqa %%xmm12, %%xmm11\n\t"
+      "pmaddubsw %%xmm13, %%xmm11\n\t"
+      "pmaddwd %%xmm14, %%xmm11\n\t"
+      "paddd %%xmm11, %%xmm7\n\t"
+      "dec %0\n\t"
+      "jnz 1b\n\t"
+      : "+r"(n)
+      :
+      : "xmm0", "xmm1", "xmm2", "xmm3", "xmm4", "xmm5", "xmm6", "xmm7", "xmm8", "xmm9", "xmm10", "xmm11", "xmm12", "xmm13", "xmm14", "cc");
+  return static_cast<std::uint64_t>(iterations) * 8 * 16;
 }
 
 std::uint64_t float_sse41(std::size_t iterations, float seed) {
-  constexpr int kAcc = 10;
-  __m128 acc[kAcc];
-  for (int i = 0; i < kAcc; ++i) acc[i] = _mm_set1_ps(seed + static_cast<float>(i));
-  const __m128 a = _mm_set1_ps(0.999f), b = _mm_set1_ps(1e-3f);
-  for (std::size_t n = 0; n < iterations; ++n) {
-    for (int i = 0; i < kAcc; ++i) acc[i] = _mm_add_ps(_mm_mul_ps(a, b), acc[i]);
-    __asm__ volatile("" : "+x"(acc[0]), "+x"(acc[1]), "+x"(acc[2]), "+x"(acc[3]), "+x"(acc[4]));
-  }
-  __m128 sum = acc[0];
-  for (int i = 1; i < kAcc; ++i) sum = _mm_add_ps(sum, acc[i]);
-  volatile float sink = _mm_cvtss_f32(sum);
-  (void)sink;
-  return static_cast<std::uint64_t>(iterations) * kAcc * 4;
+  (void)seed;  // the operands are zero: the throughput does not depend on them
+  std::size_t n = iterations;
+  if (n == 0) return 0;
+  // 8 accumulators: mulps + addps per 4 MAC
+  __asm__ volatile(
+      "pxor %%xmm0, %%xmm0\n\t"
+      "pxor %%xmm1, %%xmm1\n\t"
+      "pxor %%xmm2, %%xmm2\n\t"
+      "pxor %%xmm3, %%xmm3\n\t"
+      "pxor %%xmm4, %%xmm4\n\t"
+      "pxor %%xmm5, %%xmm5\n\t"
+      "pxor %%xmm6, %%xmm6\n\t"
+      "pxor %%xmm7, %%xmm7\n\t"
+      "pxor %%xmm8, %%xmm8\n\t"
+      "pxor %%xmm9, %%xmm9\n\t"
+      "pxor %%xmm10, %%xmm10\n\t"
+      "pxor %%xmm11, %%xmm11\n\t"
+      "pxor %%xmm12, %%xmm12\n\t"
+      "pxor %%xmm13, %%xmm13\n\t"
+      "pxor %%xmm14, %%xmm14\n\t"
+      "1:\n\t"
+      "movaps %%xmm12, %%xmm8\n\t"
+      "mulps %%xmm13, %%xmm8\n\t"
+      "addps %%xmm8, %%xmm0\n\t"
+      "movaps %%xmm12, %%xmm9\n\t"
+      "mulps %%xmm13, %%xmm9\n\t"
+      "addps %%xmm9, %%xmm1\n\t"
+      "movaps %%xmm12, %%xmm10\n\t"
+      "mulps %%xmm13, %%xmm10\n\t"
+      "addps %%xmm10, %%xmm2\n\t"
+      "movaps %%xmm12, %%xmm11\n\t"
+      "mulps %%xmm13, %%xmm11\n\t"
+      "addps %%xmm11, %%xmm3\n\t"
+      "movaps %%xmm12, %%xmm8\n\t"
+      "mulps %%xmm13, %%xmm8\n\t"
+      "addps %%xmm8, %%xmm4\n\t"
+      "movaps %%xmm12, %%xmm9\n\t"
+      "mulps %%xmm13, %%xmm9\n\t"
+      "addps %%xmm9, %%xmm5\n\t"
+      "movaps %%xmm12, %%xmm10\n\t"
+      "mulps %%xmm13, %%xmm10\n\t"
+      "addps %%xmm10, %%xmm6\n\t"
+      "movaps %%xmm12, %%xmm11\n\t"
+      "mulps %%xmm13, %%xmm11\n\t"
+      "addps %%xmm11, %%xmm7\n\t"
+      "dec %0\n\t"
+      "jnz 1b\n\t"
+      : "+r"(n)
+      :
+      : "xmm0", "xmm1", "xmm2", "xmm3", "xmm4", "xmm5", "xmm6", "xmm7", "xmm8", "xmm9", "xmm10", "xmm11", "xmm12", "xmm13", "xmm14", "cc");
+  return static_cast<std::uint64_t>(iterations) * 8 * 4;
 }
 
 }  // namespace earshot::peak
