@@ -26,7 +26,13 @@ struct Avx512 {
     std::memcpy(&v, p, 4);
     return _mm512_set1_epi32(v);
   }
-  static Acc dot(Acc acc, Vec x, Vec w) { return _mm512_dpbusd_epi32(acc, x, w); }
+  static Acc dot(Acc acc, Vec x, Vec w) {
+    // What _mm512_dpbusd_epi32(acc, x, w) computes, written out because GCC 12 copies every
+    // accumulator to zmm0-15 and back around the intrinsic (twice the instructions of the
+    // loop); vpdpbusd accumulates in place in any of the 32 registers.
+    __asm__("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(x), "v"(w));
+    return acc;
+  }
   static void store(Acc a, std::int32_t* dst, std::size_t valid) {
     const __mmask16 mask = static_cast<__mmask16>((1u << valid) - 1u);
     _mm512_mask_storeu_epi32(dst, mask, a);
