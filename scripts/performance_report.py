@@ -132,7 +132,9 @@ def main():
                 f, i = results.get(f"{key}/float/{isa}"), results.get(f"{key}/int8/{isa}")
                 if not (f and i):
                     continue
-                macs = i["GMAC/s"] * 1e9 * ms(i) * 1e-3
+                # The rate counters are per CPU second.
+                scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[i["time_unit"]]
+                macs = i["GMAC/s"] * 1e9 * i["cpu_time"] * scale
                 def rate(b, peaks):
                     g = b["GMAC/s"]
                     return f"{g:.1f} ({100 * g / peaks[isa]:.0f} %)" if isa in peaks else f"{g:.1f}"
