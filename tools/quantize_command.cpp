@@ -30,6 +30,25 @@ struct QuantizeOptions {
   std::size_t max_frames = 4000;
 };
 
+// A TOML basic string: paths may hold quotes, backslashes or control characters.
+std::string toml_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 // The metadata without a [quantization] table an earlier run appended.
 std::string without_quantization(const std::string& metadata) {
   const std::string::size_type at = metadata.find("\n[quantization]");
@@ -88,20 +107,18 @@ void run_quantize(const QuantizeOptions& options) {
       frames.size() == 0 ? 0.0 : total / static_cast<double>(frames.size() * kAzimuthBins);
 
   std::string sets;
-  for (const std::string& c : options.calibration) {
-    sets += (sets.empty() ? "\"" : ", \"") + c + "\"";
-  }
-  char text[512];
-  std::snprintf(text, sizeof text,
-                "\n[quantization]\n"
-                "scheme = \"int8 weights per output channel, 7-bit activations per tensor, "
-                "int32 sums (docs/QUANTIZATION.md)\"\n"
-                "calibration = [%s]\n"
-                "calibration_frames = %zu\n"
-                "statistic = \"largest magnitude\"\n"
-                "largest_likelihood_difference = %.6f\n"
+  for (const std::string& c : options.calibration) sets += (sets.empty() ? "" : ", ") + toml_string(c);
+  char numbers[160];
+  std::snprintf(numbers, sizeof numbers,
+                "calibration_frames = %zu\nlargest_likelihood_difference = %.6f\n"
                 "mean_likelihood_difference = %.6f\n",
-                sets.c_str(), frames.size(), largest, mean);
+                frames.size(), largest, mean);
+  const std::string text =
+      "\n[quantization]\n"
+      "scheme = \"int8 weights per output channel, 7-bit activations per tensor, int32 sums "
+      "(docs/QUANTIZATION.md)\"\n"
+      "statistic = \"largest magnitude\"\n"
+      "calibration = [" + sets + "]\n" + numbers;
   model.metadata = without_quantization(model.metadata) + text;
   io::write_model_file(options.out, model);
   std::printf(

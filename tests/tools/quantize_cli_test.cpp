@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
 
 #include "support/test_support.hpp"
@@ -48,6 +49,25 @@ TEST(QuantizeCli, QuantizesAModelThatLocalizesInInt8) {
     ASSERT_EQ(localized.exit_code, 0) << localized.err;
     EXPECT_GE(lines(localized.out), 35u) << precision;  // header + >= 1 row per frame
   }
+}
+
+TEST(QuantizeCli, CalibrationPathsWithQuotesAndBackslashesKeepTheMetadataValid) {
+  testing::TempDir dir;
+  const std::filesystem::path odd = dir / "cal \"x\\y\".wav";  // cal "x\y".wav
+  std::filesystem::copy_file(testing::test_data("ref_noise_only.wav"), odd);
+  const std::string out = (dir / "q.eshm").string();
+  // Many calibration names (the metadata must not be cut short); 20 frames of them, so that
+  // the emulated builds stay quick.
+  std::string calibration;
+  for (int i = 0; i < 40; ++i) calibration += " '" + odd.string() + "'";
+  const CliRun quantize = run_cli("quantize " + testing::source_tree("models/mlp-gcc.eshm").string() +
+                                      " --calibration" + calibration + " --max-frames 20 --out " + out,
+                                  dir);
+  ASSERT_EQ(quantize.exit_code, 0) << quantize.err;
+  const CliRun described = run_cli("model " + out, dir);
+  ASSERT_EQ(described.exit_code, 0) << described.err;
+  EXPECT_THAT(described.out, HasSubstr("calibration_frames = 20"));
+  EXPECT_THAT(described.out, HasSubstr("cal \\\"x\\\\y\\\".wav"));  // TOML-escaped in the metadata
 }
 
 TEST(QuantizeCli, BadInputIsNamed) {

@@ -26,7 +26,6 @@ struct Tensor {
   TensorType type = TensorType::float32;
   std::vector<float> values;        // row-major, float32 tensors
   std::vector<std::int8_t> int8s;   // row-major, int8 tensors
-  std::size_t size() const { return type == TensorType::int8 ? int8s.size() : values.size(); }
 };
 using TensorMap = std::map<std::string, Tensor>;
 

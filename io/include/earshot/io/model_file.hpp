@@ -53,7 +53,7 @@ std::filesystem::path shipped_model_path(NetworkArchitecture architecture);
 
 struct NetworkOptions {
   Precision precision = Precision::int8;
-  Isa isa = default_isa();  // for the features and the int8 kernels
+  Isa isa = default_isa();  // the kernels of the features and of the network
 };
 
 // read + check + build: the network as a localization method for this array. int8 needs
