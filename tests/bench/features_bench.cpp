@@ -4,6 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_main.hpp"
 #include <random>
 #include <string>
 #include <vector>
@@ -97,10 +98,5 @@ void register_all() {
 }  // namespace earshot
 
 int main(int argc, char** argv) {
-  earshot::register_all();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return earshot::bench::run(argc, argv, earshot::register_all);
 }

@@ -6,6 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_main.hpp"
 #include <algorithm>
 #include <chrono>
 #include <random>
@@ -173,10 +174,5 @@ void register_all() {
 }  // namespace earshot
 
 int main(int argc, char** argv) {
-  earshot::register_all();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return earshot::bench::run(argc, argv, earshot::register_all);
 }
