@@ -45,7 +45,7 @@ io::MethodOptions method_options(const LocalizeOptions& options) {
   method.model = options.model;
   method.noise = options.noise;
   method.network.precision = precision_from_string(options.precision);
-  method.network.isa = options.isa == "auto" ? default_isa() : usable_isa_from_string(options.isa);
+  method.network.isa = isa_of_setting(options.isa);
   return method;
 }
 

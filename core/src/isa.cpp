@@ -133,4 +133,8 @@ Isa default_isa() {
   }
 }
 
+Isa isa_of_setting(const std::string& value) {
+  return value == "auto" ? default_isa() : usable_isa_from_string(value);
+}
+
 }  // namespace earshot

@@ -92,7 +92,7 @@ FramePipeline make_pipeline(const daemon::DaemonConfig& config, const ArrayGeome
   method.model = config.model;
   method.noise = config.noise;
   method.network.precision = precision_from_string(config.precision);
-  method.network.isa = config.isa == "auto" ? default_isa() : usable_isa_from_string(config.isa);
+  method.network.isa = isa_of_setting(config.isa);
   return FramePipeline(io::make_localizer(config.method, array, method),
                        array.size(), framing, decode);
 }
@@ -234,7 +234,7 @@ int run(const Arguments& args, const daemon::DaemonConfig& config) {
   publish_status("running");
   const std::string precision =
       io::is_network_method(config.method) ? " (" + config.precision + ")" : "";
-  const Isa kernels = config.isa == "auto" ? default_isa() : isa_from_string(config.isa);
+  const Isa kernels = isa_of_setting(config.isa);
   std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s\n", kVersion,
                config.method.c_str(), config.model.empty() ? "" : " ", config.model.c_str(),
                precision.c_str(), input->description().c_str(), array.name().c_str(),

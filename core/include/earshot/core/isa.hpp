@@ -31,5 +31,7 @@ Isa best_isa();
 Isa default_isa();
 // The same check for a name given on a command line or in a configuration.
 Isa usable_isa_from_string(const std::string& name);
+// A setting's value: "auto" is default_isa(), anything else usable_isa_from_string().
+Isa isa_of_setting(const std::string& value);
 
 }  // namespace earshot
