@@ -42,32 +42,12 @@ void int8_vs_float(const io::ModelFile& model, const ArrayGeometry& array,
   FeatureExtractor extractor(array, features, model.feature_kind);
   auto reference = make_network(model.architecture, model.tensors, features);
   auto quantized = make_int8_network(model.architecture, model.tensors, features);
-  std::vector<float> x(extractor.output_size()), y(kAzimuthBins), y8(kAzimuthBins);
-  double largest = 0.0, total = 0.0;
-  std::size_t where = 0, azimuth = 0;
-  ProgressBar progress("int8 vs float", frames.size());
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    extractor.compute(frames.window(i), x);
-    reference->forward(x, y);
-    quantized->forward(x, y8);
-    for (std::size_t a = 0; a < kAzimuthBins; ++a) {
-      const double d = std::abs(static_cast<double>(y8[a]) - y[a]);
-      total += d;
-      if (d > largest) {
-        largest = d;
-        where = i;
-        azimuth = a;
-      }
-    }
-    progress.update(i + 1);
-  }
-  progress.finish();
-  const double count = static_cast<double>(frames.size() * kAzimuthBins);
+  const LikelihoodDifference d =
+      int8_float_difference(frames, extractor, *reference, *quantized, "int8 vs float");
   std::printf("int8 vs float: %zu frames of %zu file(s); likelihood difference largest %.4f "
               "(%s, azimuth %zu), mean %.5f\n",
-              frames.size(), frames.file_count(), largest,
-              frames.size() ? frames.describe(where).c_str() : "-", azimuth,
-              count > 0 ? total / count : 0.0);
+              frames.size(), frames.file_count(), d.largest,
+              frames.size() ? frames.describe(d.frame).c_str() : "-", d.azimuth, d.mean);
 }
 
 // The largest |C++ - PyTorch| over the golden frames.

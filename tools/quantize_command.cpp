@@ -87,24 +87,8 @@ void run_quantize(const QuantizeOptions& options) {
   // How far int8 lands from float on the same frames (every ISA gives the same integers).
   std::unique_ptr<Network> quantized =
       make_int8_network(model.architecture, model.tensors, features);
-  std::vector<float> y8(kAzimuthBins);
-  double largest = 0.0, total = 0.0;
-  {
-    ProgressBar progress("checking int8", frames.size());
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      extractor.compute(frames.window(i), x);
-      network->forward(x, y);
-      quantized->forward(x, y8);
-      for (std::size_t a = 0; a < kAzimuthBins; ++a) {
-        const double d = std::abs(static_cast<double>(y8[a]) - y[a]);
-        largest = std::max(largest, d);
-        total += d;
-      }
-      progress.update(i + 1);
-    }
-  }
-  const double mean =
-      frames.size() == 0 ? 0.0 : total / static_cast<double>(frames.size() * kAzimuthBins);
+  const LikelihoodDifference difference =
+      int8_float_difference(frames, extractor, *network, *quantized, "checking int8");
 
   std::string sets;
   for (const std::string& c : options.calibration) sets += (sets.empty() ? "" : ", ") + toml_string(c);
@@ -112,7 +96,7 @@ void run_quantize(const QuantizeOptions& options) {
   std::snprintf(numbers, sizeof numbers,
                 "calibration_frames = %zu\nlargest_likelihood_difference = %.6f\n"
                 "mean_likelihood_difference = %.6f\n",
-                frames.size(), largest, mean);
+                frames.size(), difference.largest, difference.mean);
   const std::string text =
       "\n[quantization]\n"
       "scheme = \"int8 weights per output channel, 7-bit activations per tensor, int32 sums "
@@ -125,7 +109,7 @@ void run_quantize(const QuantizeOptions& options) {
       "%s: %s quantized on %zu frames of %zu file(s); int8 vs float likelihood: largest "
       "difference %.4f, mean %.5f\n",
       options.out.c_str(), to_string(model.architecture), frames.size(), frames.file_count(),
-      largest, mean);
+      difference.largest, difference.mean);
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
 #include "recording_frames.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "earshot/core/framing.hpp"
+#include "earshot/core/doa_coding.hpp"
 #include "earshot/io/error.hpp"
+#include "progress_bar.hpp"
 
 namespace earshot::tools {
 
@@ -61,6 +64,30 @@ std::span<const float> RecordingFrames::window(std::size_t i) const {
 
 std::string RecordingFrames::describe(std::size_t i) const {
   return paths_[frames_[i].clip].stem().string() + " frame " + std::to_string(frames_[i].index);
+}
+
+LikelihoodDifference int8_float_difference(const RecordingFrames& frames,
+                                           FeatureExtractor& extractor, Network& reference,
+                                           Network& quantized, const std::string& label) {
+  std::vector<float> x(extractor.output_size()), y(kAzimuthBins), y8(kAzimuthBins);
+  LikelihoodDifference result;
+  double total = 0.0;
+  ProgressBar progress(label, frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    extractor.compute(frames.window(i), x);
+    reference.forward(x, y);
+    quantized.forward(x, y8);
+    for (std::size_t a = 0; a < kAzimuthBins; ++a) {
+      const double d = std::abs(static_cast<double>(y8[a]) - y[a]);
+      total += d;
+      if (d > result.largest) result = {d, 0.0, i, a};
+    }
+    progress.update(i + 1);
+  }
+  progress.finish();
+  const double count = static_cast<double>(frames.size() * kAzimuthBins);
+  result.mean = count > 0 ? total / count : 0.0;
+  return result;
 }
 
 }  // namespace earshot::tools

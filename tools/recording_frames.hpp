@@ -11,6 +11,8 @@
 
 #include "earshot/core/array_geometry.hpp"
 #include "earshot/core/feature_config.hpp"
+#include "earshot/core/feature_extractor.hpp"
+#include "earshot/core/networks.hpp"
 #include "earshot/io/audio_file.hpp"
 
 namespace earshot::tools {
@@ -41,5 +43,19 @@ class RecordingFrames {
   std::vector<io::AudioClip> clips_;
   std::vector<Frame> frames_;
 };
+
+// |int8 - float| likelihood over every bin of every frame, the largest with where it was.
+struct LikelihoodDifference {
+  double largest = 0.0;
+  double mean = 0.0;
+  std::size_t frame = 0;  // index into the RecordingFrames
+  std::size_t azimuth = 0;
+};
+
+// Both networks over every frame's features (`extractor` computes them), with a progress
+// bar labelled `label`.
+LikelihoodDifference int8_float_difference(const RecordingFrames& frames,
+                                           FeatureExtractor& extractor, Network& reference,
+                                           Network& quantized, const std::string& label);
 
 }  // namespace earshot::tools

@@ -8,15 +8,6 @@
 
 namespace earshot {
 
-namespace {
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-}  // namespace
-
 ActivationRanges::ActivationRanges(Network& network) : network_(&network) {
   if (network.precision() != Precision::float32) {
     throw std::invalid_argument("calibration needs the float network");
@@ -96,8 +87,8 @@ bool has_int8_tensors(NetworkArchitecture architecture, const TensorMap& tensors
 }
 
 bool is_quantization_tensor(const std::string& name) {
-  return ends_with(name, ".weight_int8") || ends_with(name, ".weight_scale") ||
-         ends_with(name, ".input_scale");
+  return name.ends_with(".weight_int8") || name.ends_with(".weight_scale") ||
+         name.ends_with(".input_scale");
 }
 
 }  // namespace earshot

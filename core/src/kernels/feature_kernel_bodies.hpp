@@ -8,23 +8,14 @@
 //   void load_complex(const float* interleaved, F& re, F& im) (kLanes complex values);
 //   kChunksPerPass: delay chunks of kLanes accumulated per pass over a band's bins.
 
-#include <math.h>
 
 #include <cstddef>
 
 #include "earshot/core/feature_kernels.hpp"
+#include "feature_scalar_ops.hpp"
 
 namespace earshot::kernels {
 namespace {  // internal linkage: every kernel file compiles this with its own ISA flags
-
-inline void phat_one(const float* a, const float* b, float* re, float* im) {
-  const float cr = a[0] * b[0] + a[1] * b[1];
-  const float ci = a[1] * b[0] - a[0] * b[1];
-  const float magnitude = sqrtf(cr * cr + ci * ci);
-  const float inverse = magnitude > 0.0f ? 1.0f / magnitude : 0.0f;
-  *re = cr * inverse;
-  *im = ci * inverse;
-}
 
 template <class T>
 void phat_cross_spectrum(const std::complex<float>* x_i, const std::complex<float>* x_j,

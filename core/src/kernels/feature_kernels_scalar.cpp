@@ -1,8 +1,8 @@
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "earshot/core/feature_kernels.hpp"
+#include "feature_scalar_ops.hpp"
 
 namespace earshot {
 
@@ -10,17 +10,10 @@ namespace {
 
 void phat_cross_spectrum_scalar(const std::complex<float>* x_i, const std::complex<float>* x_j,
                                 std::size_t n, float* p_re, float* p_im) {
-  for (std::size_t k = 0; k < n; ++k) {
-    const float ar = x_i[k].real(), ai = x_i[k].imag();
-    const float br = x_j[k].real(), bi = x_j[k].imag();
-    const float cr = ar * br + ai * bi;  // x_i * conj(x_j)
-    const float ci = ai * br - ar * bi;
-    const float magnitude = std::sqrt(cr * cr + ci * ci);
-    // A zero (or underflowed) product has no phase: leave the bin out.
-    const float inverse = magnitude > 0.0f ? 1.0f / magnitude : 0.0f;
-    p_re[k] = cr * inverse;
-    p_im[k] = ci * inverse;
-  }
+  // std::complex<float> is two floats, real first (the standard guarantees the layout).
+  const float* a = reinterpret_cast<const float*>(x_i);
+  const float* b = reinterpret_cast<const float*>(x_j);
+  for (std::size_t k = 0; k < n; ++k) kernels::phat_one(a + 2 * k, b + 2 * k, p_re + k, p_im + k);
 }
 
 void gccfb_steered_sums_scalar(const float* p_re, const float* p_im, const MelFilterbank& bank,
