@@ -7,7 +7,7 @@ project(earshot
 # What to build. A cross build for the robot (toolchains/) usually wants the
 # computation and its tests only; the command line needs libsndfile and CLI11.
 option(EARSHOT_BUILD_IO "Build earshot::io (audio files, .npy, geometry files)" ON)
-option(EARSHOT_BUILD_TOOLS "Build the earshot command line" ON)
+option(EARSHOT_BUILD_TOOLS "Build the earshot command line (and earshot::sim, its simulator)" ON)
 option(EARSHOT_BUILD_DAEMON "Build earshotd" ON)
 option(EARSHOT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(EARSHOT_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
@@ -47,7 +47,6 @@ if(EARSHOT_BUILD_IO)
   pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
   pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
   pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
-  pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
   # Debian's package brings idlc_generate(); idlc itself is cyclonedds-tools.
   find_package(CycloneDDS REQUIRED)
   # Debian's toml++ is header-only but installs its CMake package under the build
@@ -69,6 +68,9 @@ if(EARSHOT_BUILD_TOOLS OR EARSHOT_BUILD_DAEMON)
   endif()
 endif()
 if(EARSHOT_BUILD_TOOLS)
+  # The simulator serves `earshot sim` only: resampling of speech files is its own need.
+  pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+  add_subdirectory(sim)
   add_subdirectory(tools)
 endif()
 if(EARSHOT_BUILD_DAEMON)

@@ -6,6 +6,7 @@ add_library(earshot_core
   src/steering_table.cpp
   src/stft.cpp
   src/isa.cpp
+  src/kernels/kernel_dispatch.cpp
   src/kernels/feature_kernels_scalar.cpp
   src/kernels/int8_kernels_scalar.cpp
   src/kernels/float_kernels_scalar.cpp
@@ -22,10 +23,6 @@ add_library(earshot_core
   src/frame_pipeline.cpp
   src/latency_histogram.cpp
   src/stream_clock.cpp
-  src/room_acoustics.cpp
-  src/fft_convolution.cpp
-  src/scene.cpp
-  src/voice_activity.cpp
   src/network_tensors.cpp
   src/networks.cpp
   src/network_localizer.cpp

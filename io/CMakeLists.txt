@@ -12,6 +12,7 @@ set_target_properties(earshot_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(earshot_io
   src/atomic_file.cpp
+  src/wake_signal.cpp
   src/audio_ring.cpp
   src/replay_source.cpp
   src/pcm_device.cpp
@@ -20,10 +21,6 @@ add_library(earshot_io
   src/realtime.cpp
   src/dds.cpp
   src/dds_topics.cpp
-  src/resample.cpp
-  src/speech_sources.cpp
-  src/dataset_spec.cpp
-  src/dataset_generator.cpp
   src/spatial_noise.cpp
   src/systemd_notify.cpp
   src/audio_file.cpp
@@ -38,7 +35,7 @@ target_include_directories(earshot_io PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(earshot_io
   PUBLIC earshot::core earshot_dds_types
-  PRIVATE PkgConfig::SNDFILE PkgConfig::SYSTEMD PkgConfig::ALSA PkgConfig::SAMPLERATE tomlplusplus::tomlplusplus)
+  PRIVATE PkgConfig::SNDFILE PkgConfig::SYSTEMD PkgConfig::ALSA tomlplusplus::tomlplusplus)
 earshot_target_defaults(earshot_io)
 
 # Where shipped_model_path() looks after $EARSHOT_MODEL_DIR: the installed models, then

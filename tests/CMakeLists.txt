@@ -31,10 +31,7 @@ if(EARSHOT_BUILD_TESTS)
     core/evaluation_test.cpp
     core/baselines_test.cpp
     core/frame_pipeline_test.cpp
-    core/stream_clock_test.cpp
-    core/room_acoustics_test.cpp
-    core/scene_test.cpp
-    core/voice_activity_test.cpp)
+    core/stream_clock_test.cpp)
   target_link_libraries(earshot_core_tests PRIVATE earshot_test_support GTest::gtest_main)
   earshot_target_defaults(earshot_core_tests)
   gtest_discover_tests(earshot_core_tests DISCOVERY_TIMEOUT ${discovery_timeout}
@@ -75,6 +72,18 @@ if(EARSHOT_BUILD_TESTS)
                          PROPERTIES LABELS io)
   endif()
 
+  if(EARSHOT_BUILD_TOOLS)
+    add_executable(earshot_sim_tests
+      sim/room_acoustics_test.cpp
+      sim/scene_test.cpp
+      sim/voice_activity_test.cpp)
+    target_link_libraries(earshot_sim_tests PRIVATE earshot_test_support earshot::sim
+                                                    GTest::gtest_main)
+    earshot_target_defaults(earshot_sim_tests)
+    gtest_discover_tests(earshot_sim_tests DISCOVERY_TIMEOUT ${discovery_timeout}
+                         PROPERTIES LABELS sim)
+  endif()
+
   # Suites that start a real binary (through the emulator when cross-compiling).
   string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
   function(earshot_add_program_suite target binary)
@@ -105,6 +114,16 @@ if(EARSHOT_BUILD_TESTS)
       target_compile_definitions(earshot_daemon_tests PRIVATE EARSHOT_TOOL="$<TARGET_FILE:earshot>")
       add_dependencies(earshot_daemon_tests earshot)
     endif()
+  endif()
+
+  if(EARSHOT_BUILD_DAEMON AND EARSHOT_BUILD_TOOLS)
+    # The daemon links neither the simulator nor libsamplerate (and the CLI, which does,
+    # shows that the check can see them). CMAKE_NM is the target's nm in a cross build.
+    add_test(NAME DaemonLinks.NoSimulatorInEarshotd
+             COMMAND ${CMAKE_COMMAND} -E env NM=${CMAKE_NM}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/daemon/check_daemon_links.sh
+                     $<TARGET_FILE:earshotd> $<TARGET_FILE:earshot>)
+    set_tests_properties(DaemonLinks.NoSimulatorInEarshotd PROPERTIES LABELS earshotd)
   endif()
 
   if(EARSHOT_BUILD_TOOLS)

@@ -11,10 +11,10 @@
 #include <sstream>
 #include <thread>
 
-#include "earshot/core/voice_activity.hpp"
+#include "earshot/sim/voice_activity.hpp"
 #include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
-#include "earshot/io/dataset_generator.hpp"
+#include "earshot/sim/dataset_generator.hpp"
 #include "earshot/io/error.hpp"
 #include "progress_bar.hpp"
 
@@ -43,12 +43,12 @@ std::string format(const char* pattern, double value) {
   return text;
 }
 
-ClipRows rows_of(const io::GeneratedClip& clip, double fs) {
+ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   ClipRows rows;
-  std::vector<SourceActivity> activity;
-  for (const io::GeneratedSource& s : clip.sources) {
+  std::vector<sim::SourceActivity> activity;
+  for (const sim::GeneratedSource& s : clip.sources) {
     std::string intervals;
-    for (const Interval& i : s.active) {
+    for (const sim::Interval& i : s.active) {
       intervals += (intervals.empty() ? "" : ";") + format("%.3f", static_cast<double>(i.start) / fs) +
                    "-" + format("%.3f", static_cast<double>(i.end) / fs);
     }
@@ -61,7 +61,7 @@ ClipRows rows_of(const io::GeneratedClip& clip, double fs) {
     activity.push_back({s.azimuth_deg, s.active});
   }
   const FeatureConfig framing;
-  for (const FrameTruthRow& row : frame_truth(activity, clip.samples, framing)) {
+  for (const sim::FrameTruthRow& row : sim::frame_truth(activity, clip.samples, framing)) {
     std::string azimuths;
     for (double a : row.azimuths_deg) azimuths += (azimuths.empty() ? "" : ";") + format("%.1f", a);
     rows.frames += clip.name + "," + std::to_string(row.frame) + "," +
@@ -85,10 +85,10 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
 }
 
 // Sizes a data set (clips, seconds, frames) without rendering it.
-void print_plan(const io::DatasetSpec& spec) {
-  io::DatasetSpec lengths_only = spec;
+void print_plan(const sim::DatasetSpec& spec) {
+  sim::DatasetSpec lengths_only = spec;
   lengths_only.speech_files.clear();  // the plan needs no speech loaded
-  const io::DatasetGenerator generator(lengths_only, std::filesystem::temp_directory_path());
+  const sim::DatasetGenerator generator(lengths_only, std::filesystem::temp_directory_path());
   const FeatureConfig framing;
   double seconds = 0;
   std::size_t frames = 0;
@@ -102,7 +102,7 @@ void print_plan(const io::DatasetSpec& spec) {
 }
 
 void run_sim(const SimOptions& options) {
-  const io::DatasetSpec spec = io::read_dataset_spec(options.spec);
+  const sim::DatasetSpec spec = sim::read_dataset_spec(options.spec);
   if (options.plan) {
     print_plan(spec);
     return;
@@ -115,7 +115,7 @@ void run_sim(const SimOptions& options) {
   std::filesystem::create_directories(out / "audio");
   const std::filesystem::path scratch = out / ".scratch";
   std::filesystem::create_directories(scratch);
-  const io::DatasetGenerator generator(spec, scratch);
+  const sim::DatasetGenerator generator(spec, scratch);
   const unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
 
   // Clips are independent functions of (seed, index): any thread, any order, same bytes.
@@ -133,7 +133,7 @@ void run_sim(const SimOptions& options) {
         if (error) return;
       }
       try {
-        const io::GeneratedClip clip = generator.generate(k);
+        const sim::GeneratedClip clip = generator.generate(k);
         io::write_wav16(out / "audio" / (clip.name + ".wav"), clip.audio,
                         static_cast<int>(generator.array().size()), 48000);
         rows[k] = rows_of(clip, 48000.0);

@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "kernels/kernel_set.hpp"
+
 #if defined(__aarch64__)
 #include <asm/hwcap.h>
 #include <sys/auxv.h>
@@ -68,32 +70,7 @@ Isa isa_from_string(const std::string& name) {
                               "': expected scalar, sse41, avx2, avx512, neon or neon-dotprod");
 }
 
-bool isa_compiled(Isa isa) {
-  switch (isa) {
-    case Isa::scalar:
-      return true;
-#ifdef EARSHOT_KERNELS_SSE41
-    case Isa::sse41:
-      return true;
-#endif
-#ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2:
-      return true;
-#endif
-#ifdef EARSHOT_KERNELS_AVX512
-    case Isa::avx512:
-      return true;
-#endif
-#ifdef EARSHOT_KERNELS_NEON
-    case Isa::neon:
-      return true;
-    case Isa::neon_dotprod:
-      return true;
-#endif
-    default:
-      return false;
-  }
-}
+bool isa_compiled(Isa isa) { return kernel_set(isa) != nullptr; }
 
 bool isa_runs_here(Isa isa) { return isa_compiled(isa) && cpu_has(isa); }
 

@@ -1,6 +1,6 @@
 #include "earshot/core/stft.hpp"
 
-#include "fftw_planner.hpp"
+#include "earshot/core/fftw_planner.hpp"
 
 #include <fftw3.h>
 

@@ -58,38 +58,4 @@ const FeatureKernels& scalar_feature_kernels() {
   return kernels;
 }
 
-// Defined in feature_kernels_<isa>.cpp when that file is part of the build.
-const FeatureKernels& sse41_feature_kernels();
-const FeatureKernels& avx2_feature_kernels();
-const FeatureKernels& avx512_feature_kernels();
-const FeatureKernels& neon_feature_kernels();
-
-const FeatureKernels& feature_kernels(Isa isa) {
-  switch (isa) {
-    case Isa::scalar:
-      return scalar_feature_kernels();
-#ifdef EARSHOT_KERNELS_SSE41
-    case Isa::sse41:
-      return sse41_feature_kernels();
-#endif
-#ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2:
-      return avx2_feature_kernels();
-#endif
-#ifdef EARSHOT_KERNELS_AVX512
-    case Isa::avx512:
-      return avx512_feature_kernels();
-#endif
-#ifdef EARSHOT_KERNELS_NEON
-    case Isa::neon:
-    case Isa::neon_dotprod:
-      return neon_feature_kernels();
-#endif
-    default:
-      break;
-  }
-  throw std::invalid_argument(std::string("no feature kernels for '") + to_string(isa) +
-                              "' in this build");
-}
-
 }  // namespace earshot

@@ -66,40 +66,4 @@ const Int8Kernels& scalar_int8_kernels() {
   return kernels;
 }
 
-// Defined in int8_kernels_<isa>.cpp when that file is part of the build.
-const Int8Kernels& sse41_int8_kernels();
-const Int8Kernels& avx2_int8_kernels();
-const Int8Kernels& avx512_int8_kernels();
-const Int8Kernels& neon_int8_kernels();
-const Int8Kernels& neon_dotprod_int8_kernels();
-
-const Int8Kernels& int8_kernels(Isa isa) {
-  switch (isa) {
-    case Isa::scalar:
-      return scalar_int8_kernels();
-#ifdef EARSHOT_KERNELS_SSE41
-    case Isa::sse41:
-      return sse41_int8_kernels();
-#endif
-#ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2:
-      return avx2_int8_kernels();
-#endif
-#ifdef EARSHOT_KERNELS_AVX512
-    case Isa::avx512:
-      return avx512_int8_kernels();
-#endif
-#ifdef EARSHOT_KERNELS_NEON
-    case Isa::neon:
-      return neon_int8_kernels();
-    case Isa::neon_dotprod:
-      return neon_dotprod_int8_kernels();
-#endif
-    default:
-      break;
-  }
-  throw std::invalid_argument(std::string("no int8 kernels for '") + to_string(isa) +
-                              "' in this build");
-}
-
 }  // namespace earshot

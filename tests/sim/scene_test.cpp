@@ -1,7 +1,7 @@
 // The simulated scene: the placed array's frames, rendering through the room with the
 // array turned, ego-noise and diffuse noise statistics, and mixing at an exact SNR.
 
-#include "earshot/core/scene.hpp"
+#include "earshot/sim/scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include "earshot/core/feature_extractor.hpp"
 #include "support/test_support.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 namespace {
 
 constexpr double kFs = 48000.0;
@@ -170,4 +170,4 @@ TEST(Scene, MixingReachesTheRequestedSnr) {
 }
 
 }  // namespace
-}  // namespace earshot
+}  // namespace earshot::sim

@@ -1,13 +1,13 @@
 // The energy detector on hand-made signals, and the per-frame ground truth's
 // half-of-the-frame rule of DESIGN.md.
 
-#include "earshot/core/voice_activity.hpp"
+#include "earshot/sim/voice_activity.hpp"
 
 #include <gtest/gtest.h>
 
 #include "support/test_support.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 namespace {
 
 constexpr double kFs = 48000;
@@ -47,4 +47,4 @@ TEST(FrameTruth, ASourceCountsWhenActiveForHalfTheFrame) {
 }
 
 }  // namespace
-}  // namespace earshot
+}  // namespace earshot::sim

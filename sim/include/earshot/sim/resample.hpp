@@ -5,9 +5,9 @@
 #include <span>
 #include <vector>
 
-namespace earshot::io {
+namespace earshot::sim {
 
 // Throws std::runtime_error with libsamplerate's reason on failure.
 std::vector<float> resample(std::span<const float> mono, double from_hz, double to_hz);
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "earshot/core/array_geometry.hpp"
-#include "earshot/core/room_acoustics.hpp"
+#include "earshot/sim/room_acoustics.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 
 // The array in the room: its frame's origin (the microphones' centroid) at `position`,
 // turned by `yaw` (radians, counter-clockwise about the room's z axis); the array frame
@@ -82,4 +82,4 @@ double noise_gain_for_snr(std::span<const float> speech, std::span<const float> 
                           std::size_t channels, double snr_db,
                           std::span<const std::uint8_t> speech_active = {});
 
-}  // namespace earshot
+}  // namespace earshot::sim

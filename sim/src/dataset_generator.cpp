@@ -1,4 +1,4 @@
-#include "earshot/io/dataset_generator.hpp"
+#include "earshot/sim/dataset_generator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 #include <random>
 #include <stdexcept>
 
-#include "earshot/core/room_acoustics.hpp"
-#include "earshot/core/scene.hpp"
+#include "earshot/sim/room_acoustics.hpp"
+#include "earshot/sim/scene.hpp"
 #include "earshot/io/geometry_file.hpp"
-#include "earshot/io/speech_sources.hpp"
+#include "earshot/sim/speech_sources.hpp"
 
-namespace earshot::io {
+namespace earshot::sim {
 
 namespace {
 
@@ -76,7 +76,7 @@ std::size_t DatasetGenerator::clip_samples(std::size_t index) const {
 }
 
 DatasetGenerator::DatasetGenerator(DatasetSpec spec, std::filesystem::path scratch)
-    : spec_(std::move(spec)), scratch_(std::move(scratch)), array_(resolve_array(spec_.geometry)) {
+    : spec_(std::move(spec)), scratch_(std::move(scratch)), array_(io::resolve_array(spec_.geometry)) {
   (void)directivity_from_string(spec_.directivity);  // fails early on a bad name
   for (const std::string& file : spec_.speech_files) {
     speech_.push_back(load_speech(spec_.speech_dir / file, kFs));
@@ -231,4 +231,4 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   return clip;
 }
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

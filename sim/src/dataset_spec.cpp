@@ -1,4 +1,4 @@
-#include "earshot/io/dataset_spec.hpp"
+#include "earshot/sim/dataset_spec.hpp"
 
 #include <map>
 #include <set>
@@ -6,7 +6,7 @@
 
 #include "earshot/io/error.hpp"
 
-namespace earshot::io {
+namespace earshot::sim {
 
 namespace {
 
@@ -19,7 +19,7 @@ class SpecReader {
     try {
       root = toml::parse_file(path_.string());
     } catch (const toml::parse_error& e) {
-      throw FileError(quoted(path_) + ":" + std::to_string(e.source().begin.line) + ": " +
+      throw io::FileError(io::quoted(path_) + ":" + std::to_string(e.source().begin.line) + ": " +
                       std::string(e.description()));
     }
     static const std::map<std::string, std::set<std::string>> known = {
@@ -101,7 +101,7 @@ class SpecReader {
     s.speech_files = strings("sources", "speech_files", {});
     for (const std::string& f : s.speech_files) {
       if (!std::filesystem::is_regular_file(s.speech_dir / f)) {
-        fail("sources.speech_files", "'" + f + "' is not in " + quoted(s.speech_dir),
+        fail("sources.speech_files", "'" + f + "' is not in " + io::quoted(s.speech_dir),
              *section("sources"));
       }
     }
@@ -127,7 +127,7 @@ class SpecReader {
 
  private:
   [[noreturn]] void fail(const std::string& key, const std::string& what, const toml::node& node) const {
-    throw FileError(quoted(path_) + ":" + std::to_string(node.source().begin.line) + ": key '" +
+    throw io::FileError(io::quoted(path_) + ":" + std::to_string(node.source().begin.line) + ": key '" +
                     key + "': " + what);
   }
   const toml::node* section(const char* name) const {
@@ -219,8 +219,8 @@ class SpecReader {
 }  // namespace
 
 DatasetSpec read_dataset_spec(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) throw FileError(quoted(path) + ": no such spec file");
+  if (!std::filesystem::is_regular_file(path)) throw io::FileError(io::quoted(path) + ": no such spec file");
   return SpecReader(path).read();
 }
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

@@ -1,11 +1,11 @@
-#include "earshot/core/room_acoustics.hpp"
+#include "earshot/sim/room_acoustics.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
 
-namespace earshot {
+namespace earshot::sim {
 
 namespace {
 
@@ -207,4 +207,4 @@ double schroeder_rt60(std::span<const float> rir, double sample_rate_hz) {
   return -60.0 / slope;
 }
 
-}  // namespace earshot
+}  // namespace earshot::sim

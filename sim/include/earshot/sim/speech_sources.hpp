@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace earshot::io {
+namespace earshot::sim {
 
 // A mono speech file at `rate_hz`, scaled to unit RMS over its active (voiced) part.
 // Throws FileError naming the file.
@@ -27,4 +27,4 @@ std::vector<float> synthesize_speech(const std::string& text, const SynthesisVoi
 // Scales `x` to unit RMS over its active part (voice_activity); silence stays silence.
 void normalize_active_rms(std::vector<float>& x, double rate_hz);
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

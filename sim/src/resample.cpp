@@ -1,4 +1,4 @@
-#include "earshot/io/resample.hpp"
+#include "earshot/sim/resample.hpp"
 
 #include <samplerate.h>
 
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace earshot::io {
+namespace earshot::sim {
 
 std::vector<float> resample(std::span<const float> mono, double from_hz, double to_hz) {
   if (!(from_hz > 0) || !(to_hz > 0)) throw std::invalid_argument("resample: rates must be positive");
@@ -26,4 +26,4 @@ std::vector<float> resample(std::span<const float> mono, double from_hz, double 
   return out;
 }
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "earshot/core/array_geometry.hpp"
-#include "earshot/core/voice_activity.hpp"
-#include "earshot/io/dataset_spec.hpp"
+#include "earshot/sim/voice_activity.hpp"
+#include "earshot/sim/dataset_spec.hpp"
 
-namespace earshot::io {
+namespace earshot::sim {
 
 struct GeneratedSource {
   std::size_t id = 0;
@@ -53,4 +53,4 @@ class DatasetGenerator {
   std::vector<std::vector<float>> speech_;  // 48 kHz, unit active RMS
 };
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

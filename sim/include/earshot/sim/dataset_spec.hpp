@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace earshot::io {
+namespace earshot::sim {
 
 struct Range {
   double min = 0;
@@ -54,4 +54,4 @@ struct DatasetSpec {
 // Reads and checks a spec; throws FileError naming the file and key.
 DatasetSpec read_dataset_spec(const std::filesystem::path& path);
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

@@ -5,7 +5,7 @@
 #include <span>
 #include <vector>
 
-namespace earshot {
+namespace earshot::sim {
 
 // The full convolution: signal.size() + kernel.size() - 1 samples (empty if either is).
 std::vector<float> fft_convolve(std::span<const float> signal, std::span<const float> kernel);
@@ -13,4 +13,4 @@ std::vector<float> fft_convolve(std::span<const float> signal, std::span<const f
 // The smallest n >= minimum whose only prime factors are 2, 3, 5 and 7 (fast for FFTW).
 std::size_t fft_friendly_size(std::size_t minimum);
 
-}  // namespace earshot
+}  // namespace earshot::sim

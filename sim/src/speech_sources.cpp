@@ -1,4 +1,4 @@
-#include "earshot/io/speech_sources.hpp"
+#include "earshot/sim/speech_sources.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -7,14 +7,14 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "earshot/core/voice_activity.hpp"
+#include "earshot/sim/voice_activity.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/error.hpp"
-#include "earshot/io/resample.hpp"
+#include "earshot/sim/resample.hpp"
 
 extern char** environ;
 
-namespace earshot::io {
+namespace earshot::sim {
 
 void normalize_active_rms(std::vector<float>& x, double rate_hz) {
   double power = 0;
@@ -29,10 +29,10 @@ void normalize_active_rms(std::vector<float>& x, double rate_hz) {
 }
 
 std::vector<float> load_speech(const std::filesystem::path& path, double rate_hz) {
-  AudioRequirements required;
+  io::AudioRequirements required;
   required.sample_rate_hz = 0;  // any: resampled below
   required.channels = 1;
-  const AudioClip clip = read_audio_file(path, required);
+  const io::AudioClip clip = io::read_audio_file(path, required);
   std::vector<float> x = resample(clip.interleaved, clip.sample_rate_hz, rate_hz);
   normalize_active_rms(x, rate_hz);
   return x;
@@ -71,4 +71,4 @@ std::vector<float> synthesize_speech(const std::string& text, const SynthesisVoi
   return x;
 }
 
-}  // namespace earshot::io
+}  // namespace earshot::sim

@@ -2,7 +2,7 @@
 // exact fractional delays and 1/r, Schroeder-measured RT60 against the requested one,
 // a cardioid's rejection from behind, and the geometric TDOA through our GCC-PHAT.
 
-#include "earshot/core/room_acoustics.hpp"
+#include "earshot/sim/room_acoustics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,10 +11,10 @@
 #include <numbers>
 
 #include "earshot/core/feature_extractor.hpp"
-#include "earshot/core/fft_convolution.hpp"
+#include "earshot/sim/fft_convolution.hpp"
 #include "support/test_support.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 namespace {
 
 constexpr double kFs = 48000.0;
@@ -182,4 +182,4 @@ TEST(RoomAcoustics, RefusesImpossibleGeometry) {
 }
 
 }  // namespace
-}  // namespace earshot
+}  // namespace earshot::sim

@@ -10,7 +10,7 @@
 
 #include "earshot/core/feature_config.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 
 struct Interval {
   std::size_t start = 0;  // first sample
@@ -39,4 +39,4 @@ struct FrameTruthRow {
 std::vector<FrameTruthRow> frame_truth(const std::vector<SourceActivity>& sources,
                                        std::size_t clip_samples, const FeatureConfig& framing);
 
-}  // namespace earshot
+}  // namespace earshot::sim

@@ -16,7 +16,7 @@
 
 #include "earshot/core/array_geometry.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 
 struct Room {
   Vec3 size;  // metres along x, y, z; the room spans [0, size] on each axis
@@ -65,4 +65,4 @@ double schroeder_rt60(std::span<const float> rir, double sample_rate_hz);
 // In-place second-order Butterworth high-pass (bilinear transform), causal.
 void highpass(std::span<float> signal, double cutoff_hz, double sample_rate_hz);
 
-}  // namespace earshot
+}  // namespace earshot::sim

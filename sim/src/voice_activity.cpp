@@ -1,9 +1,9 @@
-#include "earshot/core/voice_activity.hpp"
+#include "earshot/sim/voice_activity.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace earshot {
+namespace earshot::sim {
 
 std::vector<Interval> voice_activity(std::span<const float> signal, double fs,
                                      const VadOptions& options) {
@@ -57,4 +57,4 @@ std::vector<FrameTruthRow> frame_truth(const std::vector<SourceActivity>& source
   return rows;
 }
 
-}  // namespace earshot
+}  // namespace earshot::sim

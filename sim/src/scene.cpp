@@ -1,14 +1,14 @@
-#include "earshot/core/scene.hpp"
+#include "earshot/sim/scene.hpp"
 
 #include <cmath>
 #include <complex>
 #include <numbers>
 #include <stdexcept>
 
-#include "earshot/core/fft_convolution.hpp"
+#include "earshot/sim/fft_convolution.hpp"
 #include "earshot/core/stft.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 
 namespace {
 
@@ -182,4 +182,4 @@ double noise_gain_for_snr(std::span<const float> speech, std::span<const float> 
   return std::sqrt(ps / (pn * std::pow(10.0, snr_db / 10.0)));
 }
 
-}  // namespace earshot
+}  // namespace earshot::sim

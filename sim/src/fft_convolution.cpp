@@ -1,4 +1,4 @@
-#include "earshot/core/fft_convolution.hpp"
+#include "earshot/sim/fft_convolution.hpp"
 
 #include <fftw3.h>
 
@@ -7,9 +7,9 @@
 #include <mutex>
 #include <new>
 
-#include "fftw_planner.hpp"
+#include "earshot/core/fftw_planner.hpp"
 
-namespace earshot {
+namespace earshot::sim {
 
 namespace {
 
@@ -67,4 +67,4 @@ std::vector<float> fft_convolve(std::span<const float> signal, std::span<const f
   return std::vector<float>(real.get(), real.get() + out_size);
 }
 
-}  // namespace earshot
+}  // namespace earshot::sim
