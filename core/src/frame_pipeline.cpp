@@ -14,6 +14,7 @@ FramePipeline::FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t c
       decode_(decode),
       window_(framing.window * channels) {
   framing_.validate();
+  if (channels_ == 0) throw std::invalid_argument("frame pipeline: no channel");
   if (framing_.window % framing_.hop != 0) {
     throw std::invalid_argument("frame pipeline: the window must be a whole number of hops");
   }
@@ -25,31 +26,50 @@ FramePipeline::FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t c
   }
 }
 
-bool FramePipeline::push_hop(std::span<const float> hop, std::uint64_t first_sample_index,
-                             FrameResult& out) {
-  const std::size_t hop_size = hop_samples();
-  if (hop.size() != hop_size || first_sample_index % framing_.hop != 0) {
-    throw std::invalid_argument("frame pipeline: a hop is " + std::to_string(hop_size) +
-                                " samples starting at a multiple of " +
-                                std::to_string(framing_.hop));
+void FramePipeline::restart_at(std::uint64_t first_frame) {
+  if (started_) ++restarts_;
+  // The new window starts on the hop grid: the first hop boundary at or after the chunk.
+  const std::uint64_t hop = framing_.hop;
+  window_end_ = (first_frame + hop - 1) / hop * hop;
+  filled_ = 0;
+  started_ = true;
+}
+
+std::size_t FramePipeline::append(std::span<const float> chunk, std::uint64_t first_frame) {
+  if (chunk.size() % channels_ != 0) {
+    throw std::invalid_argument("frame pipeline: a chunk of " + std::to_string(chunk.size()) +
+                                " samples is not whole frames of " + std::to_string(channels_) +
+                                " channels");
   }
-  if (first_sample_index != next_sample_index_) filled_hops_ = 0;  // a gap: start again
-  next_sample_index_ = first_sample_index + framing_.hop;
+  const std::size_t frames = chunk.size() / channels_;
+  if (frames == 0 || window_ready()) return 0;
+  if (!started_ || first_frame != next_frame_) restart_at(first_frame);
 
-  // Slide the window by one hop and append (window/hop is 2 by default: one move).
-  std::move(window_.begin() + static_cast<std::ptrdiff_t>(hop_size), window_.end(),
-            window_.begin());
-  std::copy(hop.begin(), hop.end(), window_.end() - static_cast<std::ptrdiff_t>(hop_size));
-  const std::size_t hops_per_window = framing_.window / framing_.hop;
-  filled_hops_ = std::min(filled_hops_ + 1, hops_per_window);
-  if (filled_hops_ < hops_per_window) return false;
+  std::size_t taken = 0;
+  if (first_frame < window_end_) {  // only right after a restart: before the grid starts
+    taken = static_cast<std::size_t>(std::min<std::uint64_t>(frames, window_end_ - first_frame));
+  }
+  const std::size_t copied = std::min(frames - taken, framing_.window - filled_);
+  std::copy_n(chunk.data() + taken * channels_, copied * channels_,
+              window_.data() + filled_ * channels_);
+  filled_ += copied;
+  window_end_ += copied;
+  taken += copied;
+  next_frame_ = first_frame + taken;
+  return taken;
+}
 
-  const std::uint64_t last = first_sample_index + framing_.hop - 1;
-  out.last_sample_index = last;
-  out.frame_index = (last + 1 - framing_.window) / framing_.hop;
+void FramePipeline::process(FrameResult& out) {
+  if (!window_ready()) throw std::logic_error("frame pipeline: process() without a whole window");
+  out.last_sample_index = window_end_ - 1;
+  out.frame_index = (window_end_ - framing_.window) / framing_.hop;
   localizer_->localize(window_, out.likelihood);
   out.count = decode_likelihood(out.likelihood, decode_, out.predictions);
-  return true;
+  // Slide by one hop: the newer hops become the start of the next window.
+  const std::size_t hop_samples = framing_.hop * channels_;
+  std::move(window_.begin() + static_cast<std::ptrdiff_t>(hop_samples), window_.end(),
+            window_.begin());
+  filled_ -= framing_.hop;
 }
 
 }  // namespace earshot

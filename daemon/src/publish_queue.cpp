@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <exception>
 #include <span>
-#include <thread>
 
 namespace earshot::daemon {
 
@@ -16,7 +15,12 @@ void PublishQueue::publish(const FrameResult& frame, double time_s) {
                          std::chrono::steady_clock::now().time_since_epoch().count()};
   const std::span<const QueuedFrame> one(&item, 1);
   if (wait_when_full_) {
-    while (ring_.write_available() == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    // Sleeps until the publisher thread takes a frame (it notifies every take).
+    while (ring_.write_available() == 0) {
+      const std::uint32_t seen = taken_.value();
+      if (ring_.write_available() != 0) break;
+      taken_.wait(seen, std::chrono::milliseconds(100));
+    }
   }
   (void)ring_.try_write(one);  // full: dropped and counted by the ring
   pushed_.fetch_add(1, std::memory_order_release);
@@ -28,14 +32,15 @@ void PublishQueue::wake() {
   pushed_.notify_one();
 }
 
-void PublishQueue::run(const std::vector<Publisher*>& sinks, const std::atomic<bool>& stop) {
+void PublishQueue::run(const std::vector<FrameSink*>& sinks, const std::atomic<bool>& stop) {
   QueuedFrame item;
   const std::span<QueuedFrame> one(&item, 1);
   bool reported = false;
   while (true) {
     const std::uint32_t seen = pushed_.load(std::memory_order_acquire);
     if (ring_.try_read(one)) {
-      for (Publisher* sink : sinks) {
+      taken_.notify();
+      for (FrameSink* sink : sinks) {
         try {
           sink->publish(item.frame, item.time_s);
         } catch (const std::exception& e) {

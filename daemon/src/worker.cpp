@@ -2,35 +2,42 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace earshot::daemon {
 
-Worker::Worker(io::AudioRing& ring, FramePipeline& pipeline, Publisher& publisher,
+Worker::Worker(io::AudioRing& ring, FramePipeline& pipeline, FrameSink& sink,
                const WorkerOptions& options)
     : ring_(ring),
       pipeline_(pipeline),
-      publisher_(publisher),
+      sink_(sink),
       options_(options),
-      hop_frames_(pipeline.hop_samples() / ring.channels()),
+      hop_frames_(pipeline.hop_frames()),
       channels_(ring.channels()),
-      chunk_(options.max_chunk_frames * ring.channels()),
-      hop_(pipeline.hop_samples()) {}
+      chunk_(options.max_chunk_frames * ring.channels()) {
+  if (pipeline.channels() != channels_) {
+    throw std::invalid_argument("worker: the ring has " + std::to_string(channels_) +
+                                " channels, the pipeline " +
+                                std::to_string(pipeline.channels()));
+  }
+}
 
 void Worker::burn(std::uint64_t iterations) {
   volatile std::uint64_t sink = 0;  // volatile: the loop cannot be optimized away
   for (std::uint64_t k = 0; k < iterations; ++k) sink = sink + k;
 }
 
-void Worker::idle() { std::this_thread::sleep_for(std::chrono::microseconds(500)); }
+void Worker::wait_for_audio() {
+  (void)ring_.wait_for_frames(pipeline_.frames_to_next_hop(), kWaitTimeout);
+}
 
 void Worker::skip_backlog() {
   // Keep the newest window (two hops) plus the chunk being assembled; skip the rest.
   io::ChunkStamp next;
   while (ring_.peek(next) && ring_.frames_available() >= next.frames + 2 * hop_frames_) {
     if (!ring_.try_read(next, chunk_)) break;
-    skipped_frames_ += next.frames;
-    started_ = false;  // the hop being built is no longer contiguous
+    skipped_frames_ += next.frames;  // the pipeline sees the gap and restarts its window
   }
   const std::uint64_t hops = skipped_frames_ / hop_frames_;
   if (hops > stats_.hops_dropped.load()) stats_.hops_dropped.store(hops);
@@ -53,48 +60,38 @@ bool Worker::step() {
 }
 
 void Worker::take(const io::ChunkStamp& stamp) {
-  if (!started_ || stamp.first_frame != expected_frame_) {
-    if (started_) stats_.gaps.fetch_add(1);
-    // Start (again) on the hop grid: the first hop boundary at or after this chunk.
-    hop_first_frame_ = (stamp.first_frame + hop_frames_ - 1) / hop_frames_ * hop_frames_;
-    hop_fill_ = 0;
-    started_ = true;
+  const std::span<const float> chunk(chunk_.data(), stamp.frames * channels_);
+  std::size_t used = 0;
+  while (used < stamp.frames) {
+    used += pipeline_.append(chunk.subspan(used * channels_), stamp.first_frame + used);
+    if (pipeline_.window_ready()) process_frame(stamp);
   }
-  expected_frame_ = stamp.first_frame + stamp.frames;
-  const double ns_per_frame = 1e9 / options_.sample_rate_hz;
-  for (std::size_t f = 0; f < stamp.frames; ++f) {
-    const std::uint64_t frame = stamp.first_frame + f;
-    if (frame < hop_first_frame_ + hop_fill_) continue;  // before the grid starts
-    std::copy_n(chunk_.data() + f * channels_, channels_, hop_.data() + hop_fill_ * channels_);
-    if (++hop_fill_ < hop_frames_) continue;
+}
 
-    // The frame's last sample is this chunk's frame f.
-    const double time_s = (static_cast<double>(stamp.time_ns + options_.wall_clock_offset_ns) +
-                           static_cast<double>(f) * ns_per_frame) *
-                          1e-9;
-    const double now_s =
-        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-    const auto start = std::chrono::steady_clock::now();
-    const bool produced = pipeline_.push_hop(hop_, hop_first_frame_, result_);
-    // Only wall-clock stamps (live, real-time replay) say how long the frame waited.
-    if (produced && options_.wall_clock_offset_ns != 0) {
-      waiting_.record(std::max(0.0, now_s - time_s));
-    }
-    if (options_.extra_delay_per_frame.count() > 0 && produced) {
-      std::this_thread::sleep_for(options_.extra_delay_per_frame);
-    }
-    if (options_.extra_work_per_frame > 0 && produced) burn(options_.extra_work_per_frame);
-    if (produced) {
-      latency_.record(
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      stats_.latency_p50_us.store(static_cast<std::uint32_t>(latency_.percentile_seconds(0.5) * 1e6));
-      stats_.latency_p99_us.store(static_cast<std::uint32_t>(latency_.percentile_seconds(0.99) * 1e6));
-      publisher_.publish(result_, time_s);
-      stats_.frames.fetch_add(1);
-    }
-    hop_first_frame_ += hop_frames_;
-    hop_fill_ = 0;
+void Worker::process_frame(const io::ChunkStamp& stamp) {
+  // The frame's last sample lies in this chunk.
+  const auto f = static_cast<double>(pipeline_.ready_last_frame() - stamp.first_frame);
+  const double ns_per_frame = 1e9 / options_.sample_rate_hz;
+  const double time_s =
+      (static_cast<double>(stamp.time_ns + options_.wall_clock_offset_ns) + f * ns_per_frame) *
+      1e-9;
+  const double now_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const auto start = std::chrono::steady_clock::now();
+  pipeline_.process(result_);
+  // Only wall-clock stamps (live, real-time replay) say how long the frame waited.
+  if (options_.wall_clock_offset_ns != 0) waiting_.record(std::max(0.0, now_s - time_s));
+  if (options_.extra_delay_per_frame.count() > 0) {
+    std::this_thread::sleep_for(options_.extra_delay_per_frame);
   }
+  if (options_.extra_work_per_frame > 0) burn(options_.extra_work_per_frame);
+  latency_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  const auto micros = [](double seconds) { return static_cast<std::uint32_t>(seconds * 1e6); };
+  stats_.latency_p50_us.store(micros(latency_.percentile_seconds(0.5)));
+  stats_.latency_p99_us.store(micros(latency_.percentile_seconds(0.99)));
+  stats_.latency_max_us.store(micros(latency_.max_seconds()));
+  sink_.publish(result_, time_s);
+  stats_.frames.fetch_add(1);
 }
 
 }  // namespace earshot::daemon

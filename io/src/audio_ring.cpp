@@ -38,6 +38,10 @@ bool AudioRing::try_write(std::span<const float> interleaved, std::uint64_t firs
   // Cannot fail: see stamp_capacity().
   const bool stamped = stamps_.try_write(std::span<const ChunkStamp>(&stamp, 1));
   (void)stamped;
+  // Orders the index just published before the load of frames_wanted_; the reader's
+  // fence in wait_for_frames() mirrors it, so one of the two sees the other.
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  if (frames_available() >= frames_wanted_.load(std::memory_order_relaxed)) data_.notify();
   return true;
 }
 
@@ -60,7 +64,37 @@ bool AudioRing::try_read(ChunkStamp& stamp, std::span<float> out) {
   const bool read = samples_.try_read(out.first(count));
   (void)read;
   have_peeked_ = false;
+  std::atomic_thread_fence(std::memory_order_seq_cst);  // as in try_write()
+  const std::size_t wanted = space_wanted_.load(std::memory_order_relaxed);
+  if (wanted != 0 && free_frames() >= wanted) space_.notify();
   return true;
+}
+
+bool AudioRing::wait_for_frames(std::size_t frames, std::chrono::nanoseconds timeout) {
+  frames_wanted_.store(frames == 0 ? 1 : frames, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  const std::uint32_t seen = data_.value();
+  if (frames_available() >= frames) return true;
+  data_.wait(seen, timeout);
+  return frames_available() >= frames;
+}
+
+bool AudioRing::wait_for_space(std::size_t frames, std::chrono::nanoseconds timeout) {
+  space_wanted_.store(frames == 0 ? 1 : frames, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  const std::uint32_t seen = space_.value();
+  bool fits = free_frames() >= frames;
+  if (!fits) {
+    space_.wait(seen, timeout);
+    fits = free_frames() >= frames;
+  }
+  space_wanted_.store(0, std::memory_order_relaxed);
+  return fits;
+}
+
+void AudioRing::wake() {
+  data_.notify();
+  space_.notify();
 }
 
 }  // namespace earshot::io

@@ -32,8 +32,8 @@ void ReplaySource::run(AudioRing& ring, const std::atomic<bool>& stop) {
                                                 static_cast<double>(first + frames) / fs * 1e9)));
       (void)ring.try_write(chunk, first, stamp_ns);  // a full ring drops, like capture
     } else {
-      while (ring.free_frames() < frames && !stop.load()) {
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      // Sleeps until the worker has made room (bounded, so a stop is seen).
+      while (!ring.wait_for_space(frames, std::chrono::milliseconds(100)) && !stop.load()) {
       }
       if (stop.load()) break;
       (void)ring.try_write(chunk, first, stream_ns);  // room was checked: cannot fail

@@ -80,18 +80,19 @@ void whole_frame(benchmark::State& state, NetworkArchitecture architecture, Prec
   required.channels = static_cast<int>(array.size());
   const io::AudioClip clip =
       io::read_audio_file(std::string(EARSHOT_TEST_DATA_DIR) + "/ref_two_speakers.wav", required);
-  const std::size_t hop = pipeline.hop_samples();
+  const std::size_t hop = pipeline.hop_frames() * array.size();
   const std::size_t hops = clip.interleaved.size() / hop;
   FrameResult result;
   std::uint64_t stream = 0;
-  pipeline.push_hop({clip.interleaved.data(), hop}, 0, result);  // the first half window
+  (void)pipeline.append({clip.interleaved.data(), hop}, 0);  // the first half window
   std::vector<double> seconds;
   seconds.reserve(1 << 16);
   for (auto _ : state) {
     stream += 4096;
     const std::size_t h = 1 + (stream / 4096 - 1) % (hops - 1);  // never hop 0 twice in a row
     const auto start = std::chrono::steady_clock::now();
-    pipeline.push_hop({clip.interleaved.data() + h * hop, hop}, stream, result);
+    (void)pipeline.append({clip.interleaved.data() + h * hop, hop}, stream);
+    pipeline.process(result);
     seconds.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     benchmark::DoNotOptimize(result.count);

@@ -1,5 +1,6 @@
-// The hop-by-hop pipeline: windows assembled from consecutive hops, frame indices and
-// times by DESIGN.md, gaps restarting the window, and a real baseline on a stream.
+// The frame pipeline, the one owner of chunks -> hops -> windows: frames from chunks of
+// any size, frame indices and times by docs/DESIGN.md, gaps, skips and restarts
+// restarting the window on the hop grid, and a real baseline on a stream.
 
 #include <gtest/gtest.h>
 
@@ -32,51 +33,140 @@ class WindowProbe final : public Localizer {
 };
 
 // Two channels; every sample holds its own stream index.
-std::vector<float> hop_of(std::uint64_t first) {
-  std::vector<float> hop(kHop * 2);
-  for (std::size_t n = 0; n < kHop; ++n) {
-    hop[2 * n] = hop[2 * n + 1] = static_cast<float>(first + n);
+std::vector<float> frames_from(std::uint64_t first, std::size_t count) {
+  std::vector<float> chunk(count * 2);
+  for (std::size_t n = 0; n < count; ++n) {
+    chunk[2 * n] = chunk[2 * n + 1] = static_cast<float>(first + n);
   }
-  return hop;
+  return chunk;
+}
+
+// What a caller does with a chunk: append until it is used up, processing every window.
+std::vector<FrameResult> push(FramePipeline& pipeline, std::uint64_t first, std::size_t count) {
+  const std::vector<float> chunk = frames_from(first, count);
+  std::vector<FrameResult> frames;
+  std::size_t used = 0;
+  while (used < count) {
+    const std::size_t taken =
+        pipeline.append(std::span<const float>(chunk).subspan(used * 2), first + used);
+    EXPECT_GT(taken, 0u) << "append() must make progress";
+    if (taken == 0) break;
+    used += taken;
+    if (pipeline.window_ready()) {
+      EXPECT_LE(pipeline.ready_last_frame() + 1 - first, used);  // it ends in this chunk
+      pipeline.process(frames.emplace_back());
+    }
+  }
+  return frames;
+}
+
+std::vector<std::uint64_t> indices(const std::vector<FrameResult>& frames) {
+  std::vector<std::uint64_t> k;
+  for (const FrameResult& f : frames) k.push_back(f.frame_index);
+  return k;
 }
 
 TEST(FramePipeline, ConsecutiveHopsMakeFramesWithTheirIndexAndTime) {
   auto probe = std::make_unique<WindowProbe>();
   WindowProbe* seen = probe.get();
   FramePipeline pipeline(std::move(probe), 2);
-  FrameResult result;
-  EXPECT_FALSE(pipeline.push_hop(hop_of(0), 0, result));  // half a window
+  EXPECT_TRUE(push(pipeline, 0, kHop).empty());  // half a window
   for (std::uint64_t k = 0; k < 5; ++k) {
     const std::uint64_t first = (k + 1) * kHop;
-    ASSERT_TRUE(pipeline.push_hop(hop_of(first), first, result));
+    const std::vector<FrameResult> frames = push(pipeline, first, kHop);
+    ASSERT_EQ(frames.size(), 1u);
+    const FrameResult& result = frames[0];
     EXPECT_EQ(result.frame_index, k);
     EXPECT_EQ(result.last_sample_index, k * kHop + 8191);  // frame k ends at k*4096 + 8191
     ASSERT_EQ(result.count, 1u);
     EXPECT_EQ(result.predictions[0].bin, (k * kHop) % 360);  // the window starts at k*4096
     EXPECT_EQ(seen->last_sample_seen, static_cast<float>(k * kHop + 8191));
   }
+  EXPECT_EQ(pipeline.restarts(), 0u);
 }
 
-TEST(FramePipeline, AGapRestartsTheWindow) {
+TEST(FramePipeline, ChunksOfAnySizeGiveTheSameFramesAsWholeHops) {
+  // 24 hops of stream in chunks of 1, 7, 1000, 1024, 4095, 4097 and 12288 frames: the
+  // frames (and the audio each one saw) are those of whole hops.
+  for (const std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{1000},
+                                  std::size_t{1024}, std::size_t{4095}, std::size_t{4097},
+                                  std::size_t{12288}}) {
+    SCOPED_TRACE(chunk);
+    auto probe = std::make_unique<WindowProbe>();
+    WindowProbe* seen = probe.get();
+    FramePipeline pipeline(std::move(probe), 2);
+    std::vector<FrameResult> frames;
+    for (std::uint64_t first = 0; first < 24 * kHop; first += chunk) {
+      const std::size_t n = std::min<std::uint64_t>(chunk, 24 * kHop - first);
+      for (const FrameResult& f : push(pipeline, first, n)) frames.push_back(f);
+    }
+    ASSERT_EQ(frames.size(), 23u);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      EXPECT_EQ(frames[k].frame_index, k);
+      EXPECT_EQ(frames[k].last_sample_index, k * kHop + 8191);
+      EXPECT_EQ(frames[k].predictions[0].bin, (k * kHop) % 360);
+    }
+    EXPECT_EQ(seen->last_sample_seen, static_cast<float>(22 * kHop + 8191));
+    EXPECT_EQ(pipeline.restarts(), 0u);
+  }
+}
+
+TEST(FramePipeline, AGapRestartsTheWindowOnTheHopGrid) {
   FramePipeline pipeline(std::make_unique<WindowProbe>(), 2);
-  FrameResult result;
-  EXPECT_FALSE(pipeline.push_hop(hop_of(0), 0, result));
-  EXPECT_TRUE(pipeline.push_hop(hop_of(kHop), kHop, result));
+  EXPECT_TRUE(push(pipeline, 0, kHop).empty());
+  EXPECT_EQ(indices(push(pipeline, kHop, kHop)), std::vector<std::uint64_t>{0});
   // Hops 2..4 were dropped: hop 5 alone is no window; 5 + 6 is frame 5.
-  EXPECT_FALSE(pipeline.push_hop(hop_of(5 * kHop), 5 * kHop, result));
-  ASSERT_TRUE(pipeline.push_hop(hop_of(6 * kHop), 6 * kHop, result));
-  EXPECT_EQ(result.frame_index, 5u);
-  EXPECT_EQ(result.predictions[0].bin, (5 * kHop) % 360);
-  pipeline.reset();
-  EXPECT_FALSE(pipeline.push_hop(hop_of(7 * kHop), 7 * kHop, result));
+  EXPECT_TRUE(push(pipeline, 5 * kHop, kHop).empty());
+  const std::vector<FrameResult> after = push(pipeline, 6 * kHop, kHop);
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].frame_index, 5u);
+  EXPECT_EQ(after[0].predictions[0].bin, (5 * kHop) % 360);
+  EXPECT_EQ(pipeline.restarts(), 1u);
+  // A gap that lands off the grid (an xrun lost 100 frames): the frames before the next
+  // hop boundary are dropped, the window starts at 8 * 4096.
+  EXPECT_TRUE(push(pipeline, 7 * kHop + 100, kHop - 100).empty());
+  EXPECT_TRUE(push(pipeline, 8 * kHop, kHop).empty());
+  const std::vector<FrameResult> off_grid = push(pipeline, 9 * kHop, kHop);
+  ASSERT_EQ(off_grid.size(), 1u);
+  EXPECT_EQ(off_grid[0].frame_index, 8u);
+  EXPECT_EQ(off_grid[0].predictions[0].bin, (8 * kHop) % 360);
+  EXPECT_EQ(pipeline.restarts(), 2u);
 }
 
-TEST(FramePipeline, RejectsMisfitHopsAndMethods) {
+TEST(FramePipeline, AStreamThatStepsBackOrSkipsAFewFramesRestarts) {
   FramePipeline pipeline(std::make_unique<WindowProbe>(), 2);
+  EXPECT_TRUE(push(pipeline, 0, kHop).empty());
+  // The stream restarts from 0 (a re-opened device): no frame glues the two together.
+  EXPECT_TRUE(push(pipeline, 0, kHop).empty());
+  EXPECT_EQ(indices(push(pipeline, kHop, kHop)), std::vector<std::uint64_t>{0});
+  // One frame missing in the middle of a window (a skipped chunk of 1 frame).
+  EXPECT_TRUE(push(pipeline, 2 * kHop, 10).empty());
+  EXPECT_TRUE(push(pipeline, 2 * kHop + 11, kHop - 11).empty());
+  EXPECT_TRUE(push(pipeline, 3 * kHop, kHop).empty());
+  EXPECT_EQ(indices(push(pipeline, 4 * kHop, kHop)), std::vector<std::uint64_t>{3});
+  EXPECT_EQ(pipeline.restarts(), 2u);
+}
+
+TEST(FramePipeline, ResetForgetsTheWindowAndWaitingIsForTheNextHop) {
+  FramePipeline pipeline(std::make_unique<WindowProbe>(), 2);
+  EXPECT_EQ(pipeline.frames_to_next_hop(), 1u);  // nothing yet: any frame helps
+  EXPECT_TRUE(push(pipeline, 0, 1000).empty());
+  EXPECT_EQ(pipeline.frames_to_next_hop(), kHop - 1000);
+  EXPECT_TRUE(push(pipeline, 1000, kHop - 1000).empty());
+  EXPECT_EQ(pipeline.frames_to_next_hop(), kHop);
+  pipeline.reset();
+  EXPECT_TRUE(push(pipeline, kHop, kHop).empty());  // a new window, not frame 0
+  EXPECT_EQ(indices(push(pipeline, 2 * kHop, kHop)), std::vector<std::uint64_t>{1});
+  EXPECT_EQ(pipeline.restarts(), 0u);  // a reset is asked for, not a gap
+}
+
+TEST(FramePipeline, RejectsMisfitChunksAndMethods) {
+  FramePipeline pipeline(std::make_unique<WindowProbe>(), 2);
+  EXPECT_THROW(pipeline.append(std::vector<float>(11), 0), std::invalid_argument);
   FrameResult result;
-  EXPECT_THROW(pipeline.push_hop(std::vector<float>(10), 0, result), std::invalid_argument);
-  EXPECT_THROW(pipeline.push_hop(hop_of(0), 7, result), std::invalid_argument);
+  EXPECT_THROW(pipeline.process(result), std::logic_error);  // no window yet
   EXPECT_THROW(FramePipeline(std::make_unique<WindowProbe>(), 4), std::invalid_argument);
+  EXPECT_THROW(FramePipeline(std::make_unique<WindowProbe>(), 0), std::invalid_argument);
 }
 
 TEST(FramePipeline, SrpPhatOnAStreamFindsTheSource) {
@@ -89,7 +179,9 @@ TEST(FramePipeline, SrpPhatOnAStreamFindsTheSource) {
   std::size_t frames = 0;
   for (std::size_t h = 0; h < 6; ++h) {
     const std::span<const float> hop(stream.data() + h * kHop * 4, kHop * 4);
-    if (!pipeline.push_hop(hop, h * kHop, result)) continue;
+    ASSERT_EQ(pipeline.append(hop, h * kHop), kHop);
+    if (!pipeline.window_ready()) continue;
+    pipeline.process(result);
     ++frames;
     ASSERT_GE(result.count, 1u);
     EXPECT_LE(angular_distance_deg(result.predictions[0].azimuth_deg, azimuth), 2.0);

@@ -38,7 +38,7 @@ TOLERANCE = 0.10
 # Per-frame stages, as callgrind names them (inclusive instruction counts).
 STAGES = {
     "frame": r"earshot::daemon::Worker::take\(",
-    "pipeline": r"earshot::FramePipeline::push_hop\(",
+    "pipeline": r"earshot::FramePipeline::process\(",
     "method": r"Localizer::localize\(",
     "features": r"earshot::FeatureExtractor::compute\(",
     "network": r"Int8TsnnGccfb::forward\(",

@@ -1,9 +1,17 @@
 #pragma once
-// The per-hop pipeline of the daemon and of replay (DESIGN.md data flow), with no I/O,
-// threads or clocks: hops of 4096 samples in, each completing an 8192-sample window;
-// the window goes through a localization method and the peak decoding. Samples carry
-// their stream position, so a gap (an xrun, a skipped hop) restarts the window rather
-// than gluing unrelated audio together.
+// The one owner of "stream position -> hop -> window" (docs/DESIGN.md, frames and timing),
+// with no I/O, threads or clocks. Chunks of any size arrive with their stream position;
+// the pipeline lays them on the stream's hop grid (frame k covers samples [k*hop,
+// k*hop + window)) and, whenever a window is complete, runs the localization method and
+// the peak decoding on it. A chunk that does not follow the previous one (an xrun, a
+// skipped backlog, a restart) starts a new window on the grid instead of gluing unrelated
+// audio together; those restarts are counted.
+//
+//   std::size_t used = 0;
+//   while (used < frames) {
+//     used += pipeline.append(chunk.subspan(used * channels), first_frame + used);
+//     if (pipeline.window_ready()) pipeline.process(result);
+//   }
 
 #include <array>
 #include <cstddef>
@@ -31,26 +39,50 @@ class FramePipeline {
   FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
                 const FeatureConfig& framing = {}, const DecodeOptions& decode = {});
 
-  std::size_t hop_samples() const { return framing_.hop * channels_; }  // interleaved
+  std::size_t channels() const { return channels_; }
+  std::size_t hop_frames() const { return framing_.hop; }
+  std::size_t window_frames() const { return framing_.window; }
   const Localizer& localizer() const { return *localizer_; }
 
-  // One hop of interleaved samples whose first sample has stream index
-  // `first_sample_index` (a multiple of the hop). Returns true and fills `out` when it
-  // completes a frame. A hop that does not follow the previous one starts a new window.
-  // No allocation.
-  bool push_hop(std::span<const float> hop, std::uint64_t first_sample_index, FrameResult& out);
+  // Takes interleaved frames from the start of `chunk`, whose first frame has stream
+  // index `first_frame`, until the chunk ends or a window is complete; returns how many
+  // frames it took (all of them, or fewer when window_ready()). Frames before the grid's
+  // first hop boundary (after a restart) are taken and dropped. No allocation.
+  std::size_t append(std::span<const float> chunk, std::uint64_t first_frame);
 
-  // Forget the window (e.g. after a capture discontinuity).
-  void reset() { filled_hops_ = 0; }
+  // A whole window is waiting for process().
+  bool window_ready() const { return filled_ == framing_.window; }
+  // The ready window's last frame: where in the appended chunk the frame ends.
+  std::uint64_t ready_last_frame() const { return window_end_ - 1; }
+
+  // Runs the method and the decoding on the ready window into `out`, then slides the
+  // window by one hop. Throws std::logic_error when no window is ready. No allocation.
+  void process(FrameResult& out);
+
+  // Frames still missing to complete the hop being filled (at least 1): what a caller
+  // waiting for audio waits for.
+  std::size_t frames_to_next_hop() const {
+    return started_ ? framing_.hop - filled_ % framing_.hop : 1;
+  }
+
+  // Forget the window (the next chunk starts a new one, wherever it is).
+  void reset() { started_ = false; }
+  // Windows restarted because a chunk did not follow the previous one.
+  std::uint64_t restarts() const { return restarts_; }
 
  private:
+  void restart_at(std::uint64_t first_frame);
+
   std::unique_ptr<Localizer> localizer_;
   std::size_t channels_;
   FeatureConfig framing_;
   DecodeOptions decode_;
-  std::vector<float> window_;  // window * channels, oldest hop first
-  std::size_t filled_hops_ = 0;
-  std::uint64_t next_sample_index_ = 0;
+  std::vector<float> window_;      // window * channels, oldest frame first
+  std::size_t filled_ = 0;         // frames in window_
+  std::uint64_t window_end_ = 0;   // stream index one past window_'s last filled frame
+  std::uint64_t next_frame_ = 0;   // where the next chunk must start to continue the stream
+  bool started_ = false;
+  std::uint64_t restarts_ = 0;
 };
 
 }  // namespace earshot

@@ -11,6 +11,7 @@
 #include "earshot/core/latency_histogram.hpp"
 #include "earshot/daemon/worker.hpp"
 #include "earshot/io/spsc_ring.hpp"
+#include "earshot/io/wake_signal.hpp"
 
 namespace earshot::daemon {
 
@@ -20,16 +21,16 @@ struct QueuedFrame {
   std::int64_t queued_ns = 0;  // steady clock, when the worker queued it
 };
 
-class PublishQueue final : public Publisher {
+class PublishQueue final : public FrameSink {
  public:
   PublishQueue(std::size_t capacity, bool wait_when_full);
 
   // Worker thread.
   void publish(const FrameResult& frame, double time_s) override;
 
-  // Publisher thread: hands every frame to every sink, until `stop` is set and the
+  // The publish thread: hands every frame to every sink, until `stop` is set and the
   // queue is empty. A sink that throws is reported once and counted, not fatal.
-  void run(const std::vector<Publisher*>& sinks, const std::atomic<bool>& stop);
+  void run(const std::vector<FrameSink*>& sinks, const std::atomic<bool>& stop);
   // Wakes run() (after setting its stop flag).
   void wake();
 
@@ -43,6 +44,7 @@ class PublishQueue final : public Publisher {
   io::SpscRing<QueuedFrame> ring_;
   bool wait_when_full_;
   std::atomic<std::uint32_t> pushed_{0};  // futex word: bumped on every push and wake
+  io::WakeSignal taken_;                  // bumped on every frame taken (a full queue waits)
   std::atomic<std::uint64_t> sink_errors_{0};
   LatencyHistogram publishing_;  // publisher thread only
 };

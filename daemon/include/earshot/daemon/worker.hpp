@@ -1,9 +1,9 @@
 #pragma once
-// The worker thread's loop: chunks from the capture ring are assembled into hops on
-// the stream's hop grid (a gap restarts the grid), each hop goes through the frame
-// pipeline, and each frame to the publisher. With fixed latency on (live capture),
-// whenever more than the newest window is waiting, older chunks are skipped and the
-// skipped hops counted, so latency never grows.
+// The worker thread's loop, a plain one: ring -> frame pipeline -> publish queue. Each
+// chunk of the capture ring goes to the FramePipeline (which owns hops, windows and gaps),
+// each finished frame to the sink. With fixed latency on (live capture), whenever more
+// than the newest window is waiting, older chunks are skipped and the skipped hops
+// counted, so latency never grows. With nothing to do it sleeps on the ring.
 
 #include <atomic>
 #include <chrono>
@@ -16,9 +16,9 @@
 
 namespace earshot::daemon {
 
-class Publisher {
+class FrameSink {
  public:
-  virtual ~Publisher() = default;
+  virtual ~FrameSink() = default;
   // `time_s`: the time of the frame's last sample (wall clock, or a fast replay's file time).
   virtual void publish(const FrameResult& frame, double time_s) = 0;
 };
@@ -38,17 +38,17 @@ struct WorkerOptions {
 struct WorkerStats {
   std::atomic<std::uint64_t> frames{0};
   std::atomic<std::uint64_t> hops_dropped{0};
-  std::atomic<std::uint64_t> gaps{0};
   std::atomic<std::uint64_t> max_backlog_frames{0};
   // Processing time per frame, refreshed every frame, for status reports from other
   // threads (microseconds).
   std::atomic<std::uint32_t> latency_p50_us{0};
   std::atomic<std::uint32_t> latency_p99_us{0};
+  std::atomic<std::uint32_t> latency_max_us{0};
 };
 
 class Worker {
  public:
-  Worker(io::AudioRing& ring, FramePipeline& pipeline, Publisher& publisher,
+  Worker(io::AudioRing& ring, FramePipeline& pipeline, FrameSink& sink,
          const WorkerOptions& options);
 
   // Runs until `stop`, or until `source_done` is set and the ring is drained.
@@ -60,7 +60,7 @@ class Worker {
       heartbeat();
       if (!step()) {
         if (source_done.load() && ring_.frames_available() == 0) break;
-        idle();
+        wait_for_audio();
       }
     }
   }
@@ -78,21 +78,21 @@ class Worker {
   void skip_backlog();
   // Kept out of line: the latency gate (tests/latency) counts its instructions per frame.
   [[gnu::noinline]] void take(const io::ChunkStamp& stamp);
+  void process_frame(const io::ChunkStamp& stamp);
   void burn(std::uint64_t iterations);
-  static void idle();  // nothing waiting: yield the CPU briefly
+  // Nothing waiting: sleeps until the ring holds what completes the hop being built (the
+  // source wakes it at its end, the daemon on a stop), at most kWaitTimeout so that the
+  // heartbeat keeps beating.
+  void wait_for_audio();
+  static constexpr std::chrono::milliseconds kWaitTimeout{100};
 
   io::AudioRing& ring_;
   FramePipeline& pipeline_;
-  Publisher& publisher_;
+  FrameSink& sink_;
   WorkerOptions options_;
   std::size_t hop_frames_;
   std::size_t channels_;
   std::vector<float> chunk_;
-  std::vector<float> hop_;
-  std::size_t hop_fill_ = 0;            // frames in hop_
-  std::uint64_t hop_first_frame_ = 0;   // stream index of hop_[0]
-  std::uint64_t expected_frame_ = 0;    // the next chunk's first frame if contiguous
-  bool started_ = false;
   std::uint64_t skipped_frames_ = 0;
   FrameResult result_;
   WorkerStats stats_;

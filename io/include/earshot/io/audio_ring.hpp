@@ -3,12 +3,18 @@
 // stream position and time. Two SPSC rings: samples first, then the chunk's stamp,
 // so a stamp the consumer sees always has its samples in place. A chunk that does not
 // fit is dropped whole and counted; the next stamp's first_frame shows the gap.
+// Either side can sleep until the other has done enough (wait_for_frames, wait_for_space):
+// the writer wakes the reader only once the frames it asked for are there, so a worker
+// sleeps a whole hop, not a chunk, and neither side polls.
 
+#include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
 #include "earshot/io/spsc_ring.hpp"
+#include "earshot/io/wake_signal.hpp"
 
 namespace earshot::io {
 
@@ -41,6 +47,14 @@ class AudioRing {
   // Consumer: frames waiting.
   std::size_t frames_available() const { return samples_.read_available() / channels_; }
 
+  // Consumer: sleeps until at least `frames` are waiting, wake() or `timeout`; true when
+  // they are waiting.
+  bool wait_for_frames(std::size_t frames, std::chrono::nanoseconds timeout);
+  // Producer: sleeps until `frames` would fit, wake() or `timeout`; true when they fit.
+  bool wait_for_space(std::size_t frames, std::chrono::nanoseconds timeout);
+  // Ends both sides' waits now (the end of a replay, a stop request).
+  void wake();
+
   std::uint64_t dropped_chunks() const { return samples_.dropped_writes(); }
   std::uint64_t dropped_frames() const { return samples_.dropped_items() / channels_; }
 
@@ -48,6 +62,10 @@ class AudioRing {
   std::size_t channels_;
   SpscRing<float> samples_;
   SpscRing<ChunkStamp> stamps_;
+  WakeSignal data_;                       // frames written (reader sleeps on it)
+  WakeSignal space_;                      // frames read (writer sleeps on it)
+  std::atomic<std::size_t> frames_wanted_{1};  // the reader wakes at this many frames
+  std::atomic<std::size_t> space_wanted_{0};   // the writer wakes at this much room; 0: not waiting
   bool have_peeked_ = false;
   ChunkStamp peeked_{};
 };
