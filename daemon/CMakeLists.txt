@@ -1,13 +1,16 @@
 # earshotd: the daemon (configuration, threads, replay, systemd notification).
 add_library(earshot_daemon STATIC
   src/config.cpp
+  src/daemon.cpp
+  src/stats.cpp
   src/worker.cpp
-  src/jsonl_publisher.cpp
+  src/jsonl_sink.cpp
   src/audio_input.cpp
   src/publish_queue.cpp)
 add_library(earshot::daemon ALIAS earshot_daemon)
 target_include_directories(earshot_daemon PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(earshot_daemon PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(earshot_daemon
   PUBLIC earshot::core earshot::io CLI11::CLI11
   PRIVATE tomlplusplus::tomlplusplus)

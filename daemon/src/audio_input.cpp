@@ -89,8 +89,7 @@ std::unique_ptr<AudioInput> open_capture(const DaemonConfig& config, unsigned ch
   options.rate_hz = rate_hz;
   options.period_frames = static_cast<std::size_t>(config.period_frames);
   options.buffer_periods = static_cast<unsigned>(config.buffer_periods);
-  if (config.sample_format == "S16_LE") options.format = io::SampleFormat::s16_le;
-  if (config.sample_format == "S32_LE") options.format = io::SampleFormat::s32_le;
+  options.format = config.sample_format;
   return std::make_unique<LiveCapture>(options, static_cast<std::size_t>(config.period_frames));
 }
 

@@ -5,15 +5,23 @@
 #include <toml++/toml.h>
 #include <variant>
 
-#include "earshot/core/isa.hpp"
 #include "earshot/io/localization_methods.hpp"
 
 namespace earshot::daemon {
 
 namespace {
 
+// Text keys are plain strings or one of the enums they are parsed into.
 using Field = std::variant<std::string DaemonConfig::*, int DaemonConfig::*, double DaemonConfig::*,
-                           bool DaemonConfig::*>;
+                           bool DaemonConfig::*, Precision DaemonConfig::*,
+                           std::optional<Isa> DaemonConfig::*,
+                           std::optional<io::SampleFormat> DaemonConfig::*>;
+
+bool is_text(const Field& field) {
+  return !std::holds_alternative<int DaemonConfig::*>(field) &&
+         !std::holds_alternative<double DaemonConfig::*>(field) &&
+         !std::holds_alternative<bool DaemonConfig::*>(field);
+}
 
 struct Key {
   const char* section;
@@ -78,31 +86,42 @@ std::string range_text(const Key& key) {
   return "[" + number(key.min) + ", " + number(key.max) + "]";
 }
 
-// Sets one key from already-typed values; `where` prefixes every message.
-void set_string(const Key& key, const std::string& value, DaemonConfig& config,
-                const std::string& where) {
+// Sets one text key (parsed into its enum where it has one); `where` prefixes every message.
+void set_text(const Key& key, const std::string& value, DaemonConfig& config,
+              const std::string& where) {
+  const std::string name = where + "key '" + full_name(key) + "': ";
+  if (const auto* precision = std::get_if<Precision DaemonConfig::*>(&key.field)) {
+    if (value != "int8" && value != "float") {
+      throw ConfigError(name + "precision '" + value + "', expected int8 or float");
+    }
+    config.**precision = precision_from_string(value);
+    return;
+  }
+  if (const auto* isa = std::get_if<std::optional<Isa> DaemonConfig::*>(&key.field)) {
+    try {
+      config.**isa = value == "auto" ? std::nullopt : std::optional(usable_isa_from_string(value));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(name + e.what());
+    }
+    return;
+  }
+  if (const auto* format = std::get_if<std::optional<io::SampleFormat> DaemonConfig::*>(&key.field)) {
+    if (value == "auto") {
+      config.**format = std::nullopt;
+    } else if (value == "S16_LE") {
+      config.**format = io::SampleFormat::s16_le;
+    } else if (value == "S32_LE") {
+      config.**format = io::SampleFormat::s32_le;
+    } else {
+      throw ConfigError(name + "format '" + value + "', expected auto, S16_LE or S32_LE");
+    }
+    return;
+  }
   const auto member = std::get<std::string DaemonConfig::*>(key.field);
   if (member == &DaemonConfig::method && !io::is_method_name(value)) {
     std::string list;
     for (const std::string& n : io::method_names()) list += (list.empty() ? "" : ", ") + n;
-    throw ConfigError(where + "key '" + full_name(key) + "': method '" + value +
-                      "', expected one of " + list);
-  }
-  if (member == &DaemonConfig::precision && value != "int8" && value != "float") {
-    throw ConfigError(where + "key '" + full_name(key) + "': precision '" + value +
-                      "', expected int8 or float");
-  }
-  if (member == &DaemonConfig::isa && value != "auto") {
-    try {
-      usable_isa_from_string(value);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(where + "key '" + full_name(key) + "': " + e.what());
-    }
-  }
-  if (member == &DaemonConfig::sample_format && value != "auto" && value != "S16_LE" &&
-      value != "S32_LE") {
-    throw ConfigError(where + "key '" + full_name(key) + "': format '" + value +
-                      "', expected auto, S16_LE or S32_LE");
+    throw ConfigError(name + "method '" + value + "', expected one of " + list);
   }
   config.*member = value;
 }
@@ -182,11 +201,11 @@ void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
           throw ConfigError(where + "key '" + full_name(*key) + "': expected true or false");
         }
         config.**flag = **value.as_boolean();
-      } else if (std::holds_alternative<std::string DaemonConfig::*>(key->field)) {
+      } else if (is_text(key->field)) {
         if (!value.is_string()) {
           throw ConfigError(where + "key '" + full_name(*key) + "': expected a string");
         }
-        set_string(*key, **value.as_string(), config, where);
+        set_text(*key, **value.as_string(), config, where);
       } else if (value.is_integer()) {
         set_number(*key, static_cast<double>(**value.as_integer()), true, config, where);
       } else if (value.is_floating_point()) {
@@ -212,8 +231,8 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
     const Key& key = keys()[k];
     const std::string& text = *values_[k];
     const std::string where = "--" + full_name(key) + ": ";
-    if (std::holds_alternative<std::string DaemonConfig::*>(key.field)) {
-      set_string(key, text, config, where);
+    if (is_text(key.field)) {
+      set_text(key, text, config, where);
       continue;
     }
     if (const auto* flag = std::get_if<bool DaemonConfig::*>(&key.field)) {

@@ -1,10 +1,10 @@
-#include "earshot/daemon/jsonl_publisher.hpp"
+#include "earshot/daemon/jsonl_sink.hpp"
 
 #include <cinttypes>
 
 namespace earshot::daemon {
 
-void JsonlPublisher::publish(const FrameResult& frame, double time_s) {
+void JsonlSink::publish(const FrameResult& frame, double time_s) {
   std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, \"sources\": [",
                frame.frame_index, time_s);
   for (std::size_t k = 0; k < frame.count; ++k) {

@@ -119,6 +119,18 @@ DdsPublisher::~DdsPublisher() = default;
 dds_entity_t DdsPublisher::detections_writer() const { return impl_->detections_writer.get(); }
 dds_entity_t DdsPublisher::status_writer() const { return impl_->status_writer.get(); }
 
+bool DdsPublisher::wait_for_subscriber(double timeout_s) const {
+  return dds::wait_for_readers(detections_writer(), 1,
+                               static_cast<dds_duration_t>(timeout_s * 1e9));
+}
+
+void DdsPublisher::flush(double timeout_s) const {
+  const auto timeout = static_cast<dds_duration_t>(timeout_s * 1e9);
+  // A timeout only means a reader was slow: nothing to report at shutdown.
+  (void)dds_wait_for_acks(detections_writer(), timeout);
+  (void)dds_wait_for_acks(status_writer(), timeout);
+}
+
 void DdsPublisher::publish(const FrameResult& frame, double time_s) {
   Impl& s = *impl_;
   const DdsHeader stamp = header_at(time_s, {});

@@ -48,13 +48,16 @@ NetworkArchitecture network_of_method(const std::string& name) {
   throw std::invalid_argument("'" + name + "' is not a network method (tsnn, cnn, mlp)");
 }
 
+std::string model_file_of(const std::string& method, const std::string& model) {
+  if (!is_network_method(method)) return model;
+  return model.empty() ? shipped_model_path(network_of_method(method)).string() : model;
+}
+
 std::unique_ptr<Localizer> make_localizer(const std::string& method, const ArrayGeometry& array,
                                           const MethodOptions& options) {
   if (is_network_method(method)) {
     const NetworkArchitecture architecture = network_of_method(method);
-    const std::filesystem::path model =
-        options.model.empty() ? shipped_model_path(architecture)
-                              : std::filesystem::path(options.model);
+    const std::filesystem::path model = model_file_of(method, options.model);
     std::unique_ptr<Localizer> localizer = load_network_localizer(model, array, options.network);
     if (localizer->name() != to_string(architecture)) {
       throw FileError(quoted(model) + ": holds a " + localizer->name() + " network, not " +

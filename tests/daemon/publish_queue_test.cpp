@@ -11,7 +11,7 @@
 namespace earshot::daemon {
 namespace {
 
-class Recorder final : public Publisher {
+class Recorder final : public FrameSink {
  public:
   void publish(const FrameResult& frame, double time_s) override {
     indices.push_back(frame.frame_index);
@@ -21,7 +21,7 @@ class Recorder final : public Publisher {
   std::vector<double> times;
 };
 
-class Failing final : public Publisher {
+class Failing final : public FrameSink {
  public:
   void publish(const FrameResult&, double) override { throw std::runtime_error("sink down"); }
 };

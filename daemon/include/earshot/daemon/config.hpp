@@ -2,7 +2,8 @@
 // earshotd's configuration: a TOML file (default /etc/earshot/earshotd.toml, shipped
 // as systemd/earshotd.toml), every key also settable on the command line as
 // --section.key VALUE. Unknown keys, wrong types and out-of-range values are refused
-// with a message naming the key (and the file and line).
+// with a message naming the key (and the file and line). Settings with a fixed set of
+// values are parsed into their enums here, once.
 
 #include <filesystem>
 #include <optional>
@@ -12,12 +13,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include "earshot/core/isa.hpp"
+#include "earshot/core/networks.hpp"
+#include "earshot/io/pcm_device.hpp"
+
 namespace earshot::daemon {
 
 struct DaemonConfig {
   // [capture]
   std::string device = "default";  // ALSA PCM name
-  std::string sample_format = "auto";  // auto, S16_LE or S32_LE
+  std::optional<io::SampleFormat> sample_format;  // none: auto (S16_LE if offered, else S32_LE)
   int period_frames = 1024;        // frames per read; must divide the 4096-sample hop
   int buffer_periods = 8;          // ALSA buffer, in periods
   int ring_hops = 8;               // capacity of the capture ring, in hops (power of two)
@@ -26,9 +31,9 @@ struct DaemonConfig {
   std::string method = "tsnn";  // the shipped TSNN-GCCFB (docs/ACCURACY.md)
   std::string model;   // network model file; empty = the shipped one (networks only)
   std::string noise;   // noise-only recording for gevd-music
-  std::string precision = "int8";  // networks: int8 (quantized model) or float (reference)
-  std::string isa = "auto";        // SIMD kernels: auto (best, or $EARSHOT_ISA) or a name
-  // DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).
+  Precision precision = Precision::int8;  // networks: int8 (quantized) or float (reference)
+  std::optional<Isa> isa;  // SIMD kernels; none: auto (kernels(): the best, or $EARSHOT_ISA)
+  // docs/DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).
   double threshold = 0.5;
   // [output]
   std::string frame_id = "earshot_array";
@@ -43,6 +48,9 @@ struct DaemonConfig {
   bool lock_memory = true;  // mlockall in live capture
   int capture_cpu = -1;
   int worker_cpu = -1;
+
+  // The kernels to run: `isa`, or the best this CPU runs (or $EARSHOT_ISA) for auto.
+  Isa kernels() const { return isa ? *isa : default_isa(); }
 };
 
 // Thrown for a configuration that must not start the daemon; the message names the key.

@@ -1,5 +1,5 @@
 #pragma once
-// The worker's frames as DDS detections (and likelihood maps): a Publisher over
+// The worker's frames as DDS detections (and likelihood maps): a FrameSink over
 // io::DdsPublisher, run on the publisher thread.
 
 #include "earshot/daemon/worker.hpp"
@@ -7,7 +7,7 @@
 
 namespace earshot::daemon {
 
-class DdsSink final : public Publisher {
+class DdsSink final : public FrameSink {
  public:
   explicit DdsSink(io::DdsPublisher& dds) : dds_(dds) {}
   void publish(const FrameResult& frame, double time_s) override { dds_.publish(frame, time_s); }

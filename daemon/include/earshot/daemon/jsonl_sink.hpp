@@ -9,9 +9,9 @@
 
 namespace earshot::daemon {
 
-class JsonlPublisher final : public Publisher {
+class JsonlSink final : public FrameSink {
  public:
-  explicit JsonlPublisher(std::FILE* out) : out_(out) {}
+  explicit JsonlSink(std::FILE* out) : out_(out) {}
   void publish(const FrameResult& frame, double time_s) override;
 
  private:

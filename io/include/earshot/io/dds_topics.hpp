@@ -82,6 +82,13 @@ class DdsPublisher {
   void publish(const DdsDetections& message);
   void publish(const DdsStatus& status);
 
+  // Waits until a reader matches the detections topic, at most `timeout_s`; false when
+  // none came (a replay's --wait-for-subscriber).
+  bool wait_for_subscriber(double timeout_s) const;
+  // Gives matched readers up to `timeout_s` to acknowledge the last detections and
+  // status, before the participant goes away.
+  void flush(double timeout_s) const;
+
   dds_entity_t detections_writer() const;
   dds_entity_t status_writer() const;
 

@@ -20,6 +20,10 @@ bool is_network_method(const std::string& name);
 // "tsnn" -> tsnn-gccfb, ...; throws std::invalid_argument for a non-network name.
 NetworkArchitecture network_of_method(const std::string& name);
 
+// The model file a method loads: `model`, or for a network given none, the shipped one
+// (the one place that default is decided); a baseline's is `model` as given.
+std::string model_file_of(const std::string& method, const std::string& model);
+
 struct MethodOptions {
   std::string model;        // networks: model file; empty = the shipped one
   std::string noise;        // baselines: noise-only recording (gevd-music needs it)

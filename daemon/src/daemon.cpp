@@ -1,0 +1,283 @@
+#include "earshot/daemon/daemon.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+
+#include "earshot/io/geometry_file.hpp"
+#include "earshot/io/localization_methods.hpp"
+#include "earshot/io/realtime.hpp"
+#include "earshot/version.hpp"
+
+namespace earshot::daemon {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& array,
+                            const FeatureConfig& framing) {
+  DecodeOptions decode;
+  decode.threshold = static_cast<float>(config.threshold);
+  io::MethodOptions method;
+  method.model = config.model;
+  method.noise = config.noise;
+  method.network.precision = config.precision;
+  method.network.isa = config.kernels();
+  return FramePipeline(io::make_localizer(config.method, array, method), array.size(), framing,
+                       decode);
+}
+
+io::DdsSettings dds_settings(const DaemonConfig& config) {
+  io::DdsSettings settings;
+  settings.domain_id = config.domain_id;
+  settings.topic_prefix = config.topic_prefix;
+  settings.frame_id = config.frame_id;
+  settings.depth = config.qos_depth;
+  settings.likelihood = config.likelihood;
+  return settings;
+}
+
+// A network without a model file runs the shipped one: naming it puts the file actually
+// loaded into the start-up line and the status topic.
+DaemonConfig with_model_resolved(DaemonConfig config) {
+  config.model = io::model_file_of(config.method, config.model);
+  return config;
+}
+
+double wall_clock_now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void warn_unless_ok(const io::RealtimeResult& result) {
+  if (!result.ok) std::fprintf(stderr, "earshotd: warning: %s\n", result.warning.c_str());
+}
+
+}  // namespace
+
+Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
+    : config_(with_model_resolved(config)),
+      options_(options),
+      array_(io::resolve_array(config_.array)),
+      pipeline_(make_pipeline(config_, array_, framing_)) {
+  model_ = config_.model.empty() ? config_.method : config_.method + " " + config_.model;
+  if (io::is_network_method(config_.method)) {
+    model_ += std::string(" (") + to_string(config_.precision) + ")";
+  }
+  // Publishing: the worker queues frames; the publish thread hands them to the sinks.
+  if (config_.dds) dds_.emplace(dds_settings(config_));
+  if (options_.jsonl) sinks_.push_back(&jsonl_);
+  if (dds_) sinks_.push_back(&dds_sink_.emplace(*dds_));
+  const bool replay = !options_.replay.empty();
+  if (dds_ && replay && options_.wait_for_subscriber_s > 0 &&
+      !dds_->wait_for_subscriber(options_.wait_for_subscriber_s)) {
+    std::fprintf(stderr, "earshotd: warning: no subscriber on %s after %.1f s; starting anyway\n",
+                 io::dds_topic_name(config_.topic_prefix, "detections").c_str(),
+                 options_.wait_for_subscriber_s);
+  }
+  const auto channels = static_cast<unsigned>(array_.size());
+  const auto rate = static_cast<unsigned>(framing_.sample_rate_hz);
+  const auto period = static_cast<std::size_t>(config_.period_frames);
+  // Opened last: a live device starts capturing as soon as it is open, and everything
+  // before this point (DDS discovery included) would otherwise eat its buffer.
+  input_ = replay ? open_replay(options_.replay, channels, rate, framing_.window, period,
+                                options_.pace)
+                  : open_capture(config_, channels, rate);
+  ring_.emplace(array_.size(), static_cast<std::size_t>(config_.ring_hops) * framing_.hop,
+                period);
+  // A fast replay waits instead of dropping, and never skips: its output is then complete
+  // and the same on every run.
+  const bool fast = !input_->live() && options_.pace == io::ReplayPace::fast;
+  queue_.emplace(64, fast);
+  WorkerOptions worker;
+  worker.skip_to_newest = !fast;
+  worker.sample_rate_hz = framing_.sample_rate_hz;
+  worker.max_chunk_frames = period;
+  worker.wall_clock_offset_ns = input_->wall_clock_offset_ns();
+  worker.extra_delay_per_frame = std::chrono::microseconds(options_.test_frame_delay_us);
+  worker.extra_work_per_frame = options_.test_extra_work;
+  worker_.emplace(*ring_, pipeline_, *queue_, worker);
+}
+
+Daemon::~Daemon() {
+  // Only after a failure between start() and stop(): end the threads before the objects
+  // they use go away.
+  if (worker_thread_.joinable() || publish_thread_.joinable() || source_thread_.joinable()) {
+    request_stop();
+    worker_stop_.store(true);
+    ring_->wake();
+    join_threads();
+  }
+}
+
+void Daemon::start() {
+  // Real-time scheduling is for live capture only: a replay is a tool and must not
+  // compete with a live instance. Memory is locked once everything is allocated.
+  const bool realtime = input_->live();
+  if (realtime && config_.lock_memory) warn_unless_ok(io::lock_memory());
+  // Signals are taken synchronously by supervise() only: blocked before any other thread
+  // exists, so every thread inherits the mask.
+  sigemptyset(&signals_);
+  sigaddset(&signals_, SIGTERM);
+  sigaddset(&signals_, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+
+  publish_thread_ = std::thread([this] {
+    warn_unless_ok(io::configure_this_thread("earshot-publish", 0, -1));
+    queue_->run(sinks_, publish_stop_);
+  });
+  source_thread_ = std::thread([this, realtime] {
+    warn_unless_ok(io::configure_this_thread("earshot-capture",
+                                             realtime ? config_.capture_priority : 0,
+                                             realtime ? config_.capture_cpu : -1));
+    input_->run(*ring_, source_stop_);
+    source_done_.store(true);
+    ring_->wake();  // the worker drains what is left and ends
+  });
+  worker_thread_ = std::thread([this, realtime] {
+    warn_unless_ok(io::configure_this_thread("earshot-worker",
+                                             realtime ? config_.worker_priority : 0,
+                                             realtime ? config_.worker_cpu : -1));
+    run_worker();
+  });
+  notifier_.ready();  // the device (or file) is open, the method loaded, DDS up
+  publish_status("running");
+  print_start_line();
+}
+
+void Daemon::run_worker() {
+  auto last_ping = Clock::now();
+  const auto interval = notifier_.watchdog_interval();
+  try {
+    worker_->run(worker_stop_, source_done_, [&] {
+      // The watchdog is fed from the worker's own loop: a stalled worker stops it.
+      if (interval && Clock::now() - last_ping >= *interval) {
+        notifier_.watchdog();
+        last_ping = Clock::now();
+      }
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "earshotd: error: worker failed: %s\n", e.what());
+    worker_failed_.store(true);
+    request_stop();
+  }
+  worker_done_.store(true);
+}
+
+void Daemon::request_stop() {
+  source_stop_.store(true);
+  ring_->wake();  // a fast replay waiting for room sees the stop at once
+}
+
+void Daemon::supervise() {
+  auto last_status = Clock::now();
+  std::optional<Clock::time_point> stop_requested;
+  const timespec poll{0, 100'000'000};
+  while (!worker_done_.load()) {
+    if (sigtimedwait(&signals_, nullptr, &poll) > 0 && !source_stop_.load()) {
+      notifier_.stopping();
+      notifier_.status("stopping: draining the ring");
+      publish_status("stopping");
+      request_stop();  // the worker drains what is queued, then ends
+    }
+    if (!source_stop_.load() && input_->state() != state_) publish_status(input_->state());
+    if (source_stop_.load() && !stop_requested) stop_requested = Clock::now();
+    // A device stuck in a read cannot see the stop request: after 2 s, stop the worker
+    // without it (stop() then leaves the capture thread behind).
+    if (stop_requested && !source_done_.load() && !worker_stop_.load() &&
+        Clock::now() - *stop_requested > std::chrono::seconds(2)) {
+      std::fprintf(stderr, "earshotd: warning: the capture device did not return within 2 s\n");
+      worker_stop_.store(true);
+      ring_->wake();
+    }
+    if (Clock::now() - last_status >= std::chrono::seconds(1)) {
+      notifier_.status(status_line(stats()));
+      publish_status(state_);
+      last_status = Clock::now();
+    }
+  }
+}
+
+int Daemon::stop() {
+  worker_thread_.join();
+  publish_stop_.store(true);
+  queue_->wake();
+  publish_thread_.join();  // every queued frame is out
+  notifier_.status(status_line(stats()));
+  if (dds_) {
+    publish_status("stopped");
+    dds_->flush(0.5);  // matched readers get the last samples before the participant goes
+  }
+  print_final_report();
+  if (!source_done_.load()) {
+    // The capture thread is blocked inside the device and uses this object: end the
+    // process here rather than destroy it under that thread.
+    std::fflush(stdout);
+    std::_Exit(1);
+  }
+  source_thread_.join();
+  return worker_failed_.load() ? 1 : 0;  // a failure exits non-zero: systemd restarts us
+}
+
+void Daemon::join_threads() {
+  if (worker_thread_.joinable()) worker_thread_.join();
+  publish_stop_.store(true);
+  queue_->wake();
+  if (publish_thread_.joinable()) publish_thread_.join();
+  if (source_thread_.joinable()) {
+    if (!source_done_.load()) std::_Exit(1);  // stuck in the device: see stop()
+    source_thread_.join();
+  }
+}
+
+Stats Daemon::stats() const {
+  const WorkerStats& worker = worker_->stats();
+  Stats s;
+  s.frames = worker.frames.load();
+  s.hops_dropped = worker.hops_dropped.load();
+  s.chunks_dropped = ring_->dropped_chunks();
+  s.xruns = input_->xruns();
+  s.lost_frames = input_->lost_frames();
+  s.frames_not_published = queue_->dropped();
+  s.max_backlog_frames = worker.max_backlog_frames.load();
+  s.latency_p50_ms = worker.latency_p50_us.load() / 1e3;
+  s.latency_p99_ms = worker.latency_p99_us.load() / 1e3;
+  s.latency_max_ms = worker.latency_max_us.load() / 1e3;
+  s.capture_state = input_->state();
+  return s;
+}
+
+void Daemon::publish_status(const std::string& state) {
+  state_ = state;
+  if (dds_) {
+    dds_->publish(status_message(stats(), state, model_, config_.frame_id, wall_clock_now_s()));
+  }
+}
+
+void Daemon::print_start_line() const {
+  const std::string precision = io::is_network_method(config_.method)
+                                    ? std::string(" (") + to_string(config_.precision) + ")"
+                                    : "";
+  const char* pace = input_->live() ? ""
+                     : options_.pace == io::ReplayPace::fast ? ", fast"
+                                                             : ", real time";
+  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s\n", kVersion,
+               config_.method.c_str(), config_.model.empty() ? "" : " ", config_.model.c_str(),
+               precision.c_str(), input_->description().c_str(), array_.name().c_str(), pace,
+               to_string(config_.kernels()));
+}
+
+void Daemon::print_final_report() const {
+  std::fprintf(stderr, "earshotd: %s\n", summary_line(stats()).c_str());
+  // The stages of a frame's latency before it leaves the process.
+  const LatencyHistogram& waiting = worker_->waiting();
+  const LatencyHistogram& publishing = queue_->publishing();
+  std::fprintf(stderr,
+               "earshotd: stages per frame: waiting (capture and ring) p50 %.2f ms, p99 %.2f ms; "
+               "publishing (queue, DDS, stdout) p50 %.2f ms, p99 %.2f ms\n",
+               waiting.percentile_seconds(0.5) * 1e3, waiting.percentile_seconds(0.99) * 1e3,
+               publishing.percentile_seconds(0.5) * 1e3, publishing.percentile_seconds(0.99) * 1e3);
+}
+
+}  // namespace earshot::daemon
