@@ -198,6 +198,11 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
            COMMAND /usr/bin/python3 -m unittest -v test_training_data
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
   set_tests_properties(TrainingData.TargetsAndMetrics PROPERTIES LABELS train)
+  # One definition of the DDS messages: the IDL, the ROS 2 .msg files and docs/DDS.md agree.
+  add_test(NAME DdsMessages.IdlRosAndDocsAgree
+           COMMAND /usr/bin/python3 -m unittest -v test_message_definitions
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dds)
+  set_tests_properties(DdsMessages.IdlRosAndDocsAgree PROPERTIES LABELS dds)
 endif()
 
 # The training chain end to end on a tiny simulated set (PyTorch under /usr/bin/python3).

@@ -1,7 +1,7 @@
 # earshotd's health, about once a second and on every state change (transient local:
 # a late subscriber gets the latest at once).
 std_msgs/Header header
-# starting, running, recovering, device lost, stopping, stopped
+# one of: running, recovering, device lost, stopping, stopped
 string state
 uint64 frames_processed
 uint64 hops_dropped
