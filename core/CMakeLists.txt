@@ -1,4 +1,4 @@
-# earshot::core — pure computation: no I/O, no threads, no clocks (DESIGN.md).
+# earshot::core — pure computation: no I/O, no threads, no clocks (docs/DESIGN.md).
 add_library(earshot_core
   src/array_geometry.cpp
   src/feature_config.cpp

@@ -26,6 +26,7 @@ test_packages=(
   qemu-user                                   # runs the cross-built tests
   systemd                                     # systemd-analyze verify of the unit
   valgrind                                    # instruction counts of the latency gate
+  clang-format                                # the format check (.clang-format)
   python3-numpy                               # the SSLR importer's test fixture
   python3-torch                               # train/: the smoke training test
   crossbuild-essential-i386 crossbuild-essential-arm64

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to a passing test suite: installs what is
 # needed, then builds and tests
-#   1. the host build (x86-64): every suite, plus a short run of the benchmarks;
+#   1. the format of the C++ files (.clang-format), then the host build (x86-64): every
+#      suite, plus a short run of the benchmarks;
 #   2. the Pepper build (32-bit x86, Silvermont, toolchains/pepper-atom.cmake) under
 #      qemu-i386, plus the no-AVX and GLIBC checks of its binaries;
 #   3. the aarch64 build (toolchains/aarch64-linux-gnu.cmake) under qemu-aarch64;
@@ -48,6 +49,15 @@ for target in $targets; do
   echo "=== $target"
   case "$target" in
     host)
+      # The code's format first: a cheap check that needs no build.
+      if scripts/check-format.sh; then
+        passed=$((passed + 1))
+        summary+=("format: passed")
+      else
+        failed=$((failed + 1))
+        summary+=("format: FAILED")
+        status=1
+      fi
       configure_and_build build/host
       run_ctest host build/host || status=1
       # The benchmarks must run; their times are for docs/PERFORMANCE.md, not a verdict.
@@ -76,9 +86,7 @@ for target in $targets; do
       # Cyclone's libddsc is not instrumented: its own lock-free internals look like races
       # to TSan (tests/tsan.supp); our code around it is still checked.
       export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp"
-      run_ctest tsan build/tsan \
-        -R "SpscRing|CaptureLoop|AlsaCapture|PublishQueue|Earshotd\\.(FastReplay|ASlowWorker|Notifies|LiveCapture)|EarshotdDds" ||
-        status=1
+      run_ctest tsan build/tsan -L threads || status=1
       ;;
     *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan)" >&2; exit 2 ;;
   esac

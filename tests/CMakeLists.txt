@@ -19,6 +19,22 @@ if(EARSHOT_BUILD_TESTS)
   # Emulated runs (qemu) are slower: give discovery and each test room.
   set(discovery_timeout 60)
 
+  # Discovers a suite's tests with `label`; those matching `threads` (a gtest filter, may be
+  # empty) get the label `threads` instead: the lock-free and threaded code that the
+  # ThreadSanitizer run selects with `ctest -L threads`. (One label each: a list would
+  # not survive gtest_discover_tests' PROPERTIES.)
+  function(earshot_discover target label threads)
+    if(threads STREQUAL "")
+      gtest_discover_tests(${target} DISCOVERY_TIMEOUT ${discovery_timeout}
+                           PROPERTIES LABELS ${label})
+      return()
+    endif()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT ${discovery_timeout}
+                         TEST_FILTER "${threads}" PROPERTIES LABELS threads)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT ${discovery_timeout}
+                         TEST_FILTER "-${threads}" PROPERTIES LABELS ${label})
+  endfunction()
+
   add_executable(earshot_core_tests
     core/array_geometry_test.cpp
     core/framing_test.cpp
@@ -34,8 +50,7 @@ if(EARSHOT_BUILD_TESTS)
     core/stream_clock_test.cpp)
   target_link_libraries(earshot_core_tests PRIVATE earshot_test_support GTest::gtest_main)
   earshot_target_defaults(earshot_core_tests)
-  gtest_discover_tests(earshot_core_tests DISCOVERY_TIMEOUT ${discovery_timeout}
-                       PROPERTIES LABELS core)
+  earshot_discover(earshot_core_tests core "")
 
   if(EARSHOT_BUILD_IO)
     # The reference features need the audio reader, so they live with the io tests.
@@ -46,6 +61,7 @@ if(EARSHOT_BUILD_TESTS)
       io/reference_features_test.cpp
       io/evaluation_files_test.cpp
       io/spsc_ring_test.cpp
+      io/wake_signal_test.cpp
       io/capture_loop_test.cpp
       io/alsa_capture_test.cpp
       io/realtime_test.cpp
@@ -60,16 +76,15 @@ if(EARSHOT_BUILD_TESTS)
     target_link_libraries(earshot_io_tests PRIVATE earshot_test_support earshot::io
                                                    PkgConfig::SNDFILE GTest::gtest_main)
     earshot_target_defaults(earshot_io_tests)
-    gtest_discover_tests(earshot_io_tests DISCOVERY_TIMEOUT ${discovery_timeout}
-                         PROPERTIES LABELS io)
+    earshot_discover(earshot_io_tests io
+                     "SpscRing*:WakeSignal*:AudioRing*:CaptureLoop*:AlsaCapture*")
 
     # Its own binary: it replaces the global operator new to count allocations.
     add_executable(earshot_allocation_tests io/no_allocation_test.cpp)
     target_link_libraries(earshot_allocation_tests PRIVATE earshot_test_support earshot::io
                                                            GTest::gtest_main)
     earshot_target_defaults(earshot_allocation_tests)
-    gtest_discover_tests(earshot_allocation_tests DISCOVERY_TIMEOUT ${discovery_timeout}
-                         PROPERTIES LABELS io)
+    earshot_discover(earshot_allocation_tests io "")
   endif()
 
   if(EARSHOT_BUILD_TOOLS)
@@ -80,13 +95,14 @@ if(EARSHOT_BUILD_TESTS)
     target_link_libraries(earshot_sim_tests PRIVATE earshot_test_support earshot::sim
                                                     GTest::gtest_main)
     earshot_target_defaults(earshot_sim_tests)
-    gtest_discover_tests(earshot_sim_tests DISCOVERY_TIMEOUT ${discovery_timeout}
-                         PROPERTIES LABELS sim)
+    earshot_discover(earshot_sim_tests sim "")
   endif()
 
   # Suites that start a real binary (through the emulator when cross-compiling).
   string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
-  function(earshot_add_program_suite target binary)
+  # A suite that starts `binary`; its tests matching `threads` (see earshot_discover) are
+  # the threaded ones.
+  function(earshot_add_program_suite target binary threads)
     add_executable(${target} tools/cli_runner.cpp ${ARGN})
     target_link_libraries(${target} PRIVATE earshot_test_support earshot::io PkgConfig::SNDFILE
                                             GTest::gtest_main)
@@ -95,12 +111,12 @@ if(EARSHOT_BUILD_TESTS)
       EARSHOT_EMULATOR="${emulator_command}")
     add_dependencies(${target} ${binary})
     earshot_target_defaults(${target})
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT ${discovery_timeout}
-                         PROPERTIES LABELS ${binary})
+    earshot_discover(${target} ${binary} "${threads}")
   endfunction()
 
   if(EARSHOT_BUILD_DAEMON)
     earshot_add_program_suite(earshot_daemon_tests earshotd
+      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*"
       daemon/config_test.cpp
       daemon/publish_queue_test.cpp
       daemon/earshotd_test.cpp
@@ -127,7 +143,7 @@ if(EARSHOT_BUILD_TESTS)
   endif()
 
   if(EARSHOT_BUILD_TOOLS)
-    earshot_add_program_suite(earshot_cli_tests earshot
+    earshot_add_program_suite(earshot_cli_tests earshot ""
       tools/features_cli_test.cpp
       tools/localize_eval_cli_test.cpp
       tools/listen_cli_test.cpp

@@ -40,8 +40,7 @@ void run_eval(const EvalOptions& options) {
   // Read and score every file before printing anything.
   std::vector<MethodResult> results;
   for (const std::string& path : options.predictions) {
-    const std::vector<EvaluatedFrame> frames =
-        io::join(truth, io::read_predictions(path, truth));
+    const std::vector<EvaluatedFrame> frames = io::join(truth, io::read_predictions(path, truth));
     results.push_back({std::filesystem::path(path).stem().string(),
                        evaluate_known_count(frames, options.ea_deg),
                        evaluate_unknown_count(frames, options.ea_deg)});
@@ -60,9 +59,10 @@ void run_eval(const EvalOptions& options) {
     by_count[std::min<std::size_t>(azimuths.size(), 2)] += 1;
     sources += azimuths.size();
   }
-  std::printf("ground truth %s: %zu clips, %zu frames (N=0: %zu, N=1: %zu, N>=2: %zu), %zu sources\n\n",
-              std::filesystem::path(options.ground_truth).filename().c_str(), truth.clips,
-              truth.frames.size(), by_count[0], by_count[1], by_count[2], sources);
+  std::printf(
+      "ground truth %s: %zu clips, %zu frames (N=0: %zu, N=1: %zu, N>=2: %zu), %zu sources\n\n",
+      std::filesystem::path(options.ground_truth).filename().c_str(), truth.clips,
+      truth.frames.size(), by_count[0], by_count[1], by_count[2], sources);
   std::printf("Known number of sources (frames with N >= 1; E_a = %g deg)\n", options.ea_deg);
   std::printf("%-16s  %-13s  %-13s  %-13s\n", "", "overall", "N = 1", "N = 2");
   std::printf("%-16s  %7s %5s  %7s %5s  %7s %5s\n", "method", "MAE", "ACC", "MAE", "ACC", "MAE",
@@ -74,8 +74,8 @@ void run_eval(const EvalOptions& options) {
     print_score(r.known.two_sources);
     std::printf("\n");
   }
-  std::printf("%-16s  %7zu %5s  %7zu %5s  %7zu %5s  (frames)\n", "", results.front().known.overall.frames,
-              "", results.front().known.one_source.frames, "",
+  std::printf("%-16s  %7zu %5s  %7zu %5s  %7zu %5s  (frames)\n", "",
+              results.front().known.overall.frames, "", results.front().known.one_source.frames, "",
               results.front().known.two_sources.frames, "");
 
   std::printf("\nUnknown number of sources (all frames; threshold swept)\n");

@@ -47,8 +47,8 @@ std::vector<int> median_peak_delay(const std::vector<float>& features, std::size
       for (std::size_t b = 0; b < bands; ++b) {
         for (std::size_t d = 0; d < delays; ++d) summed[d] += block[b * delays + d];
       }
-      peaks[f] = static_cast<int>(std::max_element(summed.begin(), summed.end()) -
-                                  summed.begin()) - max_delay;
+      peaks[f] = static_cast<int>(std::max_element(summed.begin(), summed.end()) - summed.begin()) -
+                 max_delay;
     }
     std::nth_element(peaks.begin(), peaks.begin() + static_cast<std::ptrdiff_t>(frames / 2),
                      peaks.end());
@@ -95,9 +95,9 @@ void run_features(const FeaturesOptions& options) {
               std::filesystem::path(options.input).filename().c_str(), array.size(),
               clip.sample_rate_hz, static_cast<double>(clip.frames) / clip.sample_rate_hz,
               options.output.c_str());
-  std::printf("  %s %s float32 (array '%s', %s kernels, %.3f ms per frame)\n",
-              to_string(kind), shape_text(shape).c_str(), array.name().c_str(),
-              extractor.kernels().name, 1e3 * seconds / static_cast<double>(frames));
+  std::printf("  %s %s float32 (array '%s', %s kernels, %.3f ms per frame)\n", to_string(kind),
+              shape_text(shape).c_str(), array.name().c_str(), extractor.kernels().name,
+              1e3 * seconds / static_cast<double>(frames));
   std::printf("  peak delay per pair, median over frames (samples; + = reaches j later):\n   ");
   const std::vector<int> medians = median_peak_delay(features, frames, pairs, bands, delays);
   for (std::size_t p = 0; p < pairs; ++p) {
@@ -117,8 +117,9 @@ void add_features_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--array", options->array, "Array geometry: 'pepper' or a TOML geometry file")
       ->capture_default_str();
-  cmd->add_option("input", options->input, "Audio file (WAV or FLAC, 48 kHz, one channel per "
-                                           "microphone)")
+  cmd->add_option("input", options->input,
+                  "Audio file (WAV or FLAC, 48 kHz, one channel per "
+                  "microphone)")
       ->required();
   cmd->add_option("--out,-o", options->output,
                   "Output .npy: float32 [frames][6][40][51] (gccfb) or [frames][6][51] (gcc)")

@@ -30,8 +30,7 @@ std::atomic<bool> interrupted{false};
 extern "C" void on_signal(int) { interrupted.store(true); }
 
 double wall_clock_now_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 double degrees(float radians) { return static_cast<double>(radians) * 180.0 / std::numbers::pi; }
@@ -41,8 +40,8 @@ std::string clock_text(const io::DdsHeader& header) {
   std::tm local{};
   localtime_r(&seconds, &local);
   char text[32];
-  std::snprintf(text, sizeof text, "%02d:%02d:%02d.%03u", local.tm_hour, local.tm_min,
-                local.tm_sec, header.nanosec / 1'000'000u);
+  std::snprintf(text, sizeof text, "%02d:%02d:%02d.%03u", local.tm_hour, local.tm_min, local.tm_sec,
+                header.nanosec / 1'000'000u);
   return text;
 }
 
@@ -66,16 +65,18 @@ void print_detections(const io::DdsDetections& frame, const ListenOptions& optio
   const double latency_ms = (wall_clock_now_s() - frame.header.seconds()) * 1e3;
   if (options.json) {
     // Full float precision (%.9g) and the stamp as sent, so scripts lose nothing.
-    std::printf("{\"frame_index\": %llu, \"time\": %.6f, \"stamp\": {\"sec\": %d, \"nanosec\": %u}, "
-                "\"frame_id\": \"%s\", \"latency_ms\": %.3f, \"sources\": [",
-                static_cast<unsigned long long>(frame.frame_index), frame.header.seconds(),
-                frame.header.sec, frame.header.nanosec, frame.header.frame_id.c_str(), latency_ms);
+    std::printf(
+        "{\"frame_index\": %llu, \"time\": %.6f, \"stamp\": {\"sec\": %d, \"nanosec\": %u}, "
+        "\"frame_id\": \"%s\", \"latency_ms\": %.3f, \"sources\": [",
+        static_cast<unsigned long long>(frame.frame_index), frame.header.seconds(),
+        frame.header.sec, frame.header.nanosec, frame.header.frame_id.c_str(), latency_ms);
     for (std::size_t k = 0; k < frame.sources.size(); ++k) {
       const io::DdsSource& s = frame.sources[k];
-      std::printf("%s{\"azimuth\": %.9g, \"azimuth_deg\": %.1f, \"elevation\": %.9g, "
-                  "\"likelihood\": %.9g, \"track_id\": %u}",
-                  k ? ", " : "", static_cast<double>(s.azimuth), degrees(s.azimuth),
-                  static_cast<double>(s.elevation), static_cast<double>(s.likelihood), s.track_id);
+      std::printf(
+          "%s{\"azimuth\": %.9g, \"azimuth_deg\": %.1f, \"elevation\": %.9g, "
+          "\"likelihood\": %.9g, \"track_id\": %u}",
+          k ? ", " : "", static_cast<double>(s.azimuth), degrees(s.azimuth),
+          static_cast<double>(s.elevation), static_cast<double>(s.likelihood), s.track_id);
     }
     std::printf("]}\n");
   } else {
@@ -93,21 +94,21 @@ void print_detections(const io::DdsDetections& frame, const ListenOptions& optio
 
 void print_status(const io::DdsStatus& s, const ListenOptions& options) {
   if (options.json) {
-    std::printf("{\"status\": {\"time\": %.6f, \"state\": \"%s\", \"frames_processed\": %llu, "
-                "\"hops_dropped\": %llu, \"xruns\": %llu, \"latency_p50_ms\": %.3f, "
-                "\"latency_p99_ms\": %.3f, \"model\": \"%s\"}}\n",
-                s.header.seconds(), s.state.c_str(),
-                static_cast<unsigned long long>(s.frames_processed),
-                static_cast<unsigned long long>(s.hops_dropped),
-                static_cast<unsigned long long>(s.xruns),
-                static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
-                s.model.c_str());
+    std::printf(
+        "{\"status\": {\"time\": %.6f, \"state\": \"%s\", \"frames_processed\": %llu, "
+        "\"hops_dropped\": %llu, \"xruns\": %llu, \"latency_p50_ms\": %.3f, "
+        "\"latency_p99_ms\": %.3f, \"model\": \"%s\"}}\n",
+        s.header.seconds(), s.state.c_str(), static_cast<unsigned long long>(s.frames_processed),
+        static_cast<unsigned long long>(s.hops_dropped), static_cast<unsigned long long>(s.xruns),
+        static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
+        s.model.c_str());
   } else {
-    std::printf("status %s: %llu frames, %llu hops dropped, %llu xruns, p50 %.2f ms, p99 %.2f ms (%s)\n",
-                s.state.c_str(), static_cast<unsigned long long>(s.frames_processed),
-                static_cast<unsigned long long>(s.hops_dropped),
-                static_cast<unsigned long long>(s.xruns), static_cast<double>(s.latency_p50_ms),
-                static_cast<double>(s.latency_p99_ms), s.model.c_str());
+    std::printf(
+        "status %s: %llu frames, %llu hops dropped, %llu xruns, p50 %.2f ms, p99 %.2f ms (%s)\n",
+        s.state.c_str(), static_cast<unsigned long long>(s.frames_processed),
+        static_cast<unsigned long long>(s.hops_dropped), static_cast<unsigned long long>(s.xruns),
+        static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
+        s.model.c_str());
   }
   std::fflush(stdout);
 }
@@ -137,9 +138,8 @@ void run_listen(const ListenOptions& options) {
       if (options.count > 0 && ++frames >= options.count) return;
     }
     (void)subscriber.take_likelihood();
-    if (options.timeout_s > 0 &&
-        std::chrono::steady_clock::now() - last_frame >
-            std::chrono::duration<double>(options.timeout_s)) {
+    if (options.timeout_s > 0 && std::chrono::steady_clock::now() - last_frame >
+                                     std::chrono::duration<double>(options.timeout_s)) {
       return;
     }
   }
@@ -163,8 +163,7 @@ void add_listen_command(CLI::App& app) {
   cmd->add_flag("--status", options->status, "Also print the daemon's status messages");
   cmd->add_option("--count", options->count, "Exit after this many frames")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--timeout", options->timeout_s,
-                  "Exit after this many seconds without a frame")
+  cmd->add_option("--timeout", options->timeout_s, "Exit after this many seconds without a frame")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([options] { run_listen(*options); });
 }

@@ -44,10 +44,11 @@ void int8_vs_float(const io::ModelFile& model, const ArrayGeometry& array,
   auto quantized = make_int8_network(model.architecture, model.tensors, features);
   const LikelihoodDifference d =
       int8_float_difference(frames, extractor, *reference, *quantized, "int8 vs float");
-  std::printf("int8 vs float: %zu frames of %zu file(s); likelihood difference largest %.4f "
-              "(%s, azimuth %zu), mean %.5f\n",
-              frames.size(), frames.file_count(), d.largest,
-              frames.size() ? frames.describe(d.frame).c_str() : "-", d.azimuth, d.mean);
+  std::printf(
+      "int8 vs float: %zu frames of %zu file(s); likelihood difference largest %.4f "
+      "(%s, azimuth %zu), mean %.5f\n",
+      frames.size(), frames.file_count(), d.largest,
+      frames.size() ? frames.describe(d.frame).c_str() : "-", d.azimuth, d.mean);
 }
 
 // The largest |C++ - PyTorch| over the golden frames.
@@ -58,7 +59,8 @@ double golden_difference(Network& network, const std::string& prefix) {
   if (frames == 0 || input.values.size() != frames * network.input_size() ||
       output.values.size() != frames * kAzimuthBins) {
     throw io::FileError("'" + prefix + "-input.npy' / '-output.npy': expected [frames] x " +
-                        std::to_string(network.input_size()) + " inputs and [frames][360] "
+                        std::to_string(network.input_size()) +
+                        " inputs and [frames][360] "
                         "outputs for this network");
   }
   std::vector<float> y(kAzimuthBins);
@@ -66,8 +68,8 @@ double golden_difference(Network& network, const std::string& prefix) {
   for (std::size_t f = 0; f < frames; ++f) {
     network.forward({input.values.data() + f * network.input_size(), network.input_size()}, y);
     for (std::size_t i = 0; i < kAzimuthBins; ++i) {
-      worst = std::max(worst, std::abs(static_cast<double>(y[i]) -
-                                       output.values[f * kAzimuthBins + i]));
+      worst = std::max(worst,
+                       std::abs(static_cast<double>(y[i]) - output.values[f * kAzimuthBins + i]));
     }
   }
   std::printf("golden: %zu frames, largest difference from PyTorch %.3g\n", frames, worst);
@@ -83,7 +85,8 @@ int run_model(const ModelOptions& options) {
               to_string(model.architecture), to_string(model.feature_kind),
               model.array_name.c_str(), model.positions.size());
   std::printf("  %zu parameters, %.1f M multiply-accumulates per frame\n",
-              network->parameter_count(), static_cast<double>(network->multiply_accumulates()) / 1e6);
+              network->parameter_count(),
+              static_cast<double>(network->multiply_accumulates()) / 1e6);
   std::printf("  int8 tensors: %s\n", has_int8_tensors(model.architecture, model.tensors)
                                           ? "yes (the default precision)"
                                           : "no (float only: `earshot quantize` adds them)");
@@ -97,8 +100,10 @@ int run_model(const ModelOptions& options) {
   }
   if (!options.compare.empty()) int8_vs_float(model, array, options);
   if (!options.golden.empty() && golden_difference(*network, options.golden) > options.tolerance) {
-    std::fprintf(stderr, "earshot model: the C++ forward pass differs from PyTorch's by more "
-                         "than %g\n", options.tolerance);
+    std::fprintf(stderr,
+                 "earshot model: the C++ forward pass differs from PyTorch's by more "
+                 "than %g\n",
+                 options.tolerance);
     return 1;
   }
   return 0;
@@ -108,10 +113,13 @@ int run_model(const ModelOptions& options) {
 
 void add_model_command(CLI::App& app) {
   auto options = std::make_shared<ModelOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "model", "Describe a model file; with --golden, check the C++ forward pass against "
-               "PyTorch's outputs");
-  cmd->add_option("file", options->path, "Model file (.eshm)")->required()->check(CLI::ExistingFile);
+  CLI::App* cmd =
+      app.add_subcommand("model",
+                         "Describe a model file; with --golden, check the C++ forward pass against "
+                         "PyTorch's outputs");
+  cmd->add_option("file", options->path, "Model file (.eshm)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--array", options->array, "Array geometry the model must match")
       ->capture_default_str();
   cmd->add_option("--golden", options->golden,

@@ -19,10 +19,14 @@ double y_of(double precision) { return kHeight - kBottom - precision * (kHeight 
 std::string escape(const std::string& text) {
   std::string out;
   for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -46,8 +50,8 @@ void write_pr_plot_svg(const std::filesystem::path& path, const std::vector<Name
         << y_of(v) << "' stroke='#e5e5e5'/>\n";
     if (t % 2 == 0) {
       svg << "<text x='" << x_of(v) << "' y='" << y_of(0) + 18 << "' text-anchor='middle'>" << v
-          << "</text>\n<text x='" << x_of(0) - 8 << "' y='" << y_of(v) + 4
-          << "' text-anchor='end'>" << v << "</text>\n";
+          << "</text>\n<text x='" << x_of(0) - 8 << "' y='" << y_of(v) + 4 << "' text-anchor='end'>"
+          << v << "</text>\n";
     }
   }
   svg << "<rect x='" << x_of(0) << "' y='" << y_of(1) << "' width='" << x_of(1) - x_of(0)

@@ -26,9 +26,8 @@ void ProgressBar::update(std::size_t done) {
   const int filled = static_cast<int>(fraction * kWidth);
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double eta = done > 0 ? elapsed * (1.0 / fraction - 1.0) : 0.0;
-  std::fprintf(stderr, "\r%s [%.*s%*s] %zu/%zu  %.1fs elapsed, %.1fs left ", label_.c_str(),
-               filled, "##############################", kWidth - filled, "", done, total_,
-               elapsed, eta);
+  std::fprintf(stderr, "\r%s [%.*s%*s] %zu/%zu  %.1fs elapsed, %.1fs left ", label_.c_str(), filled,
+               "##############################", kWidth - filled, "", done, total_, elapsed, eta);
   std::fflush(stderr);
 }
 

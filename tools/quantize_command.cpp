@@ -91,7 +91,8 @@ void run_quantize(const QuantizeOptions& options) {
       int8_float_difference(frames, extractor, *network, *quantized, "checking int8");
 
   std::string sets;
-  for (const std::string& c : options.calibration) sets += (sets.empty() ? "" : ", ") + toml_string(c);
+  for (const std::string& c : options.calibration)
+    sets += (sets.empty() ? "" : ", ") + toml_string(c);
   char numbers[160];
   std::snprintf(numbers, sizeof numbers,
                 "calibration_frames = %zu\nlargest_likelihood_difference = %.6f\n"
@@ -102,7 +103,8 @@ void run_quantize(const QuantizeOptions& options) {
       "scheme = \"int8 weights per output channel, 7-bit activations per tensor, int32 sums "
       "(docs/QUANTIZATION.md)\"\n"
       "statistic = \"largest magnitude\"\n"
-      "calibration = [" + sets + "]\n" + numbers;
+      "calibration = [" +
+      sets + "]\n" + numbers;
   model.metadata = without_quantization(model.metadata) + text;
   io::write_model_file(options.out, model);
   std::printf(

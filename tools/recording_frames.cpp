@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "earshot/core/framing.hpp"
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/core/framing.hpp"
 #include "earshot/io/error.hpp"
 #include "progress_bar.hpp"
 

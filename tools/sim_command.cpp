@@ -11,11 +11,11 @@
 #include <sstream>
 #include <thread>
 
-#include "earshot/sim/voice_activity.hpp"
 #include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
-#include "earshot/sim/dataset_generator.hpp"
 #include "earshot/io/error.hpp"
+#include "earshot/sim/dataset_generator.hpp"
+#include "earshot/sim/voice_activity.hpp"
 #include "progress_bar.hpp"
 
 namespace earshot::tools {
@@ -49,8 +49,9 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   for (const sim::GeneratedSource& s : clip.sources) {
     std::string intervals;
     for (const sim::Interval& i : s.active) {
-      intervals += (intervals.empty() ? "" : ";") + format("%.3f", static_cast<double>(i.start) / fs) +
-                   "-" + format("%.3f", static_cast<double>(i.end) / fs);
+      intervals += (intervals.empty() ? "" : ";") +
+                   format("%.3f", static_cast<double>(i.start) / fs) + "-" +
+                   format("%.3f", static_cast<double>(i.end) / fs);
     }
     const double start = s.active.empty() ? 0 : static_cast<double>(s.active.front().start) / fs;
     const double end = s.active.empty() ? 0 : static_cast<double>(s.active.back().end) / fs;
@@ -70,8 +71,8 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   }
   rows.seconds = static_cast<double>(clip.samples) / fs;
   rows.clip = clip.name + "," + format("%.3f", rows.seconds) + "," + format("%.3f", clip.rt60_s) +
-              "," + format("%.2f", clip.room_size.x) + "," + format("%.2f", clip.room_size.y) + "," +
-              format("%.2f", clip.room_size.z) + "," + format("%.2f", clip.snr_db) + "," +
+              "," + format("%.2f", clip.room_size.x) + "," + format("%.2f", clip.room_size.y) +
+              "," + format("%.2f", clip.room_size.z) + "," + format("%.2f", clip.snr_db) + "," +
               std::to_string(clip.sources.size()) + "\n";
   return rows;
 }
@@ -109,14 +110,16 @@ void run_sim(const SimOptions& options) {
   }
   const std::filesystem::path out = options.out;
   if (std::filesystem::exists(out / "frames.csv") && !options.force) {
-    throw io::FileError(io::quoted(out) + ": already holds a data set (frames.csv); choose another "
-                                          "folder or pass --force to replace it");
+    throw io::FileError(io::quoted(out) +
+                        ": already holds a data set (frames.csv); choose another "
+                        "folder or pass --force to replace it");
   }
   std::filesystem::create_directories(out / "audio");
   const std::filesystem::path scratch = out / ".scratch";
   std::filesystem::create_directories(scratch);
   const sim::DatasetGenerator generator(spec, scratch);
-  const unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const unsigned jobs =
+      options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
 
   // Clips are independent functions of (seed, index): any thread, any order, same bytes.
   std::vector<ClipRows> rows(spec.clips);
@@ -162,11 +165,13 @@ void run_sim(const SimOptions& options) {
   std::filesystem::remove_all(scratch);
   if (error) std::rethrow_exception(error);
 
-  write_text_atomically(out / "sources.csv",
-                        "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal",
-                        rows, &ClipRows::sources);
-  write_text_atomically(out / "clips.csv", "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources",
-                        rows, &ClipRows::clip);
+  write_text_atomically(
+      out / "sources.csv",
+      "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal", rows,
+      &ClipRows::sources);
+  write_text_atomically(out / "clips.csv",
+                        "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources", rows,
+                        &ClipRows::clip);
   // frames.csv last: its presence marks a complete data set.
   write_text_atomically(out / "frames.csv", "clip,frame,n_sources,azimuths_deg", rows,
                         &ClipRows::frames);
@@ -178,9 +183,10 @@ void run_sim(const SimOptions& options) {
   }
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("%s: %zu clips, %.1f s of audio, %zu frames in %.1f s (%.2f s of audio per second "
-              "on %u threads)\n",
-              spec.name.c_str(), spec.clips, seconds, frames, elapsed, seconds / elapsed, jobs);
+  std::printf(
+      "%s: %zu clips, %.1f s of audio, %zu frames in %.1f s (%.2f s of audio per second "
+      "on %u threads)\n",
+      spec.name.c_str(), spec.clips, seconds, frames, elapsed, seconds / elapsed, jobs);
 }
 
 }  // namespace
@@ -189,9 +195,10 @@ void add_sim_command(CLI::App& app) {
   auto options = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sim", "Simulate a data set around the robot from a spec (rooms, speech, ego-noise)");
-  cmd->add_option("--spec", options->spec, "Data-set spec (TOML), e.g. data/specs/train.toml")->required();
-  CLI::Option* out = cmd->add_option("--out", options->out,
-                                     "Output folder: audio/*.wav, sources.csv, frames.csv, clips.csv");
+  cmd->add_option("--spec", options->spec, "Data-set spec (TOML), e.g. data/specs/train.toml")
+      ->required();
+  CLI::Option* out = cmd->add_option(
+      "--out", options->out, "Output folder: audio/*.wav, sources.csv, frames.csv, clips.csv");
   cmd->callback([options, out] {
     if (!options->plan && out->count() == 0) throw CLI::RequiredError("--out");
     run_sim(*options);

@@ -11,7 +11,7 @@ type (1: speech) and speaker id. This layout follows the authors' own loading co
 was not checked against a copy of SSLR here (none can be downloaded), only against the
 fixture of tests/train/test_sslr_import.py, which mimics it.
 
-Writes DESIGN.md's per-frame CSV (clip,frame,n_sources,azimuths_deg), so that
+Writes docs/DESIGN.md's per-frame CSV (clip,frame,n_sources,azimuths_deg), so that
 `earshot eval --gt` and training run on SSLR unchanged:
 
   train/sslr_import.py SSLR_DIR/lsp_test_106 --out lsp_test_106_frames.csv [--speech-only]
@@ -31,7 +31,7 @@ FRAME_SUFFIXES = (".w8192_o4096.pkl", ".pkl", ".txt")
 def azimuth_deg(position):
     x, y = float(position[0]), float(position[1])
     a = math.degrees(math.atan2(y, x))
-    return 180.0 if a <= -180.0 else a  # (-180, 180], DESIGN.md
+    return 180.0 if a <= -180.0 else a  # (-180, 180], docs/DESIGN.md
 
 
 def clip_name(path):

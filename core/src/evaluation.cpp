@@ -28,8 +28,9 @@ struct Accumulator {
 };
 
 std::vector<ScoredAzimuth> best_first(std::vector<ScoredAzimuth> predictions) {
-  std::stable_sort(predictions.begin(), predictions.end(),
-                   [](const ScoredAzimuth& a, const ScoredAzimuth& b) { return a.score > b.score; });
+  std::stable_sort(
+      predictions.begin(), predictions.end(),
+      [](const ScoredAzimuth& a, const ScoredAzimuth& b) { return a.score > b.score; });
   return predictions;
 }
 
@@ -95,7 +96,8 @@ PrecisionRecallCurve evaluate_unknown_count(const std::vector<EvaluatedFrame>& f
   for (std::size_t f = 0; f < frames.size(); ++f) {
     curve.sources += frames[f].true_azimuths_deg.size();
     matched[f].assign(frames[f].true_azimuths_deg.size(), false);
-    for (const ScoredAzimuth& p : frames[f].predictions) visits.push_back({p.score, f, p.azimuth_deg});
+    for (const ScoredAzimuth& p : frames[f].predictions)
+      visits.push_back({p.score, f, p.azimuth_deg});
   }
   curve.predictions = visits.size();
   std::stable_sort(visits.begin(), visits.end(),

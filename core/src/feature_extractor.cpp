@@ -74,8 +74,8 @@ void FeatureExtractor::compute_gcc_phat(std::span<float> out) {
     const float* lags = inverse_->execute();
     float* row = out.data() + p * config_.delay_count();
     for (int tau = -max_delay; tau <= max_delay; ++tau) {
-      const std::size_t index = tau >= 0 ? static_cast<std::size_t>(tau)
-                                         : n - static_cast<std::size_t>(-tau);
+      const std::size_t index =
+          tau >= 0 ? static_cast<std::size_t>(tau) : n - static_cast<std::size_t>(-tau);
       row[tau + max_delay] = lags[index] * scale;
     }
   }

@@ -19,26 +19,20 @@ constexpr Isa kAll[] = {Isa::scalar, Isa::sse41, Isa::avx2,
 
 bool cpu_has(Isa isa) {
   switch (isa) {
-    case Isa::scalar:
-      return true;
+    case Isa::scalar: return true;
 #if defined(__i386__) || defined(__x86_64__)
     // libgcc's checks include the OS saving the wider registers (XGETBV).
-    case Isa::sse41:
-      return __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("sse4.1");
-    case Isa::avx2:
-      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::sse41: return __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("sse4.1");
+    case Isa::avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     case Isa::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
              __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vnni");
 #endif
 #if defined(__aarch64__)
-    case Isa::neon:
-      return true;  // part of the aarch64 baseline
-    case Isa::neon_dotprod:
-      return (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;
+    case Isa::neon: return true;  // part of the aarch64 baseline
+    case Isa::neon_dotprod: return (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;
 #endif
-    default:
-      return false;
+    default: return false;
   }
 }
 
@@ -46,18 +40,12 @@ bool cpu_has(Isa isa) {
 
 const char* to_string(Isa isa) {
   switch (isa) {
-    case Isa::scalar:
-      return "scalar";
-    case Isa::sse41:
-      return "sse41";
-    case Isa::avx2:
-      return "avx2";
-    case Isa::avx512:
-      return "avx512";
-    case Isa::neon:
-      return "neon";
-    case Isa::neon_dotprod:
-      return "neon-dotprod";
+    case Isa::scalar: return "scalar";
+    case Isa::sse41: return "sse41";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512";
+    case Isa::neon: return "neon";
+    case Isa::neon_dotprod: return "neon-dotprod";
   }
   return "?";
 }

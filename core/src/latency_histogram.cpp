@@ -10,7 +10,8 @@ void LatencyHistogram::record(double seconds) {
   std::size_t bucket = 0;
   if (seconds > kFirstEdge) {
     // Bucket b holds (edge(b-1), edge(b)] with edge(b) = kFirstEdge * kGrowth^b.
-    bucket = static_cast<std::size_t>(std::ceil(std::log(seconds / kFirstEdge) / std::log(kGrowth)));
+    bucket =
+        static_cast<std::size_t>(std::ceil(std::log(seconds / kFirstEdge) / std::log(kGrowth)));
     bucket = std::min(bucket, kBuckets);
   }
   ++buckets_[bucket];

@@ -20,8 +20,8 @@ MelFilterbank::MelFilterbank(const FeatureConfig& config) : bin_count_(config.gc
     const double t = static_cast<double>(e) / static_cast<double>(n_bands + 1);
     edges_hz[e] = mel_to_hz(mel_lo + t * (mel_hi - mel_lo));
   }
-  const double hz_per_bin = static_cast<double>(config.sample_rate_hz) /
-                            static_cast<double>(config.window);
+  const double hz_per_bin =
+      static_cast<double>(config.sample_rate_hz) / static_cast<double>(config.window);
 
   bands_.reserve(n_bands);
   for (std::size_t b = 0; b < n_bands; ++b) {
@@ -64,10 +64,9 @@ std::vector<T> densify(const std::vector<MelBand>& bands, std::size_t bin_count,
   std::vector<T> dense_weights(bands.size() * bin_count, T{0});
   for (std::size_t b = 0; b < bands.size(); ++b) {
     const MelBand& band = bands[b];
-    std::copy_n(sparse.begin() + static_cast<std::ptrdiff_t>(band.weight_offset),
-                band.bin_count,
-                dense_weights.begin() +
-                    static_cast<std::ptrdiff_t>(b * bin_count + band.first_bin));
+    std::copy_n(
+        sparse.begin() + static_cast<std::ptrdiff_t>(band.weight_offset), band.bin_count,
+        dense_weights.begin() + static_cast<std::ptrdiff_t>(b * bin_count + band.first_bin));
   }
   return dense_weights;
 }

@@ -18,7 +18,8 @@ class MvdrSnr final : public BaselineSpectrum {
         power_(grid.bin_count()),
         lu_(static_cast<Eigen::Index>(grid.channels())),
         beam_(static_cast<Eigen::Index>(grid.channels())),
-        loaded_(static_cast<Eigen::Index>(grid.channels()), static_cast<Eigen::Index>(grid.channels())) {}
+        loaded_(static_cast<Eigen::Index>(grid.channels()),
+                static_cast<Eigen::Index>(grid.channels())) {}
 
   void compute(const std::vector<CovarianceMatrix>& covariance, const DirectionGrid& grid,
                std::span<float> per_direction) override {

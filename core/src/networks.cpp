@@ -28,8 +28,7 @@ NetworkArchitecture architecture_from_string(const std::string& name) {
 }
 
 FeatureKind input_kind(NetworkArchitecture architecture) {
-  return architecture == NetworkArchitecture::mlp_gcc ? FeatureKind::gcc_phat
-                                                      : FeatureKind::gccfb;
+  return architecture == NetworkArchitecture::mlp_gcc ? FeatureKind::gcc_phat : FeatureKind::gccfb;
 }
 
 const char* to_string(Precision precision) {
@@ -152,10 +151,15 @@ struct Conv2d {
   std::size_t channels, height, width, kernel, stride, pad, out_height, out_width;
 
   Conv2d(const TensorMap& tensors, const std::string& name, const FloatKernels& kernels,
-         std::size_t c, std::size_t h,
-         std::size_t w, std::size_t k, std::size_t s, std::size_t p)
-      : dense(Dense::from(tensors, name, {0, c, k, k}, kernels)), channels(c), height(h), width(w),
-        kernel(k), stride(s), pad(p), out_height((h + 2 * p - k) / s + 1),
+         std::size_t c, std::size_t h, std::size_t w, std::size_t k, std::size_t s, std::size_t p)
+      : dense(Dense::from(tensors, name, {0, c, k, k}, kernels)),
+        channels(c),
+        height(h),
+        width(w),
+        kernel(k),
+        stride(s),
+        pad(p),
+        out_height((h + 2 * p - k) / s + 1),
         out_width((w + 2 * p - k) / s + 1) {}
 
   std::size_t columns() const { return out_height * out_width; }
@@ -167,11 +171,11 @@ struct Conv2d {
           float* row = col + ((c * kernel + i) * kernel + j) * columns();
           for (std::size_t oh = 0; oh < out_height; ++oh) {
             // Signed: the padded border lies before index 0.
-            const long long ih = static_cast<long long>(oh * stride + i) -
-                                 static_cast<long long>(pad);
+            const long long ih =
+                static_cast<long long>(oh * stride + i) - static_cast<long long>(pad);
             for (std::size_t ow = 0; ow < out_width; ++ow) {
-              const long long iw = static_cast<long long>(ow * stride + j) -
-                                   static_cast<long long>(pad);
+              const long long iw =
+                  static_cast<long long>(ow * stride + j) - static_cast<long long>(pad);
               const bool inside = ih >= 0 && iw >= 0 && ih < static_cast<long long>(height) &&
                                   iw < static_cast<long long>(width);
               row[oh * out_width + ow] =
@@ -263,8 +267,10 @@ class TsnnGccfb final : public Network {
     const Tensor& w2 = expect(tensors, "stage2.conv.weight", {0, positions_, 0});
     azimuth_window_ = w2.shape[2];
     if (azimuth_window_ % 2 == 0 || azimuth_window_ > kAzimuthBins) {
-      throw std::invalid_argument("tensor 'stage2.conv.weight': the azimuth window must be "
-                                  "odd and at most 360, not " + std::to_string(azimuth_window_));
+      throw std::invalid_argument(
+          "tensor 'stage2.conv.weight': the azimuth window must be "
+          "odd and at most 360, not " +
+          std::to_string(azimuth_window_));
     }
     conv2_ = Dense::from(tensors, "stage2.conv", {0, positions_, azimuth_window_}, k);
     out_ = Dense::from(tensors, "stage2.out", {1, conv2_.out}, k);
@@ -326,21 +332,21 @@ class TsnnGccfb final : public Network {
 
  private:
   LayerInputObserver observer_;
-  std::size_t bands_, delays_, input_ = 0, band_window_ = 0, positions_ = 0,
-                               azimuth_window_ = 0;
+  std::size_t bands_, delays_, input_ = 0, band_window_ = 0, positions_ = 0, azimuth_window_ = 0;
   Dense conv1_, fc1_, fc2_, conv2_, out_;
   std::vector<float> col1_, h1_, h2_, latent_, col2_, h3_;
 };
 
 }  // namespace
 
-std::unique_ptr<Network> make_network(NetworkArchitecture architecture,
-                                      const TensorMap& tensors, const FeatureConfig& features,
-                                      const FloatKernels& kernels) {
+std::unique_ptr<Network> make_network(NetworkArchitecture architecture, const TensorMap& tensors,
+                                      const FeatureConfig& features, const FloatKernels& kernels) {
   switch (architecture) {
     case NetworkArchitecture::mlp_gcc: return std::make_unique<MlpGcc>(tensors, features, kernels);
-    case NetworkArchitecture::cnn_gccfb: return std::make_unique<CnnGccfb>(tensors, features, kernels);
-    case NetworkArchitecture::tsnn_gccfb: return std::make_unique<TsnnGccfb>(tensors, features, kernels);
+    case NetworkArchitecture::cnn_gccfb:
+      return std::make_unique<CnnGccfb>(tensors, features, kernels);
+    case NetworkArchitecture::tsnn_gccfb:
+      return std::make_unique<TsnnGccfb>(tensors, features, kernels);
   }
   throw std::invalid_argument("unknown network architecture");
 }

@@ -40,7 +40,8 @@ class PairSpectrum : public BaselineSpectrum {
     for (std::size_t d = 0; d < grid.direction_count(); ++d) {
       float sum = 0.0f;
       for (std::size_t b = 0; b < grid.bin_count(); ++b) {
-        for (std::size_t p = 0; p < pairs_.size(); ++p) sum += score(steered_cosine(grid, d, b, p), p);
+        for (std::size_t p = 0; p < pairs_.size(); ++p)
+          sum += score(steered_cosine(grid, d, b, p), p);
       }
       per_direction[d] = sum * scale;
     }

@@ -15,8 +15,8 @@ SteeringTable::SteeringTable(const FeatureConfig& config)
   for (std::size_t k = 0; k < bin_count_; ++k) {
     for (std::size_t t = 0; t < delay_count_; ++t) {
       // Reduce k*t modulo N in integers so the phase keeps full precision.
-      const double phase = 2.0 * std::numbers::pi * static_cast<double>((k * t) % n) /
-                           static_cast<double>(n);
+      const double phase =
+          2.0 * std::numbers::pi * static_cast<double>((k * t) % n) / static_cast<double>(n);
       cos_[k * stride_ + t] = static_cast<float>(std::cos(phase));
       sin_[k * stride_ + t] = static_cast<float>(std::sin(phase));
     }

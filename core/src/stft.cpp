@@ -47,8 +47,8 @@ struct Stft::Impl {
   // alignment of the planned arrays, and bins * 8 bytes is not a multiple of 16.
   std::size_t stride;
   std::unique_ptr<float[]> taper;
-  FftwBuffer<float> input;                  // one channel, windowed
-  FftwBuffer<fftwf_complex> output;         // channels * stride
+  FftwBuffer<float> input;           // one channel, windowed
+  FftwBuffer<fftwf_complex> output;  // channels * stride
   Plan plan;
 };
 
@@ -66,10 +66,11 @@ Stft::Stft(std::size_t window, std::size_t channels) : impl_(std::make_unique<Im
   s.input = fftw_alloc<float>(window);
   s.output = fftw_alloc<fftwf_complex>(channels * s.stride);
   std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-  s.plan.reset(fftwf_plan_dft_r2c_1d(static_cast<int>(window), s.input.get(), s.output.get(),
-                                     kPlanFlags));
-  if (!s.plan) throw std::runtime_error("FFTW could not plan a real FFT of " +
-                                        std::to_string(window) + " points");
+  s.plan.reset(
+      fftwf_plan_dft_r2c_1d(static_cast<int>(window), s.input.get(), s.output.get(), kPlanFlags));
+  if (!s.plan)
+    throw std::runtime_error("FFTW could not plan a real FFT of " + std::to_string(window) +
+                             " points");
 }
 
 Stft::~Stft() = default;
@@ -114,10 +115,11 @@ InverseRealFft::InverseRealFft(std::size_t n) : impl_(std::make_unique<Impl>()) 
   s.input = fftw_alloc<fftwf_complex>(n / 2 + 1);
   s.output = fftw_alloc<float>(n);
   std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-  s.plan.reset(fftwf_plan_dft_c2r_1d(static_cast<int>(n), s.input.get(), s.output.get(),
-                                     kPlanFlags));
-  if (!s.plan) throw std::runtime_error("FFTW could not plan an inverse real FFT of " +
-                                        std::to_string(n) + " points");
+  s.plan.reset(
+      fftwf_plan_dft_c2r_1d(static_cast<int>(n), s.input.get(), s.output.get(), kPlanFlags));
+  if (!s.plan)
+    throw std::runtime_error("FFTW could not plan an inverse real FFT of " + std::to_string(n) +
+                             " points");
 }
 
 InverseRealFft::~InverseRealFft() = default;

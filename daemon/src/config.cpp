@@ -1,8 +1,8 @@
 #include "earshot/daemon/config.hpp"
 
+#include <toml++/toml.h>
 #include <charconv>
 #include <cmath>
-#include <toml++/toml.h>
 #include <variant>
 
 #include "earshot/io/localization_methods.hpp"
@@ -45,14 +45,12 @@ const std::vector<Key>& keys() {
       {"localization", "array", &DaemonConfig::array, 0, 0, "'pepper' or a geometry file"},
       {"localization", "method", &DaemonConfig::method, 0, 0, "localization method"},
       {"localization", "model", &DaemonConfig::model, 0, 0, "network model file"},
-      {"localization", "noise", &DaemonConfig::noise, 0, 0,
-       "noise-only recording (gevd-music)"},
+      {"localization", "noise", &DaemonConfig::noise, 0, 0, "noise-only recording (gevd-music)"},
       {"localization", "precision", &DaemonConfig::precision, 0, 0,
        "network arithmetic: int8 or float"},
       {"localization", "isa", &DaemonConfig::isa, 0, 0,
        "SIMD kernels: auto, scalar, sse41, avx2, avx512, neon or neon-dotprod"},
-      {"localization", "threshold", &DaemonConfig::threshold, 0.0, 1.0,
-       "detection threshold xi"},
+      {"localization", "threshold", &DaemonConfig::threshold, 0.0, 1.0, "detection threshold xi"},
       {"output", "frame_id", &DaemonConfig::frame_id, 0, 0, "frame_id of the messages"},
       {"output", "topic_prefix", &DaemonConfig::topic_prefix, 0, 0, "DDS topic prefix"},
       {"output", "dds", &DaemonConfig::dds, 0, 0, "publish on DDS: true or false"},
@@ -94,24 +92,26 @@ void set_text(const Key& key, const std::string& value, DaemonConfig& config,
     if (value != "int8" && value != "float") {
       throw ConfigError(name + "precision '" + value + "', expected int8 or float");
     }
-    config.**precision = precision_from_string(value);
+    config.*(*precision) = precision_from_string(value);
     return;
   }
   if (const auto* isa = std::get_if<std::optional<Isa> DaemonConfig::*>(&key.field)) {
     try {
-      config.**isa = value == "auto" ? std::nullopt : std::optional(usable_isa_from_string(value));
+      config.*(*isa) =
+          value == "auto" ? std::nullopt : std::optional(usable_isa_from_string(value));
     } catch (const std::invalid_argument& e) {
       throw ConfigError(name + e.what());
     }
     return;
   }
-  if (const auto* format = std::get_if<std::optional<io::SampleFormat> DaemonConfig::*>(&key.field)) {
+  if (const auto* format =
+          std::get_if<std::optional<io::SampleFormat> DaemonConfig::*>(&key.field)) {
     if (value == "auto") {
-      config.**format = std::nullopt;
+      config.*(*format) = std::nullopt;
     } else if (value == "S16_LE") {
-      config.**format = io::SampleFormat::s16_le;
+      config.*(*format) = io::SampleFormat::s16_le;
     } else if (value == "S32_LE") {
-      config.**format = io::SampleFormat::s32_le;
+      config.*(*format) = io::SampleFormat::s32_le;
     } else {
       throw ConfigError(name + "format '" + value + "', expected auto, S16_LE or S32_LE");
     }
@@ -133,11 +133,11 @@ void set_number(const Key& key, double value, bool is_integer, DaemonConfig& con
       throw ConfigError(where + "key '" + full_name(key) + "': expected an integer");
     }
     if (value < key.min || value > key.max) {
-      throw ConfigError(where + "key '" + full_name(key) + "': " +
-                        std::to_string(static_cast<long long>(value)) + " out of range " +
+      throw ConfigError(where + "key '" + full_name(key) +
+                        "': " + std::to_string(static_cast<long long>(value)) + " out of range " +
                         range_text(key));
     }
-    config.**int_member = static_cast<int>(value);
+    config.*(*int_member) = static_cast<int>(value);
     return;
   }
   const auto member = std::get<double DaemonConfig::*>(key.field);
@@ -193,14 +193,14 @@ void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
       const Key* key = find_key(section.str(), name.str());
       if (key == nullptr) {
         throw ConfigError(where + "key '" + std::string(section.str()) + "." +
-                          std::string(name.str()) + "': unknown key; known keys: " +
-                          known_keys_text());
+                          std::string(name.str()) +
+                          "': unknown key; known keys: " + known_keys_text());
       }
       if (const auto* flag = std::get_if<bool DaemonConfig::*>(&key->field)) {
         if (!value.is_boolean()) {
           throw ConfigError(where + "key '" + full_name(*key) + "': expected true or false");
         }
-        config.**flag = **value.as_boolean();
+        config.*(*flag) = **value.as_boolean();
       } else if (is_text(key->field)) {
         if (!value.is_string()) {
           throw ConfigError(where + "key '" + full_name(*key) + "': expected a string");
@@ -240,7 +240,7 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
         throw ConfigError(where + "key '" + full_name(key) + "': '" + text +
                           "', expected true or false");
       }
-      config.**flag = text == "true";
+      config.*(*flag) = text == "true";
       continue;
     }
     long long integer = 0;
@@ -273,8 +273,8 @@ void validate(const DaemonConfig& config) {
   const bool prefix_ok =
       !prefix.empty() && prefix.front() != '/' && prefix.back() != '/' &&
       prefix.find("//") == std::string::npos &&
-      prefix.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/") ==
-          std::string::npos;
+      prefix.find_first_not_of(
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/") == std::string::npos;
   if (!prefix_ok) {
     throw ConfigError("key 'output.topic_prefix': '" + prefix +
                       "' is not a ROS 2 name (letters, digits, '_', inner '/')");

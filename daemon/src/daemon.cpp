@@ -46,8 +46,7 @@ DaemonConfig with_model_resolved(DaemonConfig config) {
 }
 
 double wall_clock_now_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 void warn_unless_ok(const io::RealtimeResult& result) {
@@ -81,11 +80,10 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   const auto period = static_cast<std::size_t>(config_.period_frames);
   // Opened last: a live device starts capturing as soon as it is open, and everything
   // before this point (DDS discovery included) would otherwise eat its buffer.
-  input_ = replay ? open_replay(options_.replay, channels, rate, framing_.window, period,
-                                options_.pace)
-                  : open_capture(config_, channels, rate);
-  ring_.emplace(array_.size(), static_cast<std::size_t>(config_.ring_hops) * framing_.hop,
-                period);
+  input_ =
+      replay ? open_replay(options_.replay, channels, rate, framing_.window, period, options_.pace)
+             : open_capture(config_, channels, rate);
+  ring_.emplace(array_.size(), static_cast<std::size_t>(config_.ring_hops) * framing_.hop, period);
   // A fast replay waits instead of dropping, and never skips: its output is then complete
   // and the same on every run.
   const bool fast = !input_->live() && options_.pace == io::ReplayPace::fast;
@@ -259,7 +257,7 @@ void Daemon::print_start_line() const {
   const std::string precision = io::is_network_method(config_.method)
                                     ? std::string(" (") + to_string(config_.precision) + ")"
                                     : "";
-  const char* pace = input_->live() ? ""
+  const char* pace = input_->live()                          ? ""
                      : options_.pace == io::ReplayPace::fast ? ", fast"
                                                              : ", real time";
   std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s\n", kVersion,

@@ -9,8 +9,7 @@ void JsonlSink::publish(const FrameResult& frame, double time_s) {
                frame.frame_index, time_s);
   for (std::size_t k = 0; k < frame.count; ++k) {
     std::fprintf(out_, "%s{\"azimuth_deg\": %.1f, \"likelihood\": %.4f}", k == 0 ? "" : ", ",
-                 frame.predictions[k].azimuth_deg,
-                 static_cast<double>(frame.predictions[k].score));
+                 frame.predictions[k].azimuth_deg, static_cast<double>(frame.predictions[k].score));
   }
   std::fprintf(out_, "]}\n");
   std::fflush(out_);

@@ -45,7 +45,8 @@ void PublishQueue::run(const std::vector<FrameSink*>& sinks, const std::atomic<b
           sink->publish(item.frame, item.time_s);
         } catch (const std::exception& e) {
           sink_errors_.fetch_add(1);
-          if (!reported) std::fprintf(stderr, "earshotd: warning: publishing failed: %s\n", e.what());
+          if (!reported)
+            std::fprintf(stderr, "earshotd: warning: publishing failed: %s\n", e.what());
           reported = true;
         }
       }

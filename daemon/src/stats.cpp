@@ -32,9 +32,8 @@ std::string summary_line(const Stats& s) {
   return text;
 }
 
-io::DdsStatus status_message(const Stats& stats, const std::string& state,
-                             const std::string& model, const std::string& frame_id,
-                             double time_s) {
+io::DdsStatus status_message(const Stats& stats, const std::string& state, const std::string& model,
+                             const std::string& frame_id, double time_s) {
   io::DdsStatus status;
   status.header = io::header_at(time_s, frame_id);
   status.state = state;

@@ -18,8 +18,7 @@ Worker::Worker(io::AudioRing& ring, FramePipeline& pipeline, FrameSink& sink,
       chunk_(options.max_chunk_frames * ring.channels()) {
   if (pipeline.channels() != channels_) {
     throw std::invalid_argument("worker: the ring has " + std::to_string(channels_) +
-                                " channels, the pipeline " +
-                                std::to_string(pipeline.channels()));
+                                " channels, the pipeline " + std::to_string(pipeline.channels()));
   }
 }
 

@@ -52,8 +52,8 @@ AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirem
                     " Hz, expected " + std::to_string(required.sample_rate_hz) + " Hz");
   }
   if (info.channels != required.channels) {
-    throw FileError(quoted(path) + ": " + std::to_string(info.channels) +
-                    " channel(s), expected " + std::to_string(required.channels));
+    throw FileError(quoted(path) + ": " + std::to_string(info.channels) + " channel(s), expected " +
+                    std::to_string(required.channels));
   }
   if (info.frames <= 0) {
     throw FileError(quoted(path) + ": holds no samples (empty file), expected at least " +
@@ -81,9 +81,8 @@ AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirem
   const sf_count_t got = sf_readf_float(file.get(), clip.interleaved.data(), info.frames);
   const int decode_error = sf_error(file.get());
   if (got != info.frames || decode_error != SF_ERR_NO_ERROR) {
-    std::string why = decode_error != SF_ERR_NO_ERROR
-                          ? std::string(": ") + sf_strerror(file.get())
-                          : std::string();
+    std::string why = decode_error != SF_ERR_NO_ERROR ? std::string(": ") + sf_strerror(file.get())
+                                                      : std::string();
     throw FileError(quoted(path) + ": truncated or corrupt: header declares " +
                     std::to_string(declared) + " frames, " + std::to_string(got < 0 ? 0 : got) +
                     " could be read" + why);
@@ -112,7 +111,8 @@ void write_wav16(const std::filesystem::path& path, std::span<const float> inter
   }
   // Clip rather than wrap around: libsndfile scales floats of full scale 1.0.
   sf_command(file, SFC_SET_CLIPPING, nullptr, SF_TRUE);
-  const auto frames = static_cast<sf_count_t>(interleaved.size() / static_cast<std::size_t>(channels));
+  const auto frames =
+      static_cast<sf_count_t>(interleaved.size() / static_cast<std::size_t>(channels));
   const sf_count_t written = sf_writef_float(file, interleaved.data(), frames);
   const int closed = sf_close(file);
   std::error_code ec;

@@ -84,8 +84,7 @@ void CaptureLoop::lose_device(int error) {
   set_state(CaptureState::device_lost);
   discontinuity_ = true;
   device_.close();
-  event("capture device '" + device_.name() + "' lost (" + error_text(error) +
-        "); re-opening it");
+  event("capture device '" + device_.name() + "' lost (" + error_text(error) + "); re-opening it");
   retry_delay_ = options_.retry_first;
 }
 
@@ -111,8 +110,8 @@ bool CaptureLoop::reopen(const std::atomic<bool>& stop) {
     // Sleep in short slices so a stop request is honoured promptly.
     const auto until = std::chrono::steady_clock::now() + retry_delay_;
     while (!stop.load() && std::chrono::steady_clock::now() < until) {
-      std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(retry_delay_,
-                                                                      std::chrono::milliseconds(10)));
+      std::this_thread::sleep_for(
+          std::min<std::chrono::milliseconds>(retry_delay_, std::chrono::milliseconds(10)));
     }
     retry_delay_ = std::min(retry_delay_ * 2, options_.retry_max);
     return false;
@@ -137,8 +136,7 @@ void CaptureLoop::take_chunk(AudioRing& ring, std::size_t frames) {
     // restarts its window), estimated from where the old time line says we should be.
     std::uint64_t lost = 1;
     if (clock_.observations() > 0) {
-      const double gap =
-          static_cast<double>(first_ns - clock_.time_of(next_frame_)) / ns_per_frame;
+      const double gap = static_cast<double>(first_ns - clock_.time_of(next_frame_)) / ns_per_frame;
       if (gap > 1) lost = static_cast<std::uint64_t>(std::llround(gap));
     }
     stats_.lost_frames.fetch_add(lost);

@@ -85,29 +85,29 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
   s.participant = dds::Entity(make_participant(settings.domain_id));
   const dds_entity_t pp = s.participant.get();
   const std::string prefix = settings.topic_prefix;
-  s.detections_topic = make_topic(pp, &earshot_msgs_msg_dds__Detections__desc,
-                                  dds_topic_name(prefix, "detections"));
+  s.detections_topic =
+      make_topic(pp, &earshot_msgs_msg_dds__Detections__desc, dds_topic_name(prefix, "detections"));
   s.status_topic =
       make_topic(pp, &earshot_msgs_msg_dds__Status__desc, dds_topic_name(prefix, "status"));
 
   dds::Qos detections_qos;
   detections_qos.reliable().keep_last(settings.depth).lifespan(DDS_SECS(1));
-  s.detections_writer = dds::Entity(dds::check(
-      dds_create_writer(pp, s.detections_topic.get(), detections_qos.get(), nullptr),
-      "DDS: cannot create the detections writer"));
+  s.detections_writer = dds::Entity(
+      dds::check(dds_create_writer(pp, s.detections_topic.get(), detections_qos.get(), nullptr),
+                 "DDS: cannot create the detections writer"));
   dds::Qos status_qos;
   status_qos.reliable().keep_last(1).transient_local(1);
-  s.status_writer = dds::Entity(
-      dds::check(dds_create_writer(pp, s.status_topic.get(), status_qos.get(), nullptr),
-                 "DDS: cannot create the status writer"));
+  s.status_writer =
+      dds::Entity(dds::check(dds_create_writer(pp, s.status_topic.get(), status_qos.get(), nullptr),
+                             "DDS: cannot create the status writer"));
   if (settings.likelihood) {
     s.likelihood_topic = make_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
                                     dds_topic_name(prefix, "likelihood"));
     dds::Qos likelihood_qos;
     likelihood_qos.best_effort().keep_last(1);
-    s.likelihood_writer = dds::Entity(dds::check(
-        dds_create_writer(pp, s.likelihood_topic.get(), likelihood_qos.get(), nullptr),
-        "DDS: cannot create the likelihood writer"));
+    s.likelihood_writer = dds::Entity(
+        dds::check(dds_create_writer(pp, s.likelihood_topic.get(), likelihood_qos.get(), nullptr),
+                   "DDS: cannot create the likelihood writer"));
   }
   s.header.frame_id = settings.frame_id;
   s.sources.resize(std::tuple_size_v<decltype(FrameResult::predictions)>);
@@ -152,7 +152,7 @@ void DdsPublisher::publish(const FrameResult& frame, double time_s) {
     LikelihoodMsg map{};
     fill_header(map.header, s.header);
     map.frame_index = frame.frame_index;
-    map.azimuth_min = 0.0f;  // bin i is azimuth i degrees (DESIGN.md)
+    map.azimuth_min = 0.0f;  // bin i is azimuth i degrees (docs/DESIGN.md)
     map.azimuth_increment = kRadiansPerDegree;
     std::copy(frame.likelihood.begin(), frame.likelihood.end(), s.likelihood.begin());
     map.likelihood._length = map.likelihood._maximum = kAzimuthBins;
@@ -204,8 +204,8 @@ DdsSubscriber::DdsSubscriber(const DdsSettings& settings, int queue_depth)
   s.participant = dds::Entity(make_participant(settings.domain_id));
   const dds_entity_t pp = s.participant.get();
   const std::string& prefix = settings.topic_prefix;
-  s.detections_topic = make_topic(pp, &earshot_msgs_msg_dds__Detections__desc,
-                                  dds_topic_name(prefix, "detections"));
+  s.detections_topic =
+      make_topic(pp, &earshot_msgs_msg_dds__Detections__desc, dds_topic_name(prefix, "detections"));
   s.likelihood_topic = make_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
                                   dds_topic_name(prefix, "likelihood"));
   s.status_topic =
@@ -266,30 +266,30 @@ std::vector<Out> take_all(dds_entity_t reader, Convert convert) {
 }  // namespace
 
 std::vector<DdsDetections> DdsSubscriber::take_detections() {
-  return take_all<DetectionsMsg, DdsDetections>(impl_->detections_reader.get(),
-                                                [](const DetectionsMsg& m) {
-    DdsDetections d;
-    d.header = read_header(m.header);
-    d.frame_index = m.frame_index;
-    for (std::uint32_t k = 0; k < m.sources._length; ++k) {
-      const SourceMsg& s = m.sources._buffer[k];
-      d.sources.push_back({s.azimuth, s.elevation, s.likelihood, s.track_id});
-    }
-    return d;
-  });
+  return take_all<DetectionsMsg, DdsDetections>(
+      impl_->detections_reader.get(), [](const DetectionsMsg& m) {
+        DdsDetections d;
+        d.header = read_header(m.header);
+        d.frame_index = m.frame_index;
+        for (std::uint32_t k = 0; k < m.sources._length; ++k) {
+          const SourceMsg& s = m.sources._buffer[k];
+          d.sources.push_back({s.azimuth, s.elevation, s.likelihood, s.track_id});
+        }
+        return d;
+      });
 }
 
 std::vector<DdsLikelihoodMap> DdsSubscriber::take_likelihood() {
-  return take_all<LikelihoodMsg, DdsLikelihoodMap>(impl_->likelihood_reader.get(),
-                                                   [](const LikelihoodMsg& m) {
-    DdsLikelihoodMap map;
-    map.header = read_header(m.header);
-    map.frame_index = m.frame_index;
-    map.azimuth_min = m.azimuth_min;
-    map.azimuth_increment = m.azimuth_increment;
-    map.likelihood.assign(m.likelihood._buffer, m.likelihood._buffer + m.likelihood._length);
-    return map;
-  });
+  return take_all<LikelihoodMsg, DdsLikelihoodMap>(
+      impl_->likelihood_reader.get(), [](const LikelihoodMsg& m) {
+        DdsLikelihoodMap map;
+        map.header = read_header(m.header);
+        map.frame_index = m.frame_index;
+        map.azimuth_min = m.azimuth_min;
+        map.azimuth_increment = m.azimuth_increment;
+        map.likelihood.assign(m.likelihood._buffer, m.likelihood._buffer + m.likelihood._length);
+        return map;
+      });
 }
 
 std::vector<DdsStatus> DdsSubscriber::take_status() {

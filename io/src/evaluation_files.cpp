@@ -41,8 +41,7 @@ class CsvReader {
       start = comma + 1;
     }
     if (fields.size() != expected_fields) {
-      fail(std::to_string(fields.size()) + " columns, expected " +
-           std::to_string(expected_fields));
+      fail(std::to_string(fields.size()) + " columns, expected " + std::to_string(expected_fields));
     }
     return true;
   }
@@ -146,13 +145,14 @@ std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::files
   return predictions;
 }
 
-std::vector<EvaluatedFrame> join(const GroundTruth& truth,
-                                 const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions) {
+std::vector<EvaluatedFrame> join(
+    const GroundTruth& truth, const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions) {
   std::vector<EvaluatedFrame> frames;
   frames.reserve(truth.frames.size());
   for (const auto& [key, azimuths] : truth.frames) {
     EvaluatedFrame frame{azimuths, {}};
-    if (const auto it = predictions.find(key); it != predictions.end()) frame.predictions = it->second;
+    if (const auto it = predictions.find(key); it != predictions.end())
+      frame.predictions = it->second;
     frames.push_back(std::move(frame));
   }
   return frames;

@@ -1,8 +1,8 @@
 #include "earshot/io/geometry_file.hpp"
 
+#include <toml++/toml.h>
 #include <optional>
 #include <stdexcept>
-#include <toml++/toml.h>
 #include <vector>
 
 namespace earshot::io {
@@ -32,8 +32,9 @@ class GeometryParser {
     }
     const toml::array* mics = root["microphones"].as_array();
     if (mics == nullptr || mics->empty()) {
-      throw FileError(quoted(path_) + ": key 'microphones': expected one [[microphones]] table per "
-                                 "channel, found none");
+      throw FileError(quoted(path_) +
+                      ": key 'microphones': expected one [[microphones]] table per "
+                      "channel, found none");
     }
     std::vector<Microphone> microphones;
     for (std::size_t m = 0; m < mics->size(); ++m) {
@@ -69,8 +70,8 @@ class GeometryParser {
 
   [[noreturn]] void fail(std::string_view key, std::string_view what,
                          const toml::node& node) const {
-    throw FileError(where(node.source().begin.line) + ": key '" + std::string(key) + "': " +
-                    std::string(what));
+    throw FileError(where(node.source().begin.line) + ": key '" + std::string(key) +
+                    "': " + std::string(what));
   }
 
   Vec3 vec3(const std::string& key, const toml::node& node) const {
@@ -95,7 +96,8 @@ class GeometryParser {
 ArrayGeometry load_geometry_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw FileError(quoted(path) + ": no such geometry file (expected 'pepper' or the "
+    throw FileError(quoted(path) +
+                    ": no such geometry file (expected 'pepper' or the "
                     "path of a TOML geometry file)");
   }
   return GeometryParser(path).parse();

@@ -1,12 +1,12 @@
 #include "earshot/io/model_file.hpp"
 
+#include <toml++/toml.h>
 #include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "earshot/core/network_localizer.hpp"
 #include "earshot/core/quantization.hpp"
@@ -70,7 +70,8 @@ class Reader {
     if (size > end_ - at_) fail(what);
   }
   [[noreturn]] void fail(const std::string& what) {
-    throw FileError(quoted(path_) + ": corrupt model file: " + what + " runs past the end "
+    throw FileError(quoted(path_) + ": corrupt model file: " + what +
+                    " runs past the end "
                     "of the tensor data");
   }
   const std::filesystem::path& path_;
@@ -109,13 +110,16 @@ void parse_metadata(ModelFile& model, const std::filesystem::path& path) {
                     std::string(e.description()) + " at " + where.str() + ")");
   }
   try {
-    model.architecture = architecture_from_string(required<std::string>(root, "architecture", path));
-    model.feature_kind = feature_kind_from_string(required<std::string>(root, "features.kind", path));
+    model.architecture =
+        architecture_from_string(required<std::string>(root, "architecture", path));
+    model.feature_kind =
+        feature_kind_from_string(required<std::string>(root, "features.kind", path));
   } catch (const std::invalid_argument& e) {
     throw FileError(quoted(path) + ": model metadata: " + e.what());
   }
   FeatureConfig& f = model.features;
-  f.sample_rate_hz = static_cast<int>(required<std::int64_t>(root, "features.sample_rate_hz", path));
+  f.sample_rate_hz =
+      static_cast<int>(required<std::int64_t>(root, "features.sample_rate_hz", path));
   f.window = static_cast<std::size_t>(required<std::int64_t>(root, "features.window", path));
   f.hop = static_cast<std::size_t>(required<std::int64_t>(root, "features.hop", path));
   f.max_delay = static_cast<int>(required<std::int64_t>(root, "features.max_delay", path));
@@ -171,7 +175,8 @@ std::uint32_t crc32(const unsigned char* data, std::size_t size) {
 ModelFile read_model_file(const std::filesystem::path& path) {
   const std::vector<unsigned char> bytes = read_bytes(path);
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
-    throw FileError(quoted(path) + ": not an earshot model file (it does not start with "
+    throw FileError(quoted(path) +
+                    ": not an earshot model file (it does not start with "
                     "\"EARSHOTM\"; models are written by train/train.py)");
   }
   if (bytes.size() < kHeaderBytes + kChecksumBytes) {
@@ -186,10 +191,10 @@ ModelFile read_model_file(const std::filesystem::path& path) {
   }
   const std::uint64_t declared = le(bytes, 16, 8);
   if (declared != bytes.size()) {
-    throw FileError(quoted(path) + (declared > bytes.size() ? ": truncated model file: "
-                                                            : ": model file too long: ") +
-                    std::to_string(bytes.size()) + " bytes, its header says " +
-                    std::to_string(declared));
+    throw FileError(
+        quoted(path) +
+        (declared > bytes.size() ? ": truncated model file: " : ": model file too long: ") +
+        std::to_string(bytes.size()) + " bytes, its header says " + std::to_string(declared));
   }
   const std::size_t body_end = bytes.size() - kChecksumBytes;
   const auto stored = static_cast<std::uint32_t>(le(bytes, body_end, 4));
@@ -202,8 +207,8 @@ ModelFile read_model_file(const std::filesystem::path& path) {
 
   ModelFile model;
   Reader reader(path, bytes, kHeaderBytes, body_end);
-  model.metadata = reader.text(static_cast<std::size_t>(reader.uint(4, "the metadata length")),
-                               "the metadata");
+  model.metadata =
+      reader.text(static_cast<std::size_t>(reader.uint(4, "the metadata length")), "the metadata");
   parse_metadata(model, path);
   const std::uint64_t count = reader.uint(4, "the tensor count");
   for (std::uint64_t t = 0; t < count; ++t) {
@@ -212,16 +217,15 @@ ModelFile read_model_file(const std::filesystem::path& path) {
     const std::uint64_t type = reader.uint(4, name);
     // int8 tensors (quantized models) came with version 2.
     if (type != kTypeFloat32 && !(type == kTypeInt8 && version >= 2)) {
-      throw FileError(quoted(path) + ": tensor '" + name + "' has type " +
-                      std::to_string(type) + ", expected 1 (float32)" +
-                      (version >= 2 ? " or 2 (int8)" : ""));
+      throw FileError(quoted(path) + ": tensor '" + name + "' has type " + std::to_string(type) +
+                      ", expected 1 (float32)" + (version >= 2 ? " or 2 (int8)" : ""));
     }
     Tensor tensor;
     tensor.type = static_cast<TensorType>(type);
     const std::uint64_t rank = reader.uint(4, name);
     if (rank == 0 || rank > 8) {
-      throw FileError(quoted(path) + ": tensor '" + name + "' has rank " +
-                      std::to_string(rank) + ", expected 1 to 8");
+      throw FileError(quoted(path) + ": tensor '" + name + "' has rank " + std::to_string(rank) +
+                      ", expected 1 to 8");
     }
     std::uint64_t elements = 1;
     for (std::uint64_t d = 0; d < rank; ++d) {
@@ -252,7 +256,8 @@ ModelFile read_model_file(const std::filesystem::path& path) {
 void write_model_file(const std::filesystem::path& path, const ModelFile& model) {
   std::vector<unsigned char> bytes(kMagic, kMagic + sizeof kMagic);
   auto put = [&bytes](std::uint64_t value, std::size_t width) {
-    for (std::size_t i = 0; i < width; ++i) bytes.push_back(static_cast<unsigned char>(value >> (8 * i)));
+    for (std::size_t i = 0; i < width; ++i)
+      bytes.push_back(static_cast<unsigned char>(value >> (8 * i)));
   };
   auto put_bytes = [&bytes](const void* data, std::size_t size) {
     const auto* b = static_cast<const unsigned char*>(data);
@@ -284,7 +289,8 @@ void write_model_file(const std::filesystem::path& path, const ModelFile& model)
   for (std::size_t i = 0; i < 8; ++i) bytes[16 + i] = static_cast<unsigned char>(size >> (8 * i));
   put(crc32(bytes.data(), bytes.size()), 4);
   write_file_atomically(path, [&bytes](std::ostream& out) {
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
   });
 }
 
@@ -300,8 +306,8 @@ void check_model_matches(const ModelFile& model, const std::filesystem::path& pa
   auto differ = [&](const char* key, double trained, double here) {
     if (std::abs(trained - here) > 1e-9 * std::max(1.0, std::abs(here))) {
       char text[160];
-      std::snprintf(text, sizeof text, "features.%s = %g, this earshot computes %g", key,
-                    trained, here);
+      std::snprintf(text, sizeof text, "features.%s = %g, this earshot computes %g", key, trained,
+                    here);
       throw FileError(made + text);
     }
   };
@@ -314,17 +320,16 @@ void check_model_matches(const ModelFile& model, const std::filesystem::path& pa
   differ("mel_max_hz", m.mel_max_hz, features.mel_max_hz);
   if (model.positions.size() != array.size()) {
     throw FileError(made + "the array '" + model.array_name + "' of " +
-                    std::to_string(model.positions.size()) + " microphones, not '" +
-                    array.name() + "' of " + std::to_string(array.size()));
+                    std::to_string(model.positions.size()) + " microphones, not '" + array.name() +
+                    "' of " + std::to_string(array.size()));
   }
   for (std::size_t i = 0; i < array.size(); ++i) {
     const Vec3& a = model.positions[i];
     const Vec3& b = array.microphone(i).position;
-    if (std::abs(a.x - b.x) > 1e-4 || std::abs(a.y - b.y) > 1e-4 ||
-        std::abs(a.z - b.z) > 1e-4) {
+    if (std::abs(a.x - b.x) > 1e-4 || std::abs(a.y - b.y) > 1e-4 || std::abs(a.z - b.z) > 1e-4) {
       throw FileError(made + "the array '" + model.array_name + "' (microphone " +
-                      std::to_string(i) + " at " + position_text(a) + " m), not '" +
-                      array.name() + "' (at " + position_text(b) + " m)");
+                      std::to_string(i) + " at " + position_text(a) + " m), not '" + array.name() +
+                      "' (at " + position_text(b) + " m)");
     }
   }
 }
@@ -352,7 +357,8 @@ std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& p
   check_model_matches(model, path, array, features);
   if (options.precision == Precision::int8 &&
       !has_int8_tensors(model.architecture, model.tensors)) {
-    throw FileError(quoted(path) + ": the model has no int8 tensors: quantize it with "
+    throw FileError(quoted(path) +
+                    ": the model has no int8 tensors: quantize it with "
                     "`earshot quantize` or choose --precision float");
   }
   try {
@@ -360,8 +366,7 @@ std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& p
         options.precision == Precision::int8
             ? make_int8_network(model.architecture, model.tensors, features,
                                 int8_kernels(options.isa))
-            : make_network(model.architecture, model.tensors, features,
-                           float_kernels(options.isa));
+            : make_network(model.architecture, model.tensors, features, float_kernels(options.isa));
     return std::make_unique<NetworkLocalizer>(std::move(network), array, features,
                                               feature_kernels(options.isa));
   } catch (const std::invalid_argument& e) {

@@ -30,8 +30,10 @@ std::size_t element_count(std::span<const std::size_t> shape) {
 std::string header_for(std::span<const std::size_t> shape) {
   std::string dims;
   for (std::size_t d : shape) dims += std::to_string(d) + ", ";
-  if (shape.size() > 1) dims.erase(dims.size() - 2);  // "(3, 4)"; 1-D keeps "(3,)"
-  else if (shape.size() == 1) dims.pop_back();
+  if (shape.size() > 1)
+    dims.erase(dims.size() - 2);  // "(3, 4)"; 1-D keeps "(3,)"
+  else if (shape.size() == 1)
+    dims.pop_back();
   std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + dims + "), }";
   // Pad with spaces and end with '\n' so the data starts on a 64-byte boundary.
   const std::size_t prefix = kMagicSize + 2 + 2;
@@ -75,8 +77,9 @@ NpyArray read_npy(const std::filesystem::path& path) {
     throw FileError(quoted(path) + ": .npy format version " + std::to_string(magic[6]) +
                     ", expected 1");
   }
-  const std::size_t header_size = static_cast<unsigned char>(magic[8]) |
-                                  (static_cast<std::size_t>(static_cast<unsigned char>(magic[9])) << 8);
+  const std::size_t header_size =
+      static_cast<unsigned char>(magic[8]) |
+      (static_cast<std::size_t>(static_cast<unsigned char>(magic[9])) << 8);
   std::string header(header_size, '\0');
   if (!in.read(header.data(), static_cast<std::streamsize>(header_size))) {
     throw FileError(quoted(path) + ": truncated .npy header");

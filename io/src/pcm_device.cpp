@@ -6,8 +6,6 @@ const char* to_string(SampleFormat format) {
   return format == SampleFormat::s16_le ? "S16_LE" : "S32_LE";
 }
 
-std::size_t bytes_per_sample(SampleFormat format) {
-  return format == SampleFormat::s16_le ? 2 : 4;
-}
+std::size_t bytes_per_sample(SampleFormat format) { return format == SampleFormat::s16_le ? 2 : 4; }
 
 }  // namespace earshot::io

@@ -52,8 +52,8 @@ RealtimeResult configure_this_thread(const std::string& name, int priority, int 
     CPU_ZERO(&set);
     CPU_SET(static_cast<unsigned>(cpu), &set);
     if (const int error = pthread_setaffinity_np(self, sizeof set, &set); error != 0) {
-      add_warning(result, "thread '" + name + "': cannot pin to CPU " + std::to_string(cpu) +
-                              " (" + std::strerror(error) + ")");
+      add_warning(result, "thread '" + name + "': cannot pin to CPU " + std::to_string(cpu) + " (" +
+                              std::strerror(error) + ")");
     }
   }
   return result;

@@ -6,9 +6,9 @@
 #include <random>
 #include <stdexcept>
 
+#include "earshot/io/geometry_file.hpp"
 #include "earshot/sim/room_acoustics.hpp"
 #include "earshot/sim/scene.hpp"
-#include "earshot/io/geometry_file.hpp"
 #include "earshot/sim/speech_sources.hpp"
 
 namespace earshot::sim {
@@ -76,7 +76,9 @@ std::size_t DatasetGenerator::clip_samples(std::size_t index) const {
 }
 
 DatasetGenerator::DatasetGenerator(DatasetSpec spec, std::filesystem::path scratch)
-    : spec_(std::move(spec)), scratch_(std::move(scratch)), array_(io::resolve_array(spec_.geometry)) {
+    : spec_(std::move(spec)),
+      scratch_(std::move(scratch)),
+      array_(io::resolve_array(spec_.geometry)) {
   (void)directivity_from_string(spec_.directivity);  // fails early on a bad name
   for (const std::string& file : spec_.speech_files) {
     speech_.push_back(load_speech(spec_.speech_dir / file, kFs));
@@ -132,7 +134,8 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
       const double d = draw.uniform(spec_.distance);
       bool separated = true;
       for (const GeneratedSource& other : clip.sources) {
-        separated = separated && angular_distance(az, other.azimuth_deg) >= spec_.min_separation_deg;
+        separated =
+            separated && angular_distance(az, other.azimuth_deg) >= spec_.min_separation_deg;
       }
       const Vec3 u = direction_from_angles(az * kRad, el * kRad);
       room_point = placed.to_room({d * u.x, d * u.y, d * u.z});
@@ -147,7 +150,8 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
     if (!placed_ok) {
       throw std::runtime_error(clip.name + ": cannot place source " + std::to_string(s) +
                                " inside a " + std::to_string(room.size.x) + " x " +
-                               std::to_string(room.size.y) + " m room; lower sources.distance or "
+                               std::to_string(room.size.y) +
+                               " m room; lower sources.distance or "
                                "raise room.size_min");
     }
     // Its signal: recorded or synthetic speech, a random stretch of it placed at a
@@ -199,15 +203,18 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   near.length = 512;
   const std::vector<float> fan_image =
       render_in_room(free_field, placed, Directivity::omni(),
-                     placed.to_room({fan_d * fan_dir.x, fan_d * fan_dir.y, fan_d * fan_dir.z}),
-                     fan, 0, clip.samples, near);
+                     placed.to_room({fan_d * fan_dir.x, fan_d * fan_dir.y, fan_d * fan_dir.z}), fan,
+                     0, clip.samples, near);
   std::vector<float> diffuse = diffuse_noise(array_, clip.samples, kFs, 64, draw.rng);
   const double fan_power = mean_power(fan_image, channels);
-  const double diffuse_gain = std::sqrt(fan_power / std::max(mean_power(diffuse, channels), 1e-30) *
-                                        std::pow(10.0, draw.uniform(spec_.diffuse_to_fan_db) / 10.0));
+  const double diffuse_gain =
+      std::sqrt(fan_power / std::max(mean_power(diffuse, channels), 1e-30) *
+                std::pow(10.0, draw.uniform(spec_.diffuse_to_fan_db) / 10.0));
   std::vector<float> noise(fan_image.size());
-  for (std::size_t k = 0; k < noise.size(); ++k) noise[k] = fan_image[k] + static_cast<float>(diffuse_gain) * diffuse[k];
-  const double sensor_rms = std::sqrt(mean_power(noise, channels) * std::pow(10.0, spec_.sensor_db / 10.0));
+  for (std::size_t k = 0; k < noise.size(); ++k)
+    noise[k] = fan_image[k] + static_cast<float>(diffuse_gain) * diffuse[k];
+  const double sensor_rms =
+      std::sqrt(mean_power(noise, channels) * std::pow(10.0, spec_.sensor_db / 10.0));
   std::normal_distribution<double> gauss(0.0, sensor_rms);
   for (float& v : noise) v += static_cast<float>(gauss(draw.rng));
 

@@ -1,8 +1,8 @@
 #include "earshot/sim/dataset_spec.hpp"
 
+#include <toml++/toml.h>
 #include <map>
 #include <set>
-#include <toml++/toml.h>
 
 #include "earshot/io/error.hpp"
 
@@ -20,20 +20,23 @@ class SpecReader {
       root = toml::parse_file(path_.string());
     } catch (const toml::parse_error& e) {
       throw io::FileError(io::quoted(path_) + ":" + std::to_string(e.source().begin.line) + ": " +
-                      std::string(e.description()));
+                          std::string(e.description()));
     }
     static const std::map<std::string, std::set<std::string>> known = {
         {"dataset", {"name", "seed", "clips", "clip_seconds"}},
         {"room", {"size_min", "size_max", "rt60", "absorption_jitter"}},
         {"array", {"geometry", "directivity", "height", "wall_margin"}},
-        {"sources", {"count_weights", "distance", "elevation", "min_separation", "speech_dir",
-                     "speech_files", "synthetic_fraction", "voices", "pitch", "speed", "texts"}},
+        {"sources",
+         {"count_weights", "distance", "elevation", "min_separation", "speech_dir", "speech_files",
+          "synthetic_fraction", "voices", "pitch", "speed", "texts"}},
         {"noise", {"snr_db", "fan_distance", "diffuse_to_fan_db", "sensor_db"}}};
     for (const auto& [section, node] : root) {
       const auto it = known.find(std::string(section.str()));
       if (it == known.end() || !node.is_table()) {
-        fail(std::string(section.str()), "unknown section (expected [dataset], [room], [array], "
-                                         "[sources], [noise])", node);
+        fail(std::string(section.str()),
+             "unknown section (expected [dataset], [room], [array], "
+             "[sources], [noise])",
+             node);
       }
       for (const auto& [key, value] : *node.as_table()) {
         if (!it->second.contains(std::string(key.str()))) {
@@ -64,8 +67,9 @@ class SpecReader {
     s.wall_margin = number("array", "wall_margin", s.wall_margin, 0.0, 10.0);
     const double max_height = s.size_min[2];
     if (s.height.max >= max_height) {
-      fail("array.height", "the array would not fit under the lowest ceiling (room.size_min z = " +
-                               std::to_string(max_height) + " m)",
+      fail("array.height",
+           "the array would not fit under the lowest ceiling (room.size_min z = " +
+               std::to_string(max_height) + " m)",
            *section("array"));
     }
     for (int a = 0; a < 2; ++a) {
@@ -93,8 +97,9 @@ class SpecReader {
     // Every source must fit in the smallest room: at the largest distance from an array
     // that keeps its wall margin, within half the smallest width.
     if (s.distance.min > 0.5 * std::min(s.size_min[0], s.size_min[1])) {
-      fail("sources.distance", "the nearest allowed source (" + std::to_string(s.distance.min) +
-                                   " m) cannot fit inside the smallest room",
+      fail("sources.distance",
+           "the nearest allowed source (" + std::to_string(s.distance.min) +
+               " m) cannot fit inside the smallest room",
            *section("sources"));
     }
     s.speech_dir = path_.parent_path() / text("sources", "speech_dir", "");
@@ -126,9 +131,10 @@ class SpecReader {
   }
 
  private:
-  [[noreturn]] void fail(const std::string& key, const std::string& what, const toml::node& node) const {
-    throw io::FileError(io::quoted(path_) + ":" + std::to_string(node.source().begin.line) + ": key '" +
-                    key + "': " + what);
+  [[noreturn]] void fail(const std::string& key, const std::string& what,
+                         const toml::node& node) const {
+    throw io::FileError(io::quoted(path_) + ":" + std::to_string(node.source().begin.line) +
+                        ": key '" + key + "': " + what);
   }
   const toml::node* section(const char* name) const {
     const toml::node* n = root_->get(name);
@@ -146,8 +152,10 @@ class SpecReader {
     if (!n->is_number()) fail(full(sec, key), "expected a number", *n);
     const double v = n->value<double>().value();
     if (!(v >= lo && v <= hi)) {
-      fail(full(sec, key), std::to_string(v) + " out of range [" + std::to_string(lo) + ", " +
-                               std::to_string(hi) + "]", *n);
+      fail(full(sec, key),
+           std::to_string(v) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+               "]",
+           *n);
     }
     return v;
   }
@@ -166,7 +174,8 @@ class SpecReader {
     if (!n->is_string()) fail(full(sec, key), "expected a string", *n);
     return **n->as_string();
   }
-  std::vector<double> numbers(const char* sec, const char* key, std::vector<double> fallback) const {
+  std::vector<double> numbers(const char* sec, const char* key,
+                              std::vector<double> fallback) const {
     const toml::node* n = find(sec, key);
     if (!n) return fallback;
     const toml::array* a = n->as_array();
@@ -202,7 +211,8 @@ class SpecReader {
     }
     return {v[0], v[1]};
   }
-  std::array<double, 3> vec3(const char* sec, const char* key, std::array<double, 3> fallback) const {
+  std::array<double, 3> vec3(const char* sec, const char* key,
+                             std::array<double, 3> fallback) const {
     const toml::node* n = find(sec, key);
     if (!n) return fallback;
     const std::vector<double> v = numbers(sec, key, {});
@@ -219,7 +229,8 @@ class SpecReader {
 }  // namespace
 
 DatasetSpec read_dataset_spec(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) throw io::FileError(io::quoted(path) + ": no such spec file");
+  if (!std::filesystem::is_regular_file(path))
+    throw io::FileError(io::quoted(path) + ": no such spec file");
   return SpecReader(path).read();
 }
 

@@ -61,8 +61,9 @@ std::vector<float> fft_convolve(std::span<const float> signal, std::span<const f
     a[k][0] = z.real();
     a[k][1] = z.imag();
   }
-  const Plan plan = make_plan(
-      [&] { return fftwf_plan_dft_c2r_1d(static_cast<int>(n), a.get(), real.get(), FFTW_ESTIMATE); });
+  const Plan plan = make_plan([&] {
+    return fftwf_plan_dft_c2r_1d(static_cast<int>(n), a.get(), real.get(), FFTW_ESTIMATE);
+  });
   fftwf_execute(plan.get());
   return std::vector<float>(real.get(), real.get() + out_size);
 }

@@ -9,10 +9,12 @@
 namespace earshot::sim {
 
 std::vector<float> resample(std::span<const float> mono, double from_hz, double to_hz) {
-  if (!(from_hz > 0) || !(to_hz > 0)) throw std::invalid_argument("resample: rates must be positive");
+  if (!(from_hz > 0) || !(to_hz > 0))
+    throw std::invalid_argument("resample: rates must be positive");
   if (from_hz == to_hz || mono.empty()) return {mono.begin(), mono.end()};
   const double ratio = to_hz / from_hz;
-  std::vector<float> out(static_cast<std::size_t>(std::ceil(static_cast<double>(mono.size()) * ratio)) + 16);
+  std::vector<float> out(
+      static_cast<std::size_t>(std::ceil(static_cast<double>(mono.size()) * ratio)) + 16);
   SRC_DATA data{};
   data.data_in = mono.data();
   data.input_frames = static_cast<long>(mono.size());

@@ -61,7 +61,8 @@ double sabine_absorption(const Vec3& size, double rt60_s) {
   if (alpha >= 1.0) {
     throw std::invalid_argument("room: an RT60 of " + std::to_string(rt60_s) +
                                 " s is too short for this room (Sabine needs at least " +
-                                std::to_string(kSabineConstant * volume(size) / total_area) + " s)");
+                                std::to_string(kSabineConstant * volume(size) / total_area) +
+                                " s)");
   }
   return alpha;
 }
@@ -97,8 +98,8 @@ std::vector<float> image_source_rir(const Room& room, const Vec3& source, const 
   const double direct_m = std::sqrt(dot(source - mic.position, source - mic.position));
   std::size_t length = options.length;
   if (length == 0) {
-    length = static_cast<std::size_t>(
-        std::ceil((sabine_rt60(room) + direct_m / c) * fs)) + options.sinc_half_width;
+    length = static_cast<std::size_t>(std::ceil((sabine_rt60(room) + direct_m / c) * fs)) +
+             options.sinc_half_width;
   }
   std::vector<double> h(length, 0.0);
   const double max_distance = static_cast<double>(length + options.sinc_half_width) / fs * c;
@@ -126,7 +127,8 @@ std::vector<float> image_source_rir(const Room& room, const Vec3& source, const 
         // Image coordinate (1 - 2q) s + 2 n L; it bounced |n - q| times off the wall at
         // 0 and |n| times off the wall at L.
         const double coordinate = (1 - 2 * q) * s[a] + 2 * n * L[a];
-        const double gain = std::pow(beta[2 * a], std::abs(n - q)) * std::pow(beta[2 * a + 1], std::abs(n));
+        const double gain =
+            std::pow(beta[2 * a], std::abs(n - q)) * std::pow(beta[2 * a + 1], std::abs(n));
         axes[a].push_back({coordinate - m[a], gain});
       }
     }
@@ -202,8 +204,10 @@ double schroeder_rt60(std::span<const float> rir, double sample_rate_hz) {
     sxy += t * db;
     ++n;
   }
-  if (!reached || n < 2) throw std::invalid_argument("schroeder_rt60: the response does not decay by 25 dB");
-  const double slope = (static_cast<double>(n) * sxy - sx * sy) / (static_cast<double>(n) * sxx - sx * sx);
+  if (!reached || n < 2)
+    throw std::invalid_argument("schroeder_rt60: the response does not decay by 25 dB");
+  const double slope =
+      (static_cast<double>(n) * sxy - sx * sy) / (static_cast<double>(n) * sxx - sx * sx);
   return -60.0 / slope;
 }
 

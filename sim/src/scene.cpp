@@ -5,8 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "earshot/sim/fft_convolution.hpp"
 #include "earshot/core/stft.hpp"
+#include "earshot/sim/fft_convolution.hpp"
 
 namespace earshot::sim {
 
@@ -54,8 +54,8 @@ PlacedArray::Direction PlacedArray::direction_of(const Vec3& room_point) const {
 
 std::vector<float> render_in_room(const Room& room, const PlacedArray& placed,
                                   const Directivity& pattern, const Vec3& source,
-                                  std::span<const float> dry, std::size_t start,
-                                  std::size_t length, const RirOptions& options) {
+                                  std::span<const float> dry, std::size_t start, std::size_t length,
+                                  const RirOptions& options) {
   const std::size_t channels = placed.array().size();
   std::vector<float> out(channels * length, 0.0f);
   for (std::size_t m = 0; m < channels; ++m) {
@@ -85,7 +85,8 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
     v = state;
     power += v * v;
   }
-  const double broadband_rms = std::sqrt(power / static_cast<double>(std::max<std::size_t>(length, 1)));
+  const double broadband_rms =
+      std::sqrt(power / static_cast<double>(std::max<std::size_t>(length, 1)));
 
   // Hum: harmonics of the fan's rotation, amplitudes falling as 1/h, random phases.
   const double f0 = between(options.hum_hz_min, options.hum_hz_max);
@@ -94,11 +95,13 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
   for (int h = 1; h <= options.harmonics && h * f0 < fs / 2; ++h) {
     const double amplitude = 1.0 / h, phase = between(0.0, 2 * std::numbers::pi);
     const double w = 2 * std::numbers::pi * h * f0 / fs;
-    for (std::size_t t = 0; t < length; ++t) hum[t] += amplitude * std::sin(w * static_cast<double>(t) + phase);
+    for (std::size_t t = 0; t < length; ++t)
+      hum[t] += amplitude * std::sin(w * static_cast<double>(t) + phase);
     hum_power += amplitude * amplitude / 2;
   }
   const double hum_db = between(options.hum_to_broadband_db_min, options.hum_to_broadband_db_max);
-  const double hum_gain = hum_power > 0 ? std::pow(10.0, hum_db / 20.0) / std::sqrt(hum_power) : 0.0;
+  const double hum_gain =
+      hum_power > 0 ? std::pow(10.0, hum_db / 20.0) / std::sqrt(hum_power) : 0.0;
 
   std::vector<float> out(length);
   double total = 0;
@@ -121,7 +124,7 @@ std::vector<float> diffuse_noise(const ArrayGeometry& array, std::size_t length,
   const std::size_t bins = n / 2 + 1;
   const std::size_t channels = array.size();
   std::vector<std::vector<std::complex<double>>> spectra(channels,
-                                                          std::vector<std::complex<double>>(bins));
+                                                         std::vector<std::complex<double>>(bins));
   std::normal_distribution<double> gauss(0.0, 1.0);
   const Vec3 centroid = array.centroid();
   for (std::size_t d = 0; d < directions; ++d) {
@@ -137,7 +140,8 @@ std::vector<float> diffuse_noise(const ArrayGeometry& array, std::size_t length,
     for (std::size_t k = 1; k + 1 < bins; ++k) {
       const std::complex<double> x(gauss(rng), gauss(rng));
       const double w = 2 * std::numbers::pi * static_cast<double>(k) * fs / static_cast<double>(n);
-      for (std::size_t m = 0; m < channels; ++m) spectra[m][k] += x * std::polar(1.0, -w * delay[m]);
+      for (std::size_t m = 0; m < channels; ++m)
+        spectra[m][k] += x * std::polar(1.0, -w * delay[m]);
     }
   }
   // Unit variance per channel: each bin holds 2 * directions of Gaussian power, and
@@ -175,7 +179,8 @@ double mean_power(std::span<const float> x, std::size_t channels,
 double noise_gain_for_snr(std::span<const float> speech, std::span<const float> noise,
                           std::size_t channels, double snr_db,
                           std::span<const std::uint8_t> speech_active) {
-  if (speech.size() != noise.size()) throw std::invalid_argument("mixing: speech and noise differ in length");
+  if (speech.size() != noise.size())
+    throw std::invalid_argument("mixing: speech and noise differ in length");
   const double ps = mean_power(speech, channels, speech_active);
   const double pn = mean_power(noise, channels, speech_active);
   if (!(ps > 0) || !(pn > 0)) throw std::invalid_argument("mixing: silent speech or noise");

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "earshot/sim/voice_activity.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/error.hpp"
 #include "earshot/sim/resample.hpp"
+#include "earshot/sim/voice_activity.hpp"
 
 extern char** environ;
 
@@ -44,14 +44,15 @@ std::vector<float> synthesize_speech(const std::string& text, const SynthesisVoi
       scratch / ("espeak-" + std::to_string(::getpid()) + "-" +
                  std::to_string(std::hash<std::string>{}(text + voice.voice)) + ".wav");
   const std::string pitch = std::to_string(voice.pitch), speed = std::to_string(voice.speed);
-  std::vector<std::string> args = {"espeak-ng", "-v", voice.voice, "-p", pitch, "-s", speed,
-                                   "-w", wav.string(), "--", text};
+  std::vector<std::string> args = {"espeak-ng", "-v", voice.voice,  "-p", pitch, "-s",
+                                   speed,       "-w", wav.string(), "--", text};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
   if (posix_spawnp(&pid, "espeak-ng", nullptr, nullptr, argv.data(), environ) != 0) {
-    throw std::runtime_error("espeak-ng is not installed (scripts/install-deps.sh run installs it)");
+    throw std::runtime_error(
+        "espeak-ng is not installed (scripts/install-deps.sh run installs it)");
   }
   int status = 0;
   waitpid(pid, &status, 0);

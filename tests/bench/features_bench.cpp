@@ -1,13 +1,14 @@
 // Per-frame cost of the feature pipeline and of its two kernels, on every instruction
 // set this CPU runs (the scalar reference included), all in one run. Run:
-//   build/host/tests/earshot_features_bench --benchmark_repetitions=7 --benchmark_report_aggregates_only=true
+//   build/host/tests/earshot_features_bench --benchmark_repetitions=7
+//   --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
-#include "bench_main.hpp"
 #include <random>
 #include <string>
 #include <vector>
+#include "bench_main.hpp"
 
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/core/isa.hpp"
@@ -53,8 +54,8 @@ void phat_6_pairs(benchmark::State& state, Isa isa) {
   std::vector<float> re(config.gccfb_bins()), im(config.gccfb_bins());
   for (auto _ : state) {
     for (const MicPair& pair : pepper.pairs()) {
-      kernels.phat_cross_spectrum(stft.spectrum(pair.i), stft.spectrum(pair.j),
-                                  config.gccfb_bins(), re.data(), im.data());
+      kernels.phat_cross_spectrum(stft.spectrum(pair.i), stft.spectrum(pair.j), config.gccfb_bins(),
+                                  re.data(), im.data());
     }
     benchmark::DoNotOptimize(re.data());
   }
@@ -97,6 +98,4 @@ void register_all() {
 }  // namespace
 }  // namespace earshot
 
-int main(int argc, char** argv) {
-  return earshot::bench::run(argc, argv, earshot::register_all);
-}
+int main(int argc, char** argv) { return earshot::bench::run(argc, argv, earshot::register_all); }

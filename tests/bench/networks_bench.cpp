@@ -2,16 +2,17 @@
 // forward pass on every instruction set this CPU runs, and the whole frame (features +
 // network + peak decoding, through FramePipeline) on a real recording, with its p50 and
 // p99 over single frames. Run (docs/PERFORMANCE.md):
-//   build/host/tests/earshot_networks_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/host/tests/earshot_networks_bench --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
-#include "bench_main.hpp"
 #include <algorithm>
 #include <chrono>
 #include <random>
 #include <string>
 #include <vector>
+#include "bench_main.hpp"
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/frame_pipeline.hpp"
@@ -57,9 +58,9 @@ void forward(benchmark::State& state, NetworkArchitecture architecture, Precisio
     network->forward(features, out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["GMAC/s"] = benchmark::Counter(
-      static_cast<double>(network->multiply_accumulates()) * 1e-9,
-      benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GMAC/s"] =
+      benchmark::Counter(static_cast<double>(network->multiply_accumulates()) * 1e-9,
+                         benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // Hops of ref_two_speakers.wav through the pipeline, each completing a frame; every
@@ -99,7 +100,8 @@ void whole_frame(benchmark::State& state, NetworkArchitecture architecture, Prec
   }
   std::sort(seconds.begin(), seconds.end());
   auto percentile = [&](double p) {
-    return seconds.empty() ? 0.0 : seconds[static_cast<std::size_t>(p * double(seconds.size() - 1))];
+    return seconds.empty() ? 0.0
+                           : seconds[static_cast<std::size_t>(p * double(seconds.size() - 1))];
   };
   state.counters["p50_ms"] = percentile(0.50) * 1e3;
   state.counters["p99_ms"] = percentile(0.99) * 1e3;
@@ -111,10 +113,11 @@ struct GemmShape {
   const char* name;
   std::size_t rows, depth, ldx, columns;
 };
-constexpr GemmShape kTsnnGemms[] = {
-    {"stage1.conv", 500, 1530, 306, 36}, {"stage1.fc1", 500, 500, 500, 36},
-    {"stage1.fc2", 360, 500, 500, 36},   {"stage2.conv", 500, 396, 36, 360},
-    {"stage2.out", 1, 500, 500, 360}};
+constexpr GemmShape kTsnnGemms[] = {{"stage1.conv", 500, 1530, 306, 36},
+                                    {"stage1.fc1", 500, 500, 500, 36},
+                                    {"stage1.fc2", 360, 500, 500, 36},
+                                    {"stage2.conv", 500, 396, 36, 360},
+                                    {"stage2.out", 1, 500, 500, 360}};
 
 void tsnn_gemm(benchmark::State& state, GemmShape shape, Isa isa) {
   const Int8Kernels& kernels = int8_kernels(isa);
@@ -132,9 +135,9 @@ void tsnn_gemm(benchmark::State& state, GemmShape shape, Isa isa) {
                  c.data(), shape.rows);
     benchmark::DoNotOptimize(c.data());
   }
-  state.counters["GMAC/s"] = benchmark::Counter(
-      static_cast<double>(shape.rows * shape.depth * shape.columns) * 1e-9,
-      benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GMAC/s"] =
+      benchmark::Counter(static_cast<double>(shape.rows * shape.depth * shape.columns) * 1e-9,
+                         benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void register_all() {
@@ -142,8 +145,8 @@ void register_all() {
     if (isa == Isa::scalar) continue;
     for (const GemmShape& shape : kTsnnGemms) {
       benchmark::RegisterBenchmark(
-          ("gemm/tsnn-gccfb/" + std::string(shape.name) + "/" + to_string(isa)).c_str(),
-          tsnn_gemm, shape, isa)
+          ("gemm/tsnn-gccfb/" + std::string(shape.name) + "/" + to_string(isa)).c_str(), tsnn_gemm,
+          shape, isa)
           ->Unit(benchmark::kMicrosecond);
     }
   }
@@ -161,12 +164,14 @@ void register_all() {
     }
   }
   const NetworkArchitecture tsnn = NetworkArchitecture::tsnn_gccfb;
-  benchmark::RegisterBenchmark(("whole-frame/tsnn-gccfb/float/" + std::string(to_string(best_isa()))).c_str(),
-                               whole_frame, tsnn, Precision::float32, best_isa())
+  benchmark::RegisterBenchmark(
+      ("whole-frame/tsnn-gccfb/float/" + std::string(to_string(best_isa()))).c_str(), whole_frame,
+      tsnn, Precision::float32, best_isa())
       ->Unit(benchmark::kMillisecond);
   for (Isa isa : usable_isas()) {
-    benchmark::RegisterBenchmark(("whole-frame/tsnn-gccfb/int8/" + std::string(to_string(isa))).c_str(),
-                                 whole_frame, tsnn, Precision::int8, isa)
+    benchmark::RegisterBenchmark(
+        ("whole-frame/tsnn-gccfb/int8/" + std::string(to_string(isa))).c_str(), whole_frame, tsnn,
+        Precision::int8, isa)
         ->Unit(benchmark::kMillisecond);
   }
 }
@@ -174,6 +179,4 @@ void register_all() {
 }  // namespace
 }  // namespace earshot
 
-int main(int argc, char** argv) {
-  return earshot::bench::run(argc, argv, earshot::register_all);
-}
+int main(int argc, char** argv) { return earshot::bench::run(argc, argv, earshot::register_all); }

@@ -4,9 +4,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bench_main.hpp"
 #include <cstdint>
 #include <string>
+#include "bench_main.hpp"
 
 #include "earshot/core/isa.hpp"
 #include "peak/peak_loops.hpp"
@@ -48,6 +48,4 @@ void register_all() {
 }  // namespace
 }  // namespace earshot
 
-int main(int argc, char** argv) {
-  return earshot::bench::run(argc, argv, earshot::register_all);
-}
+int main(int argc, char** argv) { return earshot::bench::run(argc, argv, earshot::register_all); }

@@ -18,7 +18,7 @@ TEST(ArrayGeometry, PepperMatchesDesignTable) {
   EXPECT_DOUBLE_EQ(pepper.microphone(0).position.y, +0.0343);
   EXPECT_DOUBLE_EQ(pepper.microphone(3).position.x, +0.0313);
   EXPECT_DOUBLE_EQ(pepper.microphone(3).position.y, -0.0343);
-  // DESIGN.md: the centroid sits at x = +2.3 mm.
+  // docs/DESIGN.md: the centroid sits at x = +2.3 mm.
   EXPECT_NEAR(pepper.centroid().x, 0.0023, 1e-12);
   EXPECT_NEAR(pepper.centroid().y, 0.0, 1e-12);
   for (const Microphone& mic : pepper.microphones()) {

@@ -78,7 +78,8 @@ TEST_P(Baseline, FindsTwoUncorrelatedSources90DegreesApart) {
   for (const auto& [first, second] : {std::pair{30.0, 120.0}, std::pair{-100.0, 170.0}}) {
     std::vector<float> frame =
         testing::plane_wave(pepper, direction_from_angles(first * kDeg, 0.0), 21u, 8192, 0);
-    add(frame, testing::plane_wave(pepper, direction_from_angles(second * kDeg, 0.0), 22u, 8192, 1));
+    add(frame,
+        testing::plane_wave(pepper, direction_from_angles(second * kDeg, 0.0), 22u, 8192, 1));
     add(frame, sensor_noise(8192, 12u, 1e-6f));
     const std::vector<Prediction> found = predictions(*localizer, frame);
     ASSERT_GE(found.size(), 2u) << localizer->name();
@@ -113,8 +114,8 @@ TEST(Baselines, GevdWhitensADirectionalNoiseSevdDoesNot) {
   std::vector<CovarianceMatrix> noise;
   estimator.estimate_long_term(noise_only, noise);
 
-  std::vector<float> frame = testing::plane_wave(pepper, direction_from_angles(45.0 * kDeg, 0.0),
-                                                 33u, 8192, -1, 1e-3f);
+  std::vector<float> frame =
+      testing::plane_wave(pepper, direction_from_angles(45.0 * kDeg, 0.0), 33u, 8192, -1, 1e-3f);
   add(frame, testing::plane_wave(pepper, fan, 34u, 8192, -1, 3e-3f));
   add(frame, sensor_noise(8192, 35u, 1e-6f));
 

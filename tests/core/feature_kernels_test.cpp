@@ -1,5 +1,5 @@
 // The scalar kernels against hand-computed values and a direct double-precision
-// evaluation of the formulas of DESIGN.md; every SIMD kernel will face the same tests.
+// evaluation of the formulas of docs/DESIGN.md; every SIMD kernel will face the same tests.
 
 #include <gtest/gtest.h>
 

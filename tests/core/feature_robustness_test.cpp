@@ -77,7 +77,9 @@ TEST_P(Robustness, RejectsWrongSizes) {
 
 INSTANTIATE_TEST_SUITE_P(BothKinds, Robustness,
                          ::testing::Values(FeatureKind::gcc_phat, FeatureKind::gccfb),
-                         [](const auto& param_info) { return std::string(to_string(param_info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param));
+                         });
 
 }  // namespace
 }  // namespace earshot

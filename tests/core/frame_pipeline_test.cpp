@@ -88,9 +88,9 @@ TEST(FramePipeline, ConsecutiveHopsMakeFramesWithTheirIndexAndTime) {
 TEST(FramePipeline, ChunksOfAnySizeGiveTheSameFramesAsWholeHops) {
   // 24 hops of stream in chunks of 1, 7, 1000, 1024, 4095, 4097 and 12288 frames: the
   // frames (and the audio each one saw) are those of whole hops.
-  for (const std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{1000},
-                                  std::size_t{1024}, std::size_t{4095}, std::size_t{4097},
-                                  std::size_t{12288}}) {
+  for (const std::size_t chunk :
+       {std::size_t{1}, std::size_t{7}, std::size_t{1000}, std::size_t{1024}, std::size_t{4095},
+        std::size_t{4097}, std::size_t{12288}}) {
     SCOPED_TRACE(chunk);
     auto probe = std::make_unique<WindowProbe>();
     WindowProbe* seen = probe.get();

@@ -41,7 +41,8 @@ TEST(StreamClock, SingleObservationUsesTheNominalRate) {
 TEST(StreamClock, ResetForgetsTheOldLine) {
   StreamClock clock(kRate, 16);
   for (std::uint64_t p = 0; p < 16; ++p) {
-    (void)clock.observe(p * kPeriod, static_cast<std::int64_t>(static_cast<double>(p * kPeriod) * 1e9 / kRate));
+    (void)clock.observe(p * kPeriod,
+                        static_cast<std::int64_t>(static_cast<double>(p * kPeriod) * 1e9 / kRate));
   }
   clock.reset();
   EXPECT_EQ(clock.observations(), 0u);

@@ -148,10 +148,9 @@ TEST_P(PlaneWave, GccPhatPeaksAtGeometricTdoaOnEveryPair) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AroundTheRobot, PlaneWave,
-                         ::testing::Values(Direction{0, 0}, Direction{38.7, 24.7},
-                                           Direction{90, 0}, Direction{-97.3, -14.5},
-                                           Direction{135, 10}, Direction{180, 0},
-                                           Direction{-45, 40}),
+                         ::testing::Values(Direction{0, 0}, Direction{38.7, 24.7}, Direction{90, 0},
+                                           Direction{-97.3, -14.5}, Direction{135, 10},
+                                           Direction{180, 0}, Direction{-45, 40}),
                          direction_name);
 
 }  // namespace

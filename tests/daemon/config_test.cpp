@@ -115,8 +115,10 @@ TEST(DaemonConfig, CommandLineOverridesEveryKey) {
     bad_overrides.apply(config);
     FAIL() << "expected a ConfigError";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(std::string(e.what()),
-                HasSubstr("--realtime.worker_priority: key 'realtime.worker_priority': 'lots' is not a number"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        HasSubstr(
+            "--realtime.worker_priority: key 'realtime.worker_priority': 'lots' is not a number"));
   }
 }
 

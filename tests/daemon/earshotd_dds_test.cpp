@@ -33,8 +33,7 @@ std::string earshotd_arguments(const testing::TempDir& dir, const std::string& a
 }
 
 double wall_clock_now_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 #ifdef EARSHOT_TOOL
@@ -45,10 +44,11 @@ TEST(EarshotdDds, ListenReceivesEveryFrameOfAReplay) {
   testing::BackgroundProgram listen(EARSHOT_TOOL, "listen --json --count 34 --timeout 120", dir,
                                     "listen");
   // The replay starts once the listener has matched, so it misses no frame.
-  const testing::CliRun daemon = testing::run_program(
-      EARSHOT_CLI,
-      earshotd_arguments(dir, "--replay " + clip.string() + " --pace fast --wait-for-subscriber 60"),
-      dir);
+  const testing::CliRun daemon =
+      testing::run_program(EARSHOT_CLI,
+                           earshotd_arguments(dir, "--replay " + clip.string() +
+                                                       " --pace fast --wait-for-subscriber 60"),
+                           dir);
   ASSERT_EQ(daemon.exit_code, 0) << daemon.err;
   EXPECT_THAT(daemon.err, Not(HasSubstr("no subscriber")));
   const testing::CliRun run = listen.wait(std::chrono::seconds(60));
@@ -86,9 +86,8 @@ TEST(EarshotdDds, ALateSubscriberGetsTheLatestStatus) {
   testing::isolate_dds();
   testing::TempDir dir;
   const auto clip = testing::write_source_clip(dir);
-  testing::BackgroundProgram daemon(EARSHOT_CLI,
-                                    earshotd_arguments(dir, "--replay " + clip.string()), dir,
-                                    "earshotd");
+  testing::BackgroundProgram daemon(
+      EARSHOT_CLI, earshotd_arguments(dir, "--replay " + clip.string()), dir, "earshotd");
   // Join once the daemon has been running for a while (its first status is out).
   const auto started = std::chrono::steady_clock::now();
   while (daemon.err().find("srp-phat on replay") == std::string::npos &&

@@ -2,9 +2,9 @@
 // fixed-latency path with a slowed worker, systemd notification over a real socket,
 // the unit file, and clean refusals.
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -22,9 +22,9 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/source_clip.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/io/evaluation_files.hpp"
-#include "daemon/source_clip.hpp"
 #include "support/dds_isolation.hpp"
 #include "support/test_support.hpp"
 #include "tools/cli_runner.hpp"
@@ -32,8 +32,8 @@
 namespace earshot {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::CliRun;
+using ::testing::HasSubstr;
 
 using testing::kSourceAzimuth;
 using testing::write_source_clip;
@@ -73,9 +73,9 @@ CliRun run_earshotd(const std::string& arguments, const testing::TempDir& dir,
   // A config of our own, so /etc/earshot is never read by tests; SRP-PHAT pinned, as
   // these tests are about the daemon and must stay fast under qemu and TSan.
   testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
-  return testing::run_program(EARSHOT_CLI, "--config " + (dir / "srp-phat.toml").string() + " " +
-                                                arguments,
-                              dir, environment);
+  return testing::run_program(EARSHOT_CLI,
+                              "--config " + (dir / "srp-phat.toml").string() + " " + arguments, dir,
+                              environment);
 }
 
 // The shipped default (no configuration: the TSNN-GCCFB of models/) on a real Pepper
@@ -86,10 +86,11 @@ TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
   if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "float TSNN too slow emulated";
   testing::TempDir dir;
   testing::write_text(dir / "defaults.toml", "");
-  const CliRun run = testing::run_program(
-      EARSHOT_CLI, "--config " + (dir / "defaults.toml").string() + " --replay " +
-                       testing::test_data("ref_one_speaker.wav").string() + " --pace fast",
-      dir);
+  const CliRun run =
+      testing::run_program(EARSHOT_CLI,
+                           "--config " + (dir / "defaults.toml").string() + " --replay " +
+                               testing::test_data("ref_one_speaker.wav").string() + " --pace fast",
+                           dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.err, HasSubstr("tsnn " + testing::source_tree("models/tsnn-gccfb.eshm").string() +
                                  " (int8) on"));
@@ -99,8 +100,7 @@ TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
     const auto t = truth.frames.find({"ref_one_speaker", frame.index});
     if (t == truth.frames.end() || t->second.empty()) continue;
     ++labelled;
-    if (!frame.azimuths.empty() &&
-        angular_distance_deg(frame.azimuths[0], t->second[0]) <= 5.0) {
+    if (!frame.azimuths.empty() && angular_distance_deg(frame.azimuths[0], t->second[0]) <= 5.0) {
       ++found;
     }
   }
@@ -135,9 +135,8 @@ TEST(Earshotd, ASlowWorkerDropsHopsAndKeepsLatencyBounded) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);
   // 250 ms per frame against a hop every 85 ms, in real time; a ring of 16 hops.
-  const CliRun run = run_earshotd("--replay " + clip.string() +
-                                      " --capture.ring_hops 16 --test-frame-delay-us 250000",
-                                  dir);
+  const CliRun run = run_earshotd(
+      "--replay " + clip.string() + " --capture.ring_hops 16 --test-frame-delay-us 250000", dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::vector<JsonFrame> frames = parse_jsonl(run.out);
   ASSERT_GE(frames.size(), 4u);
@@ -247,13 +246,14 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   }
   const auto fifo = dir / "live.raw";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  testing::write_text(dir / ".asoundrc", "pcm.earshot_live {\n  type file\n  slave.pcm \"null\"\n"
-                                         "  file \"/dev/null\"\n  infile \"" + fifo.string() +
-                                         "\"\n  format \"raw\"\n}\n");
+  testing::write_text(dir / ".asoundrc",
+                      "pcm.earshot_live {\n  type file\n  slave.pcm \"null\"\n"
+                      "  file \"/dev/null\"\n  infile \"" +
+                          fifo.string() + "\"\n  format \"raw\"\n}\n");
   testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
   const auto out_path = dir / "out.jsonl", err_path = dir / "err.txt";
-  const double wall_before = std::chrono::duration<double>(
-      std::chrono::system_clock::now().time_since_epoch()).count();
+  const double wall_before =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
@@ -280,8 +280,9 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   for (std::size_t k = 0; k < kChunks; ++k) {
     if (k >= 2) {
       // 64-bit arithmetic: on i386 size_t would overflow within a second.
-        std::this_thread::sleep_until(
-            start + std::chrono::microseconds(static_cast<std::int64_t>(k - 1) * kPeriod * 1'000'000 / 48000));
+      std::this_thread::sleep_until(start +
+                                    std::chrono::microseconds(static_cast<std::int64_t>(k - 1) *
+                                                              kPeriod * 1'000'000 / 48000));
     }
     const auto* data = reinterpret_cast<const char*>(raw.data() + k * kPeriod * pepper.size());
     ASSERT_EQ(::write(fd, data, bytes), static_cast<ssize_t>(bytes));
@@ -295,8 +296,8 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   const std::string err = testing::slurp(err_path);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
-  const double wall_after = std::chrono::duration<double>(
-      std::chrono::system_clock::now().time_since_epoch()).count();
+  const double wall_after =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 
   EXPECT_THAT(err, HasSubstr("on ALSA 'earshot_live' (S16_LE, period 1024"));
   EXPECT_THAT(err, HasSubstr("0 xruns, 0 frames lost"));
@@ -323,7 +324,8 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
 TEST(Earshotd, SystemdAcceptsTheUnit) {
   if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "host tool";
   testing::TempDir dir;
-  const CliRun run = testing::run_program("systemd-analyze", "verify " + std::string(EARSHOTD_UNIT), dir);
+  const CliRun run =
+      testing::run_program("systemd-analyze", "verify " + std::string(EARSHOTD_UNIT), dir);
   EXPECT_EQ(run.exit_code, 0);
   // systemd-analyze exits 0 on some parse errors: any output is a failure.
   EXPECT_EQ(run.out + run.err, "");

@@ -13,9 +13,9 @@ namespace earshot::testing {
 std::filesystem::path write_source_clip(const TempDir& dir, std::size_t samples,
                                         const std::string& name) {
   const ArrayGeometry pepper = ArrayGeometry::pepper();
-  const std::vector<float> clip = plane_wave(
-      pepper, direction_from_angles(kSourceAzimuth * std::numbers::pi / 180.0, 0.2), 8u, samples,
-      -1, 2e-3f);
+  const std::vector<float> clip =
+      plane_wave(pepper, direction_from_angles(kSourceAzimuth * std::numbers::pi / 180.0, 0.2), 8u,
+                 samples, -1, 2e-3f);
   const auto path = dir / name;
   SF_INFO info{};
   info.samplerate = 48000;

@@ -4,8 +4,8 @@
 // They return the file bit-exact but unpaced (and repeat stale data at its end), so
 // tests count frames; a FIFO fed on a timed schedule gives real-time pacing.
 
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -33,14 +33,14 @@ constexpr std::size_t kPeriod = 1024;
 // (it caches it for the process).
 const std::filesystem::path& alsa_home() {
   static const std::filesystem::path home = [] {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("earshot-alsa-" + std::to_string(::getpid()));
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("earshot-alsa-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     std::string config;
     for (const char* name : {"s16", "s32", "fifo"}) {
       config += std::string("pcm.earshot_") + name + " {\n  type file\n  slave.pcm \"null\"\n" +
-                "  file \"/dev/null\"\n  infile \"" + (dir / (std::string(name) + ".raw")).string() +
-                "\"\n  format \"raw\"\n}\n";
+                "  file \"/dev/null\"\n  infile \"" +
+                (dir / (std::string(name) + ".raw")).string() + "\"\n  format \"raw\"\n}\n";
     }
     testing::write_text(dir / ".asoundrc", config);
     setenv("HOME", dir.c_str(), 1);
@@ -75,15 +75,17 @@ struct Captured {
 
 // Captures until `frames` frames were read, then returns the first `frames` from the ring.
 // `unblock` makes a read blocked in the device return (a FIFO's writer closes it).
-Captured capture(AlsaPcm& pcm, const PcmSettings& settings, std::size_t frames,
-                 const std::function<void()>& unblock = [] {}) {
+Captured capture(
+    AlsaPcm& pcm, const PcmSettings& settings, std::size_t frames,
+    const std::function<void()>& unblock = [] {}) {
   CaptureOptions options;
   options.chunk_frames = kPeriod;
   CaptureLoop loop(pcm, settings, options);
   AudioRing ring(kChannels, 2 * frames, kPeriod);
   std::atomic<bool> stop{false};
   std::thread thread([&] { loop.run(ring, stop); });
-  while (loop.stats().frames.load() < frames) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  while (loop.stats().frames.load() < frames)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   Captured out;
   out.finished = std::chrono::steady_clock::now();
   stop.store(true);
@@ -173,8 +175,9 @@ TEST(AlsaCapture, AFifoFedInRealTimePacesTheCapture) {
     for (std::size_t k = 0; k < chunks && !done.load(); ++k) {
       if (k >= 2) {
         // 64-bit arithmetic: on i386 size_t would overflow within a second.
-        std::this_thread::sleep_until(
-            start + std::chrono::microseconds(static_cast<std::int64_t>(k - 1) * kPeriod * 1'000'000 / 48000));
+        std::this_thread::sleep_until(start +
+                                      std::chrono::microseconds(static_cast<std::int64_t>(k - 1) *
+                                                                kPeriod * 1'000'000 / 48000));
       }
       const auto* data = reinterpret_cast<const char*>(raw.data() + k * kPeriod * kChannels);
       for (std::size_t written = 0; written < bytes;) {

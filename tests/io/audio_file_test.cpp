@@ -35,7 +35,8 @@ void write_test_file(const std::filesystem::path& path, int format, int rate, in
   for (std::size_t n = 0; n < samples.size(); ++n) samples[n] = ramp_value(n) * 65536;
   if ((format & SF_FORMAT_SUBMASK) == SF_FORMAT_FLOAT) {
     std::vector<float> floats(samples.size());
-    for (std::size_t n = 0; n < samples.size(); ++n) floats[n] = static_cast<float>(ramp_value(n)) / 32768.0f;
+    for (std::size_t n = 0; n < samples.size(); ++n)
+      floats[n] = static_cast<float>(ramp_value(n)) / 32768.0f;
     ASSERT_EQ(sf_writef_float(f, floats.data(), static_cast<sf_count_t>(frames)),
               static_cast<sf_count_t>(frames));
   } else {
@@ -78,15 +79,14 @@ TEST_P(AudioFormats, ReadsExactSamples) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    WavAndFlac, AudioFormats,
-    ::testing::Values(FormatCase{"wav16", SF_FORMAT_WAV | SF_FORMAT_PCM_16},
-                      FormatCase{"wav24", SF_FORMAT_WAV | SF_FORMAT_PCM_24},
-                      FormatCase{"wav32", SF_FORMAT_WAV | SF_FORMAT_PCM_32},
-                      FormatCase{"wavfloat", SF_FORMAT_WAV | SF_FORMAT_FLOAT},
-                      FormatCase{"flac16", SF_FORMAT_FLAC | SF_FORMAT_PCM_16},
-                      FormatCase{"flac24", SF_FORMAT_FLAC | SF_FORMAT_PCM_24}),
-    [](const auto& param_info) { return std::string(param_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(WavAndFlac, AudioFormats,
+                         ::testing::Values(FormatCase{"wav16", SF_FORMAT_WAV | SF_FORMAT_PCM_16},
+                                           FormatCase{"wav24", SF_FORMAT_WAV | SF_FORMAT_PCM_24},
+                                           FormatCase{"wav32", SF_FORMAT_WAV | SF_FORMAT_PCM_32},
+                                           FormatCase{"wavfloat", SF_FORMAT_WAV | SF_FORMAT_FLOAT},
+                                           FormatCase{"flac16", SF_FORMAT_FLAC | SF_FORMAT_PCM_16},
+                                           FormatCase{"flac24", SF_FORMAT_FLAC | SF_FORMAT_PCM_24}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(AudioFileErrors, WrongSampleRate) {
   testing::TempDir dir;

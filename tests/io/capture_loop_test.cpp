@@ -38,10 +38,10 @@ struct Fault {
 
 class ScriptedPcm final : public PcmDevice {
  public:
-  std::deque<Fault> script;     // consumed one per read; empty: normal reads
-  int failing_opens = 0;        // after a loss, open() fails this many times
+  std::deque<Fault> script;                     // consumed one per read; empty: normal reads
+  int failing_opens = 0;                        // after a loss, open() fails this many times
   std::uint64_t frames_per_failed_open = 4800;  // device time passing per failed open
-  std::atomic<int> opens{0};  // read by the test while the loop runs
+  std::atomic<int> opens{0};                    // read by the test while the loop runs
   int recovers = 0;
   bool recover_fails = false;
   std::atomic<std::uint64_t> reads{0};
@@ -76,7 +76,8 @@ class ScriptedPcm final : public PcmDevice {
     }
     std::vector<std::int16_t> samples(frames * kChannels);
     for (std::size_t f = 0; f < frames; ++f) {
-      for (unsigned c = 0; c < kChannels; ++c) samples[f * kChannels + c] = sample_at(position_ + f, c);
+      for (unsigned c = 0; c < kChannels; ++c)
+        samples[f * kChannels + c] = sample_at(position_ + f, c);
     }
     std::memcpy(buffer, samples.data(), samples.size() * sizeof(std::int16_t));
     position_ += frames;
@@ -142,8 +143,8 @@ void expect_chunks_at_their_device_positions(const Captured& captured) {
             << "chunk at " << stamp.first_frame << ", frame " << f << ", channel " << c;
       }
     }
-    const double expected_ns = static_cast<double>(kStart) +
-                               static_cast<double>(stamp.first_frame) * 1e9 / kRate;
+    const double expected_ns =
+        static_cast<double>(kStart) + static_cast<double>(stamp.first_frame) * 1e9 / kRate;
     EXPECT_NEAR(static_cast<double>(stamp.time_ns), expected_ns, 1e3) << stamp.first_frame;
     offset += stamp.frames * kChannels;
   }

@@ -74,7 +74,8 @@ TEST(EvaluationFiles, BadGroundTruthIsNamedByLine) {
               HasSubstr(":2: azimuth 190 out of range, expected degrees in (-180, 180]"));
   EXPECT_THAT(truth_error(header + "a,0,1,-180\n"), HasSubstr("out of range"));
   EXPECT_THAT(truth_error(header + "a,0,2,10\n"), HasSubstr("n_sources is 2 but 1 azimuth"));
-  EXPECT_THAT(truth_error(header + "a,0,1,10\na,0,1,12\n"), HasSubstr(":3: clip a frame 0 appears twice"));
+  EXPECT_THAT(truth_error(header + "a,0,1,10\na,0,1,12\n"),
+              HasSubstr(":3: clip a frame 0 appears twice"));
 }
 
 TEST(EvaluationFiles, BadPredictionsAreNamedByLine) {
@@ -86,7 +87,8 @@ TEST(EvaluationFiles, BadPredictionsAreNamedByLine) {
   EXPECT_THAT(prediction_error(header + "a,7,10,0.5\n"),
               HasSubstr(":2: clip a has no frame 7 in the ground truth"));
   EXPECT_THAT(prediction_error(header + "a,0,400,0.5\n"), HasSubstr("azimuth 400 out of range"));
-  EXPECT_THAT(prediction_error(header + "a,0,10,nan\n"), HasSubstr("score 'nan', expected a finite"));
+  EXPECT_THAT(prediction_error(header + "a,0,10,nan\n"),
+              HasSubstr("score 'nan', expected a finite"));
   EXPECT_EQ(prediction_error(header), "(no error)");  // a method that never detects anything
 }
 

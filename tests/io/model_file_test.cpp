@@ -29,7 +29,8 @@ std::vector<unsigned char> file_bytes(const std::filesystem::path& path) {
 
 void write_bytes(const std::filesystem::path& path, const std::vector<unsigned char>& bytes) {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 void put_u32(std::vector<unsigned char>& b, std::uint32_t v) {
@@ -72,9 +73,12 @@ std::string pepper_metadata(const std::string& architecture = "mlp-gcc",
                             double first_x = -0.0267) {
   return "architecture = \"" + architecture + "\"\n[features]\nkind = \"" + kind +
          "\"\nsample_rate_hz = 48000\nwindow = 8192\nhop = 4096\nmax_delay = 25\n"
-         "mel_bands = " + std::to_string(mel_bands) +
+         "mel_bands = " +
+         std::to_string(mel_bands) +
          "\nmel_min_hz = 100.0\nmel_max_hz = 8000.0\n[array]\nname = \"pepper\"\n"
-         "positions = [[" + std::to_string(first_x) + ", 0.0343, 0.0], [-0.0267, -0.0343, 0.0], "
+         "positions = [[" +
+         std::to_string(first_x) +
+         ", 0.0343, 0.0], [-0.0267, -0.0343, 0.0], "
          "[0.0313, 0.0343, 0.0], [0.0313, -0.0343, 0.0]]\n";
 }
 
@@ -115,7 +119,8 @@ TEST(ModelFile, HandMadeMlpGivesTheHandComputedLikelihood) {
 
 TEST(ModelFile, RefusesEachBadFileByName) {
   testing::TempDir dir;
-  const std::vector<unsigned char> good = model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f));
+  const std::vector<unsigned char> good =
+      model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f));
   write_bytes(dir / "good.eshm", good);
   EXPECT_EQ(error_of(dir / "good.eshm"), "");
 
@@ -128,7 +133,8 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   write_bytes(dir / "flipped.eshm", flipped);
   EXPECT_THAT(error_of(dir / "flipped.eshm"), HasSubstr("corrupt model file: checksum mismatch"));
 
-  write_bytes(dir / "v3.eshm", model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f), 3));
+  write_bytes(dir / "v3.eshm",
+              model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f), 3));
   EXPECT_THAT(error_of(dir / "v3.eshm"),
               HasSubstr("model format version 3, this earshot reads versions 1 to 2"));
   // int8 tensors came with version 2: a version-1 file holding one is refused.
@@ -145,19 +151,21 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   write_bytes(dir / "wav.eshm", file_bytes(testing::test_data("ref_noise_only.wav")));
   EXPECT_THAT(error_of(dir / "wav.eshm"), HasSubstr("not an earshot model file"));
 
-  write_bytes(dir / "array.eshm",
-              model_bytes(pepper_metadata("mlp-gcc", "gcc", 40, -0.03), testing::uniform_mlp(0.01f, 0.0f)));
-  EXPECT_THAT(error_of(dir / "array.eshm"),
-              HasSubstr("made for the array 'pepper' (microphone 0 at (-0.0300, 0.0343, 0.0000) m)"));
+  write_bytes(dir / "array.eshm", model_bytes(pepper_metadata("mlp-gcc", "gcc", 40, -0.03),
+                                              testing::uniform_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(
+      error_of(dir / "array.eshm"),
+      HasSubstr("made for the array 'pepper' (microphone 0 at (-0.0300, 0.0343, 0.0000) m)"));
 
-  write_bytes(dir / "bands.eshm",
-              model_bytes(pepper_metadata("mlp-gcc", "gcc", 32), testing::uniform_mlp(0.01f, 0.0f)));
+  write_bytes(dir / "bands.eshm", model_bytes(pepper_metadata("mlp-gcc", "gcc", 32),
+                                              testing::uniform_mlp(0.01f, 0.0f)));
   EXPECT_THAT(error_of(dir / "bands.eshm"),
               HasSubstr("features.mel_bands = 32, this earshot computes 40"));
 
   write_bytes(dir / "kind.eshm",
               model_bytes(pepper_metadata("mlp-gcc", "gccfb"), testing::uniform_mlp(0.01f, 0.0f)));
-  EXPECT_THAT(error_of(dir / "kind.eshm"), HasSubstr("made for gccfb features, but mlp-gcc takes gcc"));
+  EXPECT_THAT(error_of(dir / "kind.eshm"),
+              HasSubstr("made for gccfb features, but mlp-gcc takes gcc"));
 
   TensorMap missing = testing::uniform_mlp(0.01f, 0.0f);
   missing.erase("fc3.bias");
@@ -186,7 +194,8 @@ TEST_P(ShippedModelGolden, ForwardEqualsPyTorchWithin1e4) {
   const io::ModelFile model = io::read_model_file(path);
   io::check_model_matches(model, path, ArrayGeometry::pepper(), FeatureConfig{});
   auto net = make_network(model.architecture, model.tensors);
-  const io::NpyArray input = io::read_npy(testing::test_data("models/" + arch + "-golden-input.npy"));
+  const io::NpyArray input =
+      io::read_npy(testing::test_data("models/" + arch + "-golden-input.npy"));
   const io::NpyArray output =
       io::read_npy(testing::test_data("models/" + arch + "-golden-output.npy"));
   ASSERT_EQ(input.shape[0], output.shape[0]);

@@ -12,8 +12,8 @@
 
 #include "earshot/core/baselines.hpp"
 #include "earshot/core/doa_coding.hpp"
-#include "earshot/io/model_file.hpp"
 #include "earshot/core/isa.hpp"
+#include "earshot/io/model_file.hpp"
 #include "support/test_support.hpp"
 
 // g++ 12 sees the free() in our replacement delete as mismatched with the new it inlined.

@@ -61,15 +61,14 @@ TEST_P(ReferenceFeatures, MatchAuthorsCodeOnEveryFrame) {
   RecordProperty("worst_relative_error", std::to_string(worst.worst_relative_error));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllClips, ReferenceFeatures,
-    ::testing::Values(ReferenceCase{"ref_one_speaker", FeatureKind::gccfb},
-                      ReferenceCase{"ref_one_speaker", FeatureKind::gcc_phat},
-                      ReferenceCase{"ref_two_speakers", FeatureKind::gccfb},
-                      ReferenceCase{"ref_two_speakers", FeatureKind::gcc_phat},
-                      ReferenceCase{"ref_noise_only", FeatureKind::gccfb},
-                      ReferenceCase{"ref_noise_only", FeatureKind::gcc_phat}),
-    case_name);
+INSTANTIATE_TEST_SUITE_P(AllClips, ReferenceFeatures,
+                         ::testing::Values(ReferenceCase{"ref_one_speaker", FeatureKind::gccfb},
+                                           ReferenceCase{"ref_one_speaker", FeatureKind::gcc_phat},
+                                           ReferenceCase{"ref_two_speakers", FeatureKind::gccfb},
+                                           ReferenceCase{"ref_two_speakers", FeatureKind::gcc_phat},
+                                           ReferenceCase{"ref_noise_only", FeatureKind::gccfb},
+                                           ReferenceCase{"ref_noise_only", FeatureKind::gcc_phat}),
+                         case_name);
 
 TEST(ReferenceMelWeights, MatchAuthorsTriangles) {
   const io::NpyArray reference = io::read_npy(testing::test_data("mel_fbank_weights.npy"));
@@ -77,8 +76,7 @@ TEST(ReferenceMelWeights, MatchAuthorsTriangles) {
   const std::vector<double> ours = MelFilterbank(FeatureConfig{}).unnormalized_dense();
   ASSERT_EQ(ours.size(), reference.values.size());
   for (std::size_t i = 0; i < ours.size(); ++i) {
-    ASSERT_NEAR(ours[i], reference.values[i], 1e-6)
-        << "band " << i / 1365 << " bin " << i % 1365;
+    ASSERT_NEAR(ours[i], reference.values[i], 1e-6) << "band " << i / 1365 << " bin " << i % 1365;
   }
 }
 

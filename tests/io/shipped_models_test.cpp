@@ -1,7 +1,7 @@
 // The shipped networks on the authors' reference clips (real Pepper recordings, not our
 // simulator): each must find the labelled speakers and stay quiet on noise.
 //
-// Criterion, at the decoding threshold xi = 0.5 of DESIGN.md: of all (frame, true
+// Criterion, at the decoding threshold xi = 0.5 of docs/DESIGN.md: of all (frame, true
 // source) pairs of the speech clips, more than half have a prediction within 5 degrees;
 // of the noise-only clip's frames, more than half have no prediction at all.
 
@@ -22,12 +22,11 @@ namespace earshot {
 namespace {
 
 struct ClipScore {
-  std::size_t pairs = 0, found = 0;     // (frame, source) pairs; within 5 degrees
-  std::size_t frames = 0, silent = 0;   // frames; frames with no prediction
+  std::size_t pairs = 0, found = 0;    // (frame, source) pairs; within 5 degrees
+  std::size_t frames = 0, silent = 0;  // frames; frames with no prediction
 };
 
-ClipScore score_clip(Localizer& localizer, const std::string& clip,
-                     const io::GroundTruth& truth) {
+ClipScore score_clip(Localizer& localizer, const std::string& clip, const io::GroundTruth& truth) {
   const FeatureConfig framing;
   const io::AudioClip audio =
       io::read_audio_file(testing::test_data(clip + ".wav"), io::AudioRequirements{});

@@ -32,7 +32,7 @@ TEST(SpscRing, RejectsCapacitiesThatAreNotPowersOfTwo) {
 TEST(SpscRing, EmptyFullAndExactFit) {
   SpscRing<int> ring(8);
   std::vector<int> out(1);
-  EXPECT_FALSE(ring.try_read(out));  // empty
+  EXPECT_FALSE(ring.try_read(out));         // empty
   EXPECT_TRUE(ring.try_write(iota(0, 8)));  // exactly full: no wasted slot
   EXPECT_EQ(ring.read_available(), 8u);
   EXPECT_FALSE(ring.try_write(iota(8, 1)));  // full: dropped, counted

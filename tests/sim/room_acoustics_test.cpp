@@ -31,7 +31,8 @@ Room anechoic(Vec3 size) {
 std::complex<double> response_at(const std::vector<float>& h, double hz) {
   std::complex<double> sum = 0;
   for (std::size_t k = 0; k < h.size(); ++k) {
-    sum += static_cast<double>(h[k]) * std::polar(1.0, -2 * std::numbers::pi * hz * static_cast<double>(k) / kFs);
+    sum += static_cast<double>(h[k]) *
+           std::polar(1.0, -2 * std::numbers::pi * hz * static_cast<double>(k) / kFs);
   }
   return sum;
 }
@@ -48,9 +49,11 @@ TEST(RoomAcoustics, AnechoicDirectPathArrivesAtTheExactDelayWithOneOverR) {
     const double delay = distance / kC * kFs;  // fractional samples
     for (const double hz : {500.0, 2000.0, 6000.0}) {
       const std::complex<double> x = response_at(h, hz);
-      EXPECT_NEAR(std::abs(x), 1.0 / distance, 0.005 / distance) << distance << " m, " << hz << " Hz";
+      EXPECT_NEAR(std::abs(x), 1.0 / distance, 0.005 / distance)
+          << distance << " m, " << hz << " Hz";
       // Phase error 0.005 rad at 6 kHz is 0.006 samples of delay.
-      const double residual = std::arg(x * std::polar(1.0, 2 * std::numbers::pi * hz * delay / kFs));
+      const double residual =
+          std::arg(x * std::polar(1.0, 2 * std::numbers::pi * hz * delay / kFs));
       EXPECT_NEAR(residual, 0.0, 0.005) << distance << " m, " << hz << " Hz";
     }
   }
@@ -98,11 +101,12 @@ TEST(RoomAcoustics, ACardioidRejectsSoundFromBehind) {
     return area * 1.0;  // distance 1 m: the area is the directivity gain
   };
   const Directivity cardioid = Directivity::cardioid();
-  EXPECT_NEAR(gain_from(cardioid, {1, 0, 0}), 1.0, 1e-3);      // on axis
-  EXPECT_NEAR(gain_from(cardioid, {0, 1, 0}), 0.5, 1e-3);      // side: a + (1 - a) cos 90
-  EXPECT_NEAR(gain_from(cardioid, {-1, 0, 0}), 0.0, 1e-3);     // behind: the null
+  EXPECT_NEAR(gain_from(cardioid, {1, 0, 0}), 1.0, 1e-3);   // on axis
+  EXPECT_NEAR(gain_from(cardioid, {0, 1, 0}), 0.5, 1e-3);   // side: a + (1 - a) cos 90
+  EXPECT_NEAR(gain_from(cardioid, {-1, 0, 0}), 0.0, 1e-3);  // behind: the null
   const double c60 = std::cos(std::numbers::pi / 3);
-  EXPECT_NEAR(gain_from(cardioid, {-c60, std::sin(std::numbers::pi / 3), 0}), 0.5 - 0.5 * c60, 1e-3);
+  EXPECT_NEAR(gain_from(cardioid, {-c60, std::sin(std::numbers::pi / 3), 0}), 0.5 - 0.5 * c60,
+              1e-3);
   const Directivity super = Directivity::supercardioid();
   EXPECT_NEAR(gain_from(super, {-1, 0, 0}), 0.37 - 0.63, 1e-3);  // rear lobe, inverted
   EXPECT_NEAR(gain_from(Directivity::omni(), {-1, 0, 0}), 1.0, 1e-3);
@@ -123,7 +127,8 @@ TEST(RoomAcoustics, AFarSourceGivesTheGeometricTdoaThroughGccPhat) {
   std::vector<float> interleaved(n * pepper.size());
   for (std::size_t m = 0; m < pepper.size(); ++m) {
     Microphone mic = pepper.microphone(m);
-    mic.position = {centre.x + mic.position.x, centre.y + mic.position.y, centre.z + mic.position.z};
+    mic.position = {centre.x + mic.position.x, centre.y + mic.position.y,
+                    centre.z + mic.position.z};
     const auto h = image_source_rir(room, source, mic, Directivity::omni(), options);
     const std::vector<float> wet = fft_convolve(noise, h);
     for (std::size_t t = 0; t < n; ++t) {
@@ -133,15 +138,14 @@ TEST(RoomAcoustics, AFarSourceGivesTheGeometricTdoaThroughGccPhat) {
   const FeatureConfig config;
   FeatureExtractor extractor(pepper, config, FeatureKind::gcc_phat);
   std::vector<float> gcc(extractor.output_size());
-  extractor.compute(std::span<const float>(interleaved).subspan(4096 * pepper.size(),
-                                                                 config.window * pepper.size()),
+  extractor.compute(std::span<const float>(interleaved)
+                        .subspan(4096 * pepper.size(), config.window * pepper.size()),
                     gcc);
   for (std::size_t p = 0; p < pepper.pairs().size(); ++p) {
     const double tdoa = pepper.far_field_tdoa(pepper.pairs()[p], toward, kC) * kFs;
     const std::size_t lag =
         testing::argmax(gcc.data() + p * config.delay_count(), config.delay_count());
-    EXPECT_NEAR(static_cast<double>(lag) - config.max_delay, tdoa, 1.0)
-        << "pair " << p;
+    EXPECT_NEAR(static_cast<double>(lag) - config.max_delay, tdoa, 1.0) << "pair " << p;
   }
 }
 
@@ -172,9 +176,9 @@ TEST(RoomAcoustics, RefusesImpossibleGeometry) {
   room.absorption.fill(0.3);
   const Microphone mic{{1, 1, 1}, std::nullopt};
   EXPECT_THROW(image_source_rir(room, {6, 1, 1}, mic, Directivity::omni()), std::invalid_argument);
-  EXPECT_THROW(image_source_rir(room, {1, 2, 1}, Microphone{{1, 1, 3.5}, std::nullopt},
-                                Directivity::omni()),
-               std::invalid_argument);
+  EXPECT_THROW(
+      image_source_rir(room, {1, 2, 1}, Microphone{{1, 1, 3.5}, std::nullopt}, Directivity::omni()),
+      std::invalid_argument);
   EXPECT_THROW(sabine_absorption({5, 0, 3}, 0.5), std::invalid_argument);
   EXPECT_THROW(sabine_absorption({5, 4, 3}, 0), std::invalid_argument);
   EXPECT_THROW(sabine_absorption({5, 4, 3}, 0.05), std::invalid_argument);  // would need a > 1

@@ -27,7 +27,8 @@ Room anechoic(Vec3 size) {
 TEST(Scene, APlacedArraySeesDirectionsInItsOwnFrame) {
   const PlacedArray placed(ArrayGeometry::pepper(), {3.0, 2.5, 1.2}, 70.0 * kDeg);
   const Vec3 in_array_frame{1.5 * std::cos(10 * kDeg) * std::cos(30 * kDeg),
-                            1.5 * std::cos(10 * kDeg) * std::sin(30 * kDeg), 1.5 * std::sin(10 * kDeg)};
+                            1.5 * std::cos(10 * kDeg) * std::sin(30 * kDeg),
+                            1.5 * std::sin(10 * kDeg)};
   const Vec3 room_point = placed.to_room(in_array_frame);
   // Turned by 70 degrees, the source is at 100 degrees in the room.
   EXPECT_NEAR(std::atan2(room_point.y - 2.5, room_point.x - 3.0) / kDeg, 100.0, 1e-9);
@@ -48,15 +49,18 @@ TEST(Scene, ATurnedArrayMeasuresTheTdoaOfItsOwnFrame) {
   RirOptions options;
   options.length = 4096;
   const std::vector<float> dry = testing::white_noise(20000, 5);
-  const std::vector<float> wet =
-      render_in_room(anechoic({40, 40, 20}), placed, Directivity::omni(), source, dry, 0, 20000, options);
+  const std::vector<float> wet = render_in_room(anechoic({40, 40, 20}), placed, Directivity::omni(),
+                                                source, dry, 0, 20000, options);
   const FeatureConfig config;
   FeatureExtractor extractor(pepper, config, FeatureKind::gcc_phat);
   std::vector<float> gcc(extractor.output_size());
-  extractor.compute(std::span<const float>(wet).subspan(8000 * pepper.size(), config.window * pepper.size()), gcc);
+  extractor.compute(
+      std::span<const float>(wet).subspan(8000 * pepper.size(), config.window * pepper.size()),
+      gcc);
   for (std::size_t p = 0; p < pepper.pairs().size(); ++p) {
     const double tdoa = pepper.far_field_tdoa(pepper.pairs()[p], toward, 343.0) * kFs;
-    const std::size_t lag = testing::argmax(gcc.data() + p * config.delay_count(), config.delay_count());
+    const std::size_t lag =
+        testing::argmax(gcc.data() + p * config.delay_count(), config.delay_count());
     EXPECT_NEAR(static_cast<double>(lag) - config.max_delay, tdoa, 1.0) << "pair " << p;
   }
 }
@@ -125,7 +129,8 @@ TEST(Scene, DiffuseNoiseHasTheSphericalCoherence) {
       std::complex<double> a = 0, c = 0;
       for (std::size_t t = 0; t < block; ++t) {
         const double tt = static_cast<double>(t);
-        const double w = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * tt / static_cast<double>(block));
+        const double w =
+            0.5 - 0.5 * std::cos(2 * std::numbers::pi * tt / static_cast<double>(block));
         const auto e = std::polar(w, -2 * std::numbers::pi * hz * tt / kFs);
         a += static_cast<double>(x[(b + t) * 2]) * e;
         c += static_cast<double>(x[(b + t) * 2 + 1]) * e;

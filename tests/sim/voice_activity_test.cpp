@@ -1,5 +1,5 @@
 // The energy detector on hand-made signals, and the per-frame ground truth's
-// half-of-the-frame rule of DESIGN.md.
+// half-of-the-frame rule of docs/DESIGN.md.
 
 #include "earshot/sim/voice_activity.hpp"
 
@@ -16,12 +16,14 @@ TEST(VoiceActivity, FindsBurstsBridgesShortGapsAndDropsClicks) {
   std::vector<float> x(3 * 48000, 0.0f);
   auto burst = [&](double from_s, double to_s, float amplitude) {
     const std::vector<float> noise = testing::white_noise(x.size(), 4, amplitude);
-    for (auto t = static_cast<std::size_t>(from_s * kFs); t < static_cast<std::size_t>(to_s * kFs); ++t) x[t] = noise[t];
+    for (auto t = static_cast<std::size_t>(from_s * kFs); t < static_cast<std::size_t>(to_s * kFs);
+         ++t)
+      x[t] = noise[t];
   };
   burst(0.50, 1.00, 0.3f);
-  burst(1.08, 1.40, 0.3f);   // 80 ms gap: bridged
-  burst(2.00, 2.50, 0.1f);   // quieter but within 35 dB
-  burst(2.80, 2.82, 0.3f);   // a 20 ms click: dropped
+  burst(1.08, 1.40, 0.3f);  // 80 ms gap: bridged
+  burst(2.00, 2.50, 0.1f);  // quieter but within 35 dB
+  burst(2.80, 2.82, 0.3f);  // a 20 ms click: dropped
   const auto active = voice_activity(x, kFs);
   ASSERT_EQ(active.size(), 2u);
   EXPECT_NEAR(static_cast<double>(active[0].start) / kFs, 0.50, 0.011);

@@ -8,9 +8,9 @@
 #include <cctype>
 #include <cmath>
 #include <complex>
-#include <numbers>
 #include <cstdlib>
 #include <fstream>
+#include <numbers>
 #include <stdexcept>
 
 namespace earshot::testing {

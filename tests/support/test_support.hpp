@@ -60,8 +60,8 @@ std::vector<float> white_noise(std::size_t n, std::uint32_t seed, float amplitud
 // band_parity 0 or 1 only alternate 250 Hz bands carry energy (0: even, 1: odd), which
 // makes two sources uncorrelated and disjoint in frequency, as speech nearly is.
 std::vector<float> plane_wave(const ArrayGeometry& array, const Vec3& toward_source,
-                              std::uint32_t seed, std::size_t samples = 8192,
-                              int band_parity = -1, float amplitude = 1e-3f);
+                              std::uint32_t seed, std::size_t samples = 8192, int band_parity = -1,
+                              float amplitude = 1e-3f);
 
 // Largest |a - b| over a frame, relative to the largest |b| of that frame.
 struct FrameComparison {

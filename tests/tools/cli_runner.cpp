@@ -18,13 +18,13 @@ std::string slurp(const std::filesystem::path& path) {
   return text.str();
 }
 
-CliRun run_program(const std::string& binary, const std::string& arguments,
-                   const TempDir& scratch, const std::string& environment) {
+CliRun run_program(const std::string& binary, const std::string& arguments, const TempDir& scratch,
+                   const std::string& environment) {
   std::string command = environment.empty() ? "" : "env " + environment + " ";
   command += EARSHOT_EMULATOR;
   command += std::string(command.empty() || command.back() == ' ' ? "" : " ") + binary + " " +
-             arguments + " >" +
-             (scratch / "stdout").string() + " 2>" + (scratch / "stderr").string() + " </dev/null";
+             arguments + " >" + (scratch / "stdout").string() + " 2>" +
+             (scratch / "stderr").string() + " </dev/null";
   const int status = std::system(command.c_str());
   CliRun run;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -19,8 +19,8 @@ struct CliRun {
 
 // `arguments` are appended to the command line as they are (shell words);
 // `environment` ("NAME=value ...") is put before it.
-CliRun run_program(const std::string& binary, const std::string& arguments,
-                   const TempDir& scratch, const std::string& environment = "");
+CliRun run_program(const std::string& binary, const std::string& arguments, const TempDir& scratch,
+                   const std::string& environment = "");
 // The earshot command line.
 CliRun run_cli(const std::string& arguments, const TempDir& scratch);
 
@@ -31,8 +31,8 @@ std::string slurp(const std::filesystem::path& path);
 // when destroyed.
 class BackgroundProgram {
  public:
-  BackgroundProgram(const std::string& binary, const std::string& arguments,
-                    const TempDir& scratch, const std::string& name);
+  BackgroundProgram(const std::string& binary, const std::string& arguments, const TempDir& scratch,
+                    const std::string& name);
   ~BackgroundProgram();
   BackgroundProgram(const BackgroundProgram&) = delete;
   BackgroundProgram& operator=(const BackgroundProgram&) = delete;

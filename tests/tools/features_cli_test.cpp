@@ -24,10 +24,10 @@ TEST(FeaturesCli, ReproducesTheReferenceFeatures) {
   testing::TempDir dir;
   for (const std::string kind : {"gccfb", "gcc"}) {
     const auto out = dir / ("f_" + kind + ".npy");
-    const CliRun run = run_cli("features --kind " + kind + " " +
-                                testing::test_data("ref_two_speakers.wav").string() + " --out " +
-                                out.string(),
-                            dir);
+    const CliRun run =
+        run_cli("features --kind " + kind + " " +
+                    testing::test_data("ref_two_speakers.wav").string() + " --out " + out.string(),
+                dir);
     ASSERT_EQ(run.exit_code, 0) << run.err;
     EXPECT_THAT(run.out, HasSubstr("ref_two_speakers.wav: 4 channels, 48000 Hz, 3.000 s"));
     const io::NpyArray ours = io::read_npy(out);
@@ -35,20 +35,19 @@ TEST(FeaturesCli, ReproducesTheReferenceFeatures) {
         io::read_npy(testing::test_data("ref_two_speakers_" + kind + ".npy"));
     ASSERT_EQ(ours.shape, reference.shape);
     const std::size_t per_frame = ours.values.size() / ours.shape[0];
-    EXPECT_LE(testing::compare_frames(ours.values, reference.values, per_frame)
-                  .worst_relative_error,
-              1e-4);
+    EXPECT_LE(
+        testing::compare_frames(ours.values, reference.values, per_frame).worst_relative_error,
+        1e-4);
   }
 }
 
 TEST(FeaturesCli, CustomArrayFile) {
   testing::TempDir dir;
   const auto out = dir / "f.npy";
-  const CliRun run = run_cli("features --kind gcc --array " +
-                              testing::source_tree("data/arrays/pepper.toml").string() + " " +
-                              testing::test_data("ref_one_speaker.wav").string() + " -o " +
-                              out.string(),
-                          dir);
+  const CliRun run = run_cli(
+      "features --kind gcc --array " + testing::source_tree("data/arrays/pepper.toml").string() +
+          " " + testing::test_data("ref_one_speaker.wav").string() + " -o " + out.string(),
+      dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(io::read_npy(out).shape, (std::vector<std::size_t>{34, 6, 51}));
 }

@@ -16,8 +16,8 @@
 namespace earshot {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::CliRun;
+using ::testing::HasSubstr;
 using testing::run_cli;
 
 struct Row {
@@ -123,23 +123,24 @@ void write_hand_made(const testing::TempDir& dir) {
   write_text(dir / "gt.csv", testing::kHandMadeTruthCsv);
   write_text(dir / "method_one.csv", testing::kHandMadePredictionsCsv);
   write_text(dir / "perfect.csv",
-        "clip,frame,azimuth_deg,score\na,0,10,0.9\nb,0,-170,0.9\nb,0,50,0.8\nc,0,30,0.7\n"
-        "e,0,0,0.9\ne,0,90,0.9\n");
+             "clip,frame,azimuth_deg,score\na,0,10,0.9\nb,0,-170,0.9\nb,0,50,0.8\nc,0,30,0.7\n"
+             "e,0,0,0.9\ne,0,90,0.9\n");
 }
 
 TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
   testing::TempDir dir;
   write_hand_made(dir);
   const auto plot = dir / "pr.svg";
-  const CliRun run = run_cli("eval --gt " + (dir / "gt.csv").string() + " " +
-                                 (dir / "method_one.csv").string() + " " +
-                                 (dir / "perfect.csv").string() + " --plot " + plot.string(),
-                             dir);
+  const CliRun run =
+      run_cli("eval --gt " + (dir / "gt.csv").string() + " " + (dir / "method_one.csv").string() +
+                  " " + (dir / "perfect.csv").string() + " --plot " + plot.string(),
+              dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   // method_one: overall MAE 470/6 = 78.33, ACC 2/6; N=1 135.00 0.000; N=2 50.00 0.500;
   // AP 37/180 = 0.206, best F1 0.500 at precision 0.5, recall 0.5, threshold 0.6.
   EXPECT_THAT(run.out, HasSubstr("method_one          78.33 0.333   135.00 0.000    50.00 0.500"));
-  EXPECT_THAT(run.out, HasSubstr("method_one         0.206   0.500      0.500      0.500     0.6000"));
+  EXPECT_THAT(run.out,
+              HasSubstr("method_one         0.206   0.500      0.500      0.500     0.6000"));
   EXPECT_THAT(run.out, HasSubstr("perfect              0.00 1.000     0.00 1.000     0.00 1.000"));
   EXPECT_THAT(run.out, HasSubstr("perfect            1.000   1.000      1.000      1.000"));
   EXPECT_THAT(run.out, HasSubstr("5 clips, 5 frames (N=0: 1, N=1: 2, N>=2: 2), 6 sources"));

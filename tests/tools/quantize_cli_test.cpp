@@ -60,9 +60,10 @@ TEST(QuantizeCli, CalibrationPathsWithQuotesAndBackslashesKeepTheMetadataValid) 
   // the emulated builds stay quick.
   std::string calibration;
   for (int i = 0; i < 40; ++i) calibration += " '" + odd.string() + "'";
-  const CliRun quantize = run_cli("quantize " + testing::source_tree("models/mlp-gcc.eshm").string() +
-                                      " --calibration" + calibration + " --max-frames 20 --out " + out,
-                                  dir);
+  const CliRun quantize =
+      run_cli("quantize " + testing::source_tree("models/mlp-gcc.eshm").string() +
+                  " --calibration" + calibration + " --max-frames 20 --out " + out,
+              dir);
   ASSERT_EQ(quantize.exit_code, 0) << quantize.err;
   const CliRun described = run_cli("model " + out, dir);
   ASSERT_EQ(described.exit_code, 0) << described.err;

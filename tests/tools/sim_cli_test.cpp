@@ -15,23 +15,27 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string tiny_spec(int seed, const std::string& extra_sources = "",
-                      const std::string& room = "size_min = [3.5, 3.5, 2.6]\nsize_max = [4.5, 4.0, 3.0]\n") {
+std::string tiny_spec(
+    int seed, const std::string& extra_sources = "",
+    const std::string& room = "size_min = [3.5, 3.5, 2.6]\nsize_max = [4.5, 4.0, 3.0]\n") {
   return "[dataset]\nname = \"tiny\"\nseed = " + std::to_string(seed) +
          "\nclips = 3\nclip_seconds = [1.5, 2.0]\n"
-         "[room]\n" + room + "rt60 = [0.15, 0.25]\n"
+         "[room]\n" +
+         room +
+         "rt60 = [0.15, 0.25]\n"
          "[array]\nheight = [1.1, 1.3]\nwall_margin = 0.6\n"
-         "[sources]\ncount_weights = [0, 1, 2]\nspeech_dir = \"" + std::string(EARSHOT_SOURCE_DIR) +
+         "[sources]\ncount_weights = [0, 1, 2]\nspeech_dir = \"" +
+         std::string(EARSHOT_SOURCE_DIR) +
          "/../shared/speech\"\nspeech_files = [\"librispeech_1553_140047-0000.flac\", "
          "\"vctk_p287_004.flac\"]\nsynthetic_fraction = 0.5\nvoices = [\"en-us\", \"fr\"]\n"
-         "texts = [\"Hello robot, where am I?\", \"Bonjour tout le monde.\"]\n" + extra_sources +
-         "[noise]\nsnr_db = [5.0, 15.0]\n";
+         "texts = [\"Hello robot, where am I?\", \"Bonjour tout le monde.\"]\n" +
+         extra_sources + "[noise]\nsnr_db = [5.0, 15.0]\n";
 }
 
 // Generating data is a workstation job, and 70 times slower under qemu (a 3-clip set
 // takes 150 s): the end-to-end runs are host-only; the simulator's computation is
 // tested under emulation by the core suites (room acoustics, scene, voice activity).
-#define SKIP_UNDER_EMULATION()                                                        \
+#define SKIP_UNDER_EMULATION() \
   if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "host tool: too slow emulated"
 
 std::string slurp_binary(const std::filesystem::path& p) {
@@ -53,15 +57,17 @@ TEST(SimCli, SameSeedSameBytesOnAnyNumberOfThreadsAndAnotherSeedDiffers) {
   testing::TempDir dir;
   testing::write_text(dir / "a.toml", tiny_spec(5));
   testing::write_text(dir / "b.toml", tiny_spec(6));
-  const auto one = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
-                                        (dir / "one").string() + " --jobs 1", dir);
+  const auto one = testing::run_cli(
+      "sim --spec " + (dir / "a.toml").string() + " --out " + (dir / "one").string() + " --jobs 1",
+      dir);
   ASSERT_EQ(one.exit_code, 0) << one.err;
   EXPECT_THAT(one.out, HasSubstr("tiny: 3 clips"));
-  const auto two = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
-                                        (dir / "two").string() + " --jobs 2", dir);
+  const auto two = testing::run_cli(
+      "sim --spec " + (dir / "a.toml").string() + " --out " + (dir / "two").string() + " --jobs 2",
+      dir);
   ASSERT_EQ(two.exit_code, 0) << two.err;
-  const auto other = testing::run_cli("sim --spec " + (dir / "b.toml").string() + " --out " +
-                                          (dir / "other").string(), dir);
+  const auto other = testing::run_cli(
+      "sim --spec " + (dir / "b.toml").string() + " --out " + (dir / "other").string(), dir);
   ASSERT_EQ(other.exit_code, 0) << other.err;
   for (const std::string f : {"sources.csv", "frames.csv", "clips.csv", "audio/tiny_00000.wav",
                               "audio/tiny_00001.wav", "audio/tiny_00002.wav"}) {
@@ -72,8 +78,8 @@ TEST(SimCli, SameSeedSameBytesOnAnyNumberOfThreadsAndAnotherSeedDiffers) {
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "one" / ".scratch"));
   // An existing data set is not overwritten without --force.
-  const auto again = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
-                                          (dir / "one").string(), dir);
+  const auto again = testing::run_cli(
+      "sim --spec " + (dir / "a.toml").string() + " --out " + (dir / "one").string(), dir);
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_THAT(again.err, HasSubstr("already holds a data set"));
 }
@@ -82,12 +88,13 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
   SKIP_UNDER_EMULATION();
   testing::TempDir dir;
   testing::write_text(dir / "a.toml", tiny_spec(11));
-  const auto run = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
-                                        (dir / "set").string(), dir);
+  const auto run = testing::run_cli(
+      "sim --spec " + (dir / "a.toml").string() + " --out " + (dir / "set").string(), dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto sources = lines_of(testing::slurp(dir / "set" / "sources.csv"));
   ASSERT_GE(sources.size(), 4u);  // header + 1 or 2 sources in each of 3 clips
-  EXPECT_EQ(sources[0], "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal");
+  EXPECT_EQ(sources[0],
+            "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal");
   for (std::size_t k = 1; k < sources.size(); ++k) {
     std::istringstream row(sources[k]);
     std::string clip, id, az, el, dist;
@@ -119,7 +126,8 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
     for (std::string a; std::getline(list, a, ';');) {
       const bool known = std::any_of(sources.begin() + 1, sources.end(), [&](const std::string& s) {
         return s.rfind(clip + ",", 0) == 0 &&
-               std::abs(std::stod(s.substr(s.find(',', clip.size() + 1) + 1)) - std::stod(a)) < 0.06;
+               std::abs(std::stod(s.substr(s.find(',', clip.size() + 1) + 1)) - std::stod(a)) <
+                   0.06;
       });
       EXPECT_TRUE(known) << frames[k];
     }
@@ -143,15 +151,17 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
   const std::vector<Case> cases = {
       {tiny_spec(1, "loudness = 3\n"), "key 'sources.loudness': unknown key"},
       {tiny_spec(1, "distance = [2.5, 3.0]\n"), "key 'sources.distance'"},
-      {tiny_spec(1, "", "size_min = [3.5, 3.5, 1.0]\nsize_max = [4.5, 4.0, 3.0]\n"), "key 'array.height'"},
-      {tiny_spec(1, "elevation = [30.0, 10.0]\n"), "key 'sources.elevation': min is larger than max"},
+      {tiny_spec(1, "", "size_min = [3.5, 3.5, 1.0]\nsize_max = [4.5, 4.0, 3.0]\n"),
+       "key 'array.height'"},
+      {tiny_spec(1, "elevation = [30.0, 10.0]\n"),
+       "key 'sources.elevation': min is larger than max"},
       {tiny_spec(1).replace(tiny_spec(1).find("vctk_p287_004.flac"), 18, "no_such_file.flac"),
        "key 'sources.speech_files': 'no_such_file.flac' is not in"},
   };
   for (const Case& c : cases) {
     testing::write_text(dir / "bad.toml", c.spec);
-    const auto run = testing::run_cli("sim --spec " + (dir / "bad.toml").string() + " --out " +
-                                          (dir / "out").string(), dir);
+    const auto run = testing::run_cli(
+        "sim --spec " + (dir / "bad.toml").string() + " --out " + (dir / "out").string(), dir);
     EXPECT_EQ(run.exit_code, 1) << c.message;
     EXPECT_THAT(run.err, HasSubstr(c.message));
     EXPECT_THAT(run.err, HasSubstr("bad.toml"));

@@ -2,7 +2,7 @@
 
 The features are computed by `earshot features`, the C++ code that runs on the robot, one
 clip at a time; this module only gathers its .npy output into one array per split and builds
-the likelihood-coded targets of DESIGN.md from the set's frames.csv.
+the likelihood-coded targets of docs/DESIGN.md from the set's frames.csv.
 """
 
 import concurrent.futures
@@ -47,7 +47,7 @@ def read_frames_csv(path):
 
 
 def encode_likelihood(azimuths_deg, bins=AZIMUTH_BINS, sigma_deg=SIGMA_DEG):
-    """DESIGN.md's coding: max over sources of exp(-d^2 / sigma^2), d wrapped on the circle."""
+    """docs/DESIGN.md's coding: max over sources of exp(-d^2 / sigma^2), d wrapped on the circle."""
     out = np.zeros(bins, dtype=np.float32)
     grid = np.arange(bins) * (360.0 / bins)
     for a in azimuths_deg:

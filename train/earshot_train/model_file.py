@@ -19,7 +19,7 @@ MAGIC = b"EARSHOTM"
 FORMAT_VERSION = 1
 TYPE_FLOAT32 = 1
 
-# DESIGN.md's feature settings: the C++ reader refuses a model whose settings differ from
+# docs/DESIGN.md's feature settings: the C++ reader refuses a model whose settings differ from
 # the ones it computes.
 FEATURES = {"sample_rate_hz": 48000, "window": 8192, "hop": 4096, "max_delay": 25,
             "mel_bands": 40, "mel_min_hz": 100.0, "mel_max_hz": 8000.0}

@@ -8,7 +8,6 @@
 //   void load_complex(const float* interleaved, F& re, F& im) (kLanes complex values);
 //   kChunksPerPass: delay chunks of kLanes accumulated per pass over a band's bins.
 
-
 #include <cstddef>
 
 #include "earshot/core/feature_kernels.hpp"

@@ -13,7 +13,7 @@
 namespace earshot {
 
 // Defined in <family>_kernels_<isa>.cpp when that file is part of the build.
-#define EARSHOT_DECLARE_KERNELS(isa)           \
+#define EARSHOT_DECLARE_KERNELS(isa)             \
   const FeatureKernels& isa##_feature_kernels(); \
   const Int8Kernels& isa##_int8_kernels();       \
   const FloatKernels& isa##_float_kernels();
@@ -26,10 +26,10 @@ const Int8Kernels& neon_dotprod_int8_kernels();
 
 const KernelSet* kernel_set(Isa isa) {
   // Function-local statics: built on first use, after every family's own statics.
-#define EARSHOT_KERNEL_ROW(features, int8, floats)                   \
-  {                                                                \
-    static const KernelSet set{&features(), &int8(), &floats()};   \
-    return &set;                                                   \
+#define EARSHOT_KERNEL_ROW(features, int8, floats)               \
+  {                                                              \
+    static const KernelSet set{&features(), &int8(), &floats()}; \
+    return &set;                                                 \
   }
   switch (isa) {
     case Isa::scalar:
@@ -39,22 +39,19 @@ const KernelSet* kernel_set(Isa isa) {
       EARSHOT_KERNEL_ROW(sse41_feature_kernels, sse41_int8_kernels, sse41_float_kernels)
 #endif
 #ifdef EARSHOT_KERNELS_AVX2
-    case Isa::avx2:
-      EARSHOT_KERNEL_ROW(avx2_feature_kernels, avx2_int8_kernels, avx2_float_kernels)
+    case Isa::avx2: EARSHOT_KERNEL_ROW(avx2_feature_kernels, avx2_int8_kernels, avx2_float_kernels)
 #endif
 #ifdef EARSHOT_KERNELS_AVX512
     case Isa::avx512:
       EARSHOT_KERNEL_ROW(avx512_feature_kernels, avx512_int8_kernels, avx512_float_kernels)
 #endif
 #ifdef EARSHOT_KERNELS_NEON
-    case Isa::neon:
-      EARSHOT_KERNEL_ROW(neon_feature_kernels, neon_int8_kernels, neon_float_kernels)
+    case Isa::neon: EARSHOT_KERNEL_ROW(neon_feature_kernels, neon_int8_kernels, neon_float_kernels)
     // sdot changes the int8 GEMM only: the other families are neon's.
     case Isa::neon_dotprod:
       EARSHOT_KERNEL_ROW(neon_feature_kernels, neon_dotprod_int8_kernels, neon_float_kernels)
 #endif
-    default:
-      return nullptr;
+    default: return nullptr;
   }
 #undef EARSHOT_KERNEL_ROW
 }

@@ -1,5 +1,5 @@
 #pragma once
-// Microphone array geometry in the array frame of DESIGN.md (REP 103: x forward,
+// Microphone array geometry in the array frame of docs/DESIGN.md (REP 103: x forward,
 // y left, z up, metres) and the pair/TDOA conventions shared by every feature.
 
 #include <array>
@@ -37,7 +37,7 @@ class ArrayGeometry {
   // coordinates, coincident microphones or a look vector that is not unit length.
   ArrayGeometry(std::string name, std::vector<Microphone> microphones);
 
-  // The Pepper head array of DESIGN.md (ODAS's positions, looking forward).
+  // The Pepper head array of docs/DESIGN.md (ODAS's positions, looking forward).
   static ArrayGeometry pepper();
 
   const std::string& name() const { return name_; }

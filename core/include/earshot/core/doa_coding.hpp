@@ -1,5 +1,5 @@
 #pragma once
-// The paper's likelihood coding of source azimuths on a circular grid (DESIGN.md):
+// The paper's likelihood coding of source azimuths on a circular grid (docs/DESIGN.md):
 // encoding true azimuths into the network target, and decoding a network output (or
 // any per-azimuth score) into predictions, best first. No allocation.
 

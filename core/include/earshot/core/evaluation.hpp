@@ -1,5 +1,5 @@
 #pragma once
-// The paper's evaluation protocol (DESIGN.md): MAE and ACC with a known number of
+// The paper's evaluation protocol (docs/DESIGN.md): MAE and ACC with a known number of
 // sources, and the precision/recall curve over the threshold with an unknown number.
 
 #include <cstddef>
@@ -22,7 +22,7 @@ struct EvaluatedFrame {
 struct KnownCountScore {
   std::size_t frames = 0;
   std::size_t sources = 0;
-  double mae_deg = 0.0;  // mean error over true sources
+  double mae_deg = 0.0;   // mean error over true sources
   double accuracy = 0.0;  // fraction of true sources with error < E_a
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// The audio and feature settings of DESIGN.md. A model is trained for one of these
+// The audio and feature settings of docs/DESIGN.md. A model is trained for one of these
 // (and one array), so they are data, checked once, not constants scattered around.
 
 #include <cstddef>

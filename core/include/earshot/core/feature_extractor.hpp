@@ -1,6 +1,6 @@
 #pragma once
 // One frame of audio in, one feature tensor out: GCC-PHAT [pair][delay] or GCCFB
-// [pair][band][delay] (DESIGN.md). All buffers are made at construction; compute()
+// [pair][band][delay] (docs/DESIGN.md). All buffers are made at construction; compute()
 // does not allocate.
 
 #include <cstddef>

@@ -27,9 +27,9 @@
 namespace earshot {
 
 struct FrameResult {
-  std::uint64_t frame_index = 0;       // frame k covers samples [k*hop, k*hop + window)
+  std::uint64_t frame_index = 0;        // frame k covers samples [k*hop, k*hop + window)
   std::uint64_t last_sample_index = 0;  // the frame's time is its last sample's
-  std::size_t count = 0;               // predictions[0..count), best first
+  std::size_t count = 0;                // predictions[0..count), best first
   std::array<Prediction, 10> predictions{};
   std::array<float, kAzimuthBins> likelihood{};
 };
@@ -77,10 +77,10 @@ class FramePipeline {
   std::size_t channels_;
   FeatureConfig framing_;
   DecodeOptions decode_;
-  std::vector<float> window_;      // window * channels, oldest frame first
-  std::size_t filled_ = 0;         // frames in window_
-  std::uint64_t window_end_ = 0;   // stream index one past window_'s last filled frame
-  std::uint64_t next_frame_ = 0;   // where the next chunk must start to continue the stream
+  std::vector<float> window_;     // window * channels, oldest frame first
+  std::size_t filled_ = 0;        // frames in window_
+  std::uint64_t window_end_ = 0;  // stream index one past window_'s last filled frame
+  std::uint64_t next_frame_ = 0;  // where the next chunk must start to continue the stream
   bool started_ = false;
   std::uint64_t restarts_ = 0;
 };

@@ -1,5 +1,5 @@
 #pragma once
-// Frame k covers samples [k * hop, k * hop + window) (DESIGN.md); a frame's time is
+// Frame k covers samples [k * hop, k * hop + window) (docs/DESIGN.md); a frame's time is
 // the time of its last sample.
 
 #include <cstddef>

@@ -1,5 +1,5 @@
 #pragma once
-// Triangular mel filters over FFT bins, each normalized to sum 1 (DESIGN.md), stored
+// Triangular mel filters over FFT bins, each normalized to sum 1 (docs/DESIGN.md), stored
 // sparsely: a filter only touches the bins under its triangle.
 
 #include <cstddef>
@@ -9,12 +9,12 @@
 
 namespace earshot {
 
-double hz_to_mel(double hz);   // 1125 ln(1 + f/700)
+double hz_to_mel(double hz);  // 1125 ln(1 + f/700)
 double mel_to_hz(double mel);
 
 struct MelBand {
-  std::size_t first_bin = 0;     // first bin with a non-zero weight
-  std::size_t bin_count = 0;     // consecutive bins from first_bin
+  std::size_t first_bin = 0;      // first bin with a non-zero weight
+  std::size_t bin_count = 0;      // consecutive bins from first_bin
   std::size_t weight_offset = 0;  // index of first_bin's weight in MelFilterbank::weights()
 };
 

@@ -24,8 +24,8 @@ enum class TensorType : std::uint32_t { float32 = 1, int8 = 2 };
 struct Tensor {
   std::vector<std::size_t> shape;
   TensorType type = TensorType::float32;
-  std::vector<float> values;        // row-major, float32 tensors
-  std::vector<std::int8_t> int8s;   // row-major, int8 tensors
+  std::vector<float> values;       // row-major, float32 tensors
+  std::vector<std::int8_t> int8s;  // row-major, int8 tensors
 };
 using TensorMap = std::map<std::string, Tensor>;
 
@@ -68,8 +68,7 @@ const std::vector<std::string>& weight_layer_names(NetworkArchitecture architect
 
 // Checks every tensor's presence and shape against the architecture and the feature
 // layout; throws std::invalid_argument naming the tensor, its shape and the expected one.
-std::unique_ptr<Network> make_network(NetworkArchitecture architecture,
-                                      const TensorMap& tensors,
+std::unique_ptr<Network> make_network(NetworkArchitecture architecture, const TensorMap& tensors,
                                       const FeatureConfig& features = {},
                                       const FloatKernels& kernels = float_kernels(default_isa()));
 

@@ -15,8 +15,7 @@ class StreamClock {
   // window: how many (index, time) observations the fit uses; max_drift: how far the
   // fitted rate may stray from the nominal one (relative), so a burst of bad stamps
   // (or a device without meaningful timestamps) cannot bend the line.
-  explicit StreamClock(double nominal_rate_hz, std::size_t window = 256,
-                       double max_drift = 1e-3);
+  explicit StreamClock(double nominal_rate_hz, std::size_t window = 256, double max_drift = 1e-3);
 
   // Adds the observation that frame `index` was captured at `time_ns`, and returns
   // the fitted time of that frame.

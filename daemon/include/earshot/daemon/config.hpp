@@ -21,16 +21,16 @@ namespace earshot::daemon {
 
 struct DaemonConfig {
   // [capture]
-  std::string device = "default";  // ALSA PCM name
+  std::string device = "default";                 // ALSA PCM name
   std::optional<io::SampleFormat> sample_format;  // none: auto (S16_LE if offered, else S32_LE)
-  int period_frames = 1024;        // frames per read; must divide the 4096-sample hop
-  int buffer_periods = 8;          // ALSA buffer, in periods
-  int ring_hops = 8;               // capacity of the capture ring, in hops (power of two)
+  int period_frames = 1024;  // frames per read; must divide the 4096-sample hop
+  int buffer_periods = 8;    // ALSA buffer, in periods
+  int ring_hops = 8;         // capacity of the capture ring, in hops (power of two)
   // [localization]
   std::string array = "pepper";
   std::string method = "tsnn";  // the shipped TSNN-GCCFB (docs/ACCURACY.md)
-  std::string model;   // network model file; empty = the shipped one (networks only)
-  std::string noise;   // noise-only recording for gevd-music
+  std::string model;            // network model file; empty = the shipped one (networks only)
+  std::string noise;            // noise-only recording for gevd-music
   Precision precision = Precision::int8;  // networks: int8 (quantized) or float (reference)
   std::optional<Isa> isa;  // SIMD kernels; none: auto (kernels(): the best, or $EARSHOT_ISA)
   // docs/DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).

@@ -37,9 +37,9 @@ namespace earshot::daemon {
 struct RunOptions {
   std::string replay;  // an audio file to replay; empty: live capture
   io::ReplayPace pace = io::ReplayPace::realtime;
-  bool jsonl = true;                  // detections as JSON lines on stdout
-  double wait_for_subscriber_s = 0;   // replay: wait this long for a DDS subscriber first
-  int test_frame_delay_us = 0;        // test hooks (see WorkerOptions)
+  bool jsonl = true;                 // detections as JSON lines on stdout
+  double wait_for_subscriber_s = 0;  // replay: wait this long for a DDS subscriber first
+  int test_frame_delay_us = 0;       // test hooks (see WorkerOptions)
   std::uint64_t test_extra_work = 0;
 };
 

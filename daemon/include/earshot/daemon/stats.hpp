@@ -12,9 +12,9 @@ namespace earshot::daemon {
 struct Stats {
   std::uint64_t frames = 0;
   std::uint64_t hops_dropped = 0;
-  std::uint64_t chunks_dropped = 0;  // the capture ring was full
-  std::uint64_t xruns = 0;           // overruns and suspends of the device
-  std::uint64_t lost_frames = 0;     // audio the device lost (estimated from its clock)
+  std::uint64_t chunks_dropped = 0;        // the capture ring was full
+  std::uint64_t xruns = 0;                 // overruns and suspends of the device
+  std::uint64_t lost_frames = 0;           // audio the device lost (estimated from its clock)
   std::uint64_t frames_not_published = 0;  // the publish queue was full
   std::uint64_t max_backlog_frames = 0;
   double latency_p50_ms = 0;  // processing time per frame
@@ -29,8 +29,7 @@ std::string status_line(const Stats& stats);
 std::string summary_line(const Stats& stats);
 // The status topic's message; `state` is the daemon's (running, stopping, stopped, or
 // the capture's own), `model` what runs ("tsnn /usr/share/... (int8)").
-io::DdsStatus status_message(const Stats& stats, const std::string& state,
-                             const std::string& model, const std::string& frame_id,
-                             double time_s);
+io::DdsStatus status_message(const Stats& stats, const std::string& state, const std::string& model,
+                             const std::string& frame_id, double time_s);
 
 }  // namespace earshot::daemon

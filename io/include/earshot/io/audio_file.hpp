@@ -20,8 +20,8 @@ struct AudioRequirements {
 struct AudioClip {
   int sample_rate_hz = 0;
   int channels = 0;
-  std::size_t frames = 0;             // samples per channel
-  std::vector<float> interleaved;     // frames * channels
+  std::size_t frames = 0;          // samples per channel
+  std::vector<float> interleaved;  // frames * channels
 };
 
 // Reads the whole file. Throws FileError naming the file when it cannot be opened,

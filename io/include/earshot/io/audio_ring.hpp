@@ -1,5 +1,5 @@
 #pragma once
-// The capture ring of DESIGN.md: interleaved samples plus, per chunk written, its
+// The capture ring of docs/DESIGN.md: interleaved samples plus, per chunk written, its
 // stream position and time. Two SPSC rings: samples first, then the chunk's stamp,
 // so a stamp the consumer sees always has its samples in place. A chunk that does not
 // fit is dropped whole and counted; the next stamp's first_frame shows the gap.
@@ -26,8 +26,8 @@ struct ChunkStamp {
 
 class AudioRing {
  public:
-  // capacity_frames: rounded up so that the samples fill a power of two; min_chunk_frames: the smallest chunk a producer
-  // writes (bounds how many stamps can be waiting).
+  // capacity_frames: rounded up so that the samples fill a power of two; min_chunk_frames: the
+  // smallest chunk a producer writes (bounds how many stamps can be waiting).
   AudioRing(std::size_t channels, std::size_t capacity_frames, std::size_t min_chunk_frames);
 
   std::size_t channels() const { return channels_; }
@@ -62,8 +62,8 @@ class AudioRing {
   std::size_t channels_;
   SpscRing<float> samples_;
   SpscRing<ChunkStamp> stamps_;
-  WakeSignal data_;                       // frames written (reader sleeps on it)
-  WakeSignal space_;                      // frames read (writer sleeps on it)
+  WakeSignal data_;                            // frames written (reader sleeps on it)
+  WakeSignal space_;                           // frames read (writer sleeps on it)
   std::atomic<std::size_t> frames_wanted_{1};  // the reader wakes at this many frames
   std::atomic<std::size_t> space_wanted_{0};   // the writer wakes at this much room; 0: not waiting
   bool have_peeked_ = false;

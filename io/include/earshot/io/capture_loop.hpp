@@ -33,10 +33,10 @@ struct CaptureOptions {
 
 struct CaptureStats {
   std::atomic<std::uint64_t> chunks{0};
-  std::atomic<std::uint64_t> frames{0};        // frames read from the device
-  std::atomic<std::uint64_t> xruns{0};         // overruns (-EPIPE)
-  std::atomic<std::uint64_t> suspends{0};      // -ESTRPIPE
-  std::atomic<std::uint64_t> lost_frames{0};   // estimated frames lost to xruns and outages
+  std::atomic<std::uint64_t> frames{0};       // frames read from the device
+  std::atomic<std::uint64_t> xruns{0};        // overruns (-EPIPE)
+  std::atomic<std::uint64_t> suspends{0};     // -ESTRPIPE
+  std::atomic<std::uint64_t> lost_frames{0};  // estimated frames lost to xruns and outages
   std::atomic<std::uint64_t> device_losses{0};
   std::atomic<std::uint64_t> reopen_failures{0};
   std::atomic<int> state{static_cast<int>(CaptureState::running)};

@@ -1,5 +1,5 @@
 #pragma once
-// The CSV files of evaluation (DESIGN.md): per-frame ground truth
+// The CSV files of evaluation (docs/DESIGN.md): per-frame ground truth
 //   clip,frame,n_sources,azimuths_deg        (azimuths separated by ';')
 // and predictions, as `earshot localize` prints them
 //   clip,frame,azimuth_deg,score

@@ -25,9 +25,9 @@ NetworkArchitecture network_of_method(const std::string& name);
 std::string model_file_of(const std::string& method, const std::string& model);
 
 struct MethodOptions {
-  std::string model;        // networks: model file; empty = the shipped one
-  std::string noise;        // baselines: noise-only recording (gevd-music needs it)
-  NetworkOptions network;   // networks: int8 (default) or float, and the ISA
+  std::string model;       // networks: model file; empty = the shipped one
+  std::string noise;       // baselines: noise-only recording (gevd-music needs it)
+  NetworkOptions network;  // networks: int8 (default) or float, and the ISA
 };
 
 // Throws FileError for a bad model or noise file, std::invalid_argument for a bad

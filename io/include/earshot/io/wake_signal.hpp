@@ -21,7 +21,7 @@ class WakeSignal {
   void wait(std::uint32_t seen, std::chrono::nanoseconds timeout);
 
  private:
-  std::atomic<std::uint32_t> word_{0};     // the futex word
+  std::atomic<std::uint32_t> word_{0};      // the futex word
   std::atomic<std::uint32_t> sleepers_{0};  // threads inside wait()
 };
 

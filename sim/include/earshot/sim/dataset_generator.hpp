@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "earshot/core/array_geometry.hpp"
-#include "earshot/sim/voice_activity.hpp"
 #include "earshot/sim/dataset_spec.hpp"
+#include "earshot/sim/voice_activity.hpp"
 
 namespace earshot::sim {
 

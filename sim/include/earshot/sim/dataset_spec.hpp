@@ -28,7 +28,7 @@ struct DatasetSpec {
   Range rt60{0.2, 0.8};
   double absorption_jitter = 0.1;  // relative, drawn per wall
   // [array]
-  std::string geometry = "pepper";  // 'pepper' or a geometry file
+  std::string geometry = "pepper";          // 'pepper' or a geometry file
   std::string directivity = "subcardioid";  // a full cardioid hides rear sources
   Range height{1.1, 1.3};
   double wall_margin = 0.5;  // metres between the array and any wall
@@ -37,9 +37,9 @@ struct DatasetSpec {
   Range distance{0.5, 2.0};
   Range elevation_deg{-39.0, 56.0};
   double min_separation_deg = 20.0;
-  std::filesystem::path speech_dir;           // resolved against the spec's folder
-  std::vector<std::string> speech_files;      // names in speech_dir
-  double synthetic_fraction = 0.3;            // share of sources from espeak-ng
+  std::filesystem::path speech_dir;       // resolved against the spec's folder
+  std::vector<std::string> speech_files;  // names in speech_dir
+  double synthetic_fraction = 0.3;        // share of sources from espeak-ng
   std::vector<std::string> voices{"en-us"};
   Range pitch{35, 65};
   Range speed{140, 180};

@@ -47,9 +47,9 @@ Directivity directivity_from_string(const std::string& name);
 struct RirOptions {
   double sample_rate_hz = 48000.0;
   double speed_of_sound = 343.0;
-  std::size_t length = 0;      // samples; 0: RT60 (Sabine) of the room plus the direct delay
-  int sinc_half_width = 32;    // taps on each side of an image's delay
-  double highpass_hz = 50.0;   // removes the image model's DC (0: none)
+  std::size_t length = 0;     // samples; 0: RT60 (Sabine) of the room plus the direct delay
+  int sinc_half_width = 32;   // taps on each side of an image's delay
+  double highpass_hz = 50.0;  // removes the image model's DC (0: none)
 };
 
 // One microphone's impulse response from `source` (both inside the room). The look

@@ -1,5 +1,5 @@
 #pragma once
-// The pieces of a simulated clip around the robot (DESIGN.md frames): the array placed
+// The pieces of a simulated clip around the robot (docs/DESIGN.md frames): the array placed
 // in a room at a position and heading, sources rendered through the room at the
 // microphones, the robot's ego-noise (a fan inside the head: broadband noise plus hum
 // lines, a few centimetres from the microphones), spatially diffuse background noise,
@@ -33,7 +33,7 @@ class PlacedArray {
   Vec3 to_array_frame(const Vec3& room_point) const;
   Vec3 to_room(const Vec3& array_point) const;
   struct Direction {
-    double azimuth_deg;    // (-180, 180], DESIGN.md
+    double azimuth_deg;  // (-180, 180], docs/DESIGN.md
     double elevation_deg;
     double distance_m;
   };
@@ -50,8 +50,8 @@ class PlacedArray {
 // `start` of a clip of `length` samples; returns channels x length, interleaved.
 std::vector<float> render_in_room(const Room& room, const PlacedArray& placed,
                                   const Directivity& pattern, const Vec3& source,
-                                  std::span<const float> dry, std::size_t start,
-                                  std::size_t length, const RirOptions& options = {});
+                                  std::span<const float> dry, std::size_t start, std::size_t length,
+                                  const RirOptions& options = {});
 
 struct FanNoiseOptions {
   double hum_hz_min = 90.0, hum_hz_max = 250.0;  // fundamental of the fan's hum

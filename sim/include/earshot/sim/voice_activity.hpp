@@ -27,7 +27,7 @@ struct VadOptions {
 std::vector<Interval> voice_activity(std::span<const float> signal, double sample_rate_hz,
                                      const VadOptions& options = {});
 
-// One row of DESIGN.md's per-frame ground truth.
+// One row of docs/DESIGN.md's per-frame ground truth.
 struct SourceActivity {
   double azimuth_deg = 0;
   std::vector<Interval> active;  // in clip samples
