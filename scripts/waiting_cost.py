@@ -12,7 +12,7 @@ CPU time is the child's user + system time (wait4); wake-ups are each thread's v
 context switches (/proc/PID/task/TID/status), sampled every 0.2 s.
 
   scripts/waiting_cost.py --earshotd build/host/daemon/earshotd [--seconds 120]
-      [--modes fast realtime alsa] [--label NAME]
+      [--modes fast realtime alsa] [--label NAME] [--no-dds]
 """
 
 import argparse
@@ -151,6 +151,8 @@ def main():
     parser.add_argument("--modes", nargs="+", default=["fast", "realtime", "alsa"],
                         choices=["fast", "realtime", "alsa"])
     parser.add_argument("--label", default="")
+    parser.add_argument("--no-dds", action="store_true",
+                        help="output.dds = false: leaves out Cyclone's own threads")
     args = parser.parse_args()
 
     audio = looped(pcm16_of(SAMPLE), args.seconds)
@@ -168,6 +170,8 @@ def main():
         base = [args.earshotd, "--config", str(ROOT / "systemd/earshotd.toml"),
                 "--output", "none", "--realtime.capture_priority", "0",
                 "--realtime.worker_priority", "0", "--realtime.lock_memory", "false"]
+        if args.no_dds:
+            base += ["--output.dds", "false"]
         for mode in args.modes:
             feed = None
             if mode == "alsa":
@@ -185,14 +189,16 @@ def main():
 
     label = f" ({args.label})" if args.label else ""
     print(f"| run{label} | CPU-s per audio-s | system CPU-s | wall s | "
-          "vs fast | wake-ups per s: capture / worker / publish / main |")
+          "vs fast | wake-ups per s: capture / worker / publish / main / other threads |")
     print("| --- | --- | --- | --- | --- | --- |")
     fast_cost = results["fast"][0] / args.seconds if "fast" in results else None
     for mode, (cpu, sys_cpu, wall, threads, summary) in results.items():
         per_audio = cpu / args.seconds
         ratio = f"{per_audio / fast_cost:.2f}x" if fast_cost else "-"
-        wakes = " / ".join(f"{threads.get(name, 0) / wall:.0f}" for name in
-                           ("earshot-capture", "earshot-worker", "earshot-publish", "earshotd"))
+        ours = ("earshot-capture", "earshot-worker", "earshot-publish", "earshotd")
+        other = sum(v for k, v in threads.items() if k not in ours)  # Cyclone's, libraries'
+        wakes = " / ".join(f"{threads.get(name, 0) / wall:.0f}" for name in ours)
+        wakes += f" / {other / wall:.0f}"
         print(f"| {mode} | {per_audio:.4f} | {sys_cpu:.2f} | {wall:.1f} | {ratio} | {wakes} |")
     for mode, result in results.items():
         for line in result[4]:

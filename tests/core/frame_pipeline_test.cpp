@@ -97,7 +97,7 @@ TEST(FramePipeline, ChunksOfAnySizeGiveTheSameFramesAsWholeHops) {
     FramePipeline pipeline(std::move(probe), 2);
     std::vector<FrameResult> frames;
     for (std::uint64_t first = 0; first < 24 * kHop; first += chunk) {
-      const std::size_t n = std::min<std::uint64_t>(chunk, 24 * kHop - first);
+      const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, 24 * kHop - first));
       for (const FrameResult& f : push(pipeline, first, n)) frames.push_back(f);
     }
     ASSERT_EQ(frames.size(), 23u);
