@@ -38,10 +38,12 @@ bool AudioRing::try_write(std::span<const float> interleaved, std::uint64_t firs
   // Cannot fail: see stamp_capacity().
   const bool stamped = stamps_.try_write(std::span<const ChunkStamp>(&stamp, 1));
   (void)stamped;
-  // Orders the index just published before the load of frames_wanted_; the reader's
-  // fence in wait_for_frames() mirrors it, so one of the two sees the other.
-  std::atomic_thread_fence(std::memory_order_seq_cst);
-  if (frames_available() >= frames_wanted_.load(std::memory_order_relaxed)) data_.notify();
+  // Sequentially consistent, as the reader's store of frames_wanted_ and load of written_
+  // in wait_for_frames(): either it sees these frames, or we see what it asks for.
+  const std::uint64_t written = written_.load(std::memory_order_relaxed) + stamp.frames;
+  written_.store(written, std::memory_order_seq_cst);
+  const std::uint64_t waiting = written - read_.load(std::memory_order_seq_cst);
+  if (waiting >= frames_wanted_.load(std::memory_order_seq_cst)) data_.notify();
   return true;
 }
 
@@ -61,35 +63,47 @@ bool AudioRing::try_read(ChunkStamp& stamp, std::span<float> out) {
     throw std::invalid_argument("AudioRing: the read buffer holds fewer samples than the chunk");
   }
   // The samples were published before the stamp: this read cannot fail.
-  const bool read = samples_.try_read(out.first(count));
-  (void)read;
+  const bool taken = samples_.try_read(out.first(count));
+  (void)taken;
   have_peeked_ = false;
-  std::atomic_thread_fence(std::memory_order_seq_cst);  // as in try_write()
-  const std::size_t wanted = space_wanted_.load(std::memory_order_relaxed);
-  if (wanted != 0 && free_frames() >= wanted) space_.notify();
+  const std::uint64_t read = read_.load(std::memory_order_relaxed) + stamp.frames;
+  read_.store(read, std::memory_order_seq_cst);  // as written_ in try_write()
+  const std::uint64_t wanted = space_wanted_.load(std::memory_order_seq_cst);
+  if (wanted != 0 && free_of(written_.load(std::memory_order_seq_cst), read) >= wanted) {
+    space_.notify();
+  }
   return true;
 }
 
 bool AudioRing::wait_for_frames(std::size_t frames, std::chrono::nanoseconds timeout) {
-  frames_wanted_.store(frames == 0 ? 1 : frames, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_seq_cst);
+  frames_wanted_.store(std::max<std::size_t>(frames, 1), std::memory_order_seq_cst);
   const std::uint32_t seen = data_.value();
-  if (frames_available() >= frames) return true;
+  const auto waiting = [&] {
+    return written_.load(std::memory_order_seq_cst) - read_.load(std::memory_order_relaxed);
+  };
+  if (waiting() >= frames) return true;
   data_.wait(seen, timeout);
-  return frames_available() >= frames;
+  return waiting() >= frames;
 }
 
 bool AudioRing::wait_for_space(std::size_t frames, std::chrono::nanoseconds timeout) {
-  space_wanted_.store(frames == 0 ? 1 : frames, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_seq_cst);
+  space_wanted_.store(std::max<std::size_t>(frames, 1), std::memory_order_seq_cst);
   const std::uint32_t seen = space_.value();
-  bool fits = free_frames() >= frames;
+  const auto room = [&] {
+    return free_of(written_.load(std::memory_order_relaxed), read_.load(std::memory_order_seq_cst));
+  };
+  bool fits = room() >= frames;
   if (!fits) {
     space_.wait(seen, timeout);
-    fits = free_frames() >= frames;
+    fits = room() >= frames;
   }
   space_wanted_.store(0, std::memory_order_relaxed);
   return fits;
+}
+
+std::uint64_t AudioRing::free_of(std::uint64_t written, std::uint64_t read) const {
+  const std::uint64_t capacity = capacity_frames();
+  return capacity - std::min<std::uint64_t>(capacity, written - read);
 }
 
 void AudioRing::wake() {

@@ -26,7 +26,7 @@ std::string tiny_spec(
          "[array]\nheight = [1.1, 1.3]\nwall_margin = 0.6\n"
          "[sources]\ncount_weights = [0, 1, 2]\nspeech_dir = \"" +
          std::string(EARSHOT_SOURCE_DIR) +
-         "/../shared/speech\"\nspeech_files = [\"librispeech_1553_140047-0000.flac\", "
+         "/data/speech\"\nspeech_files = [\"librispeech_1553_140047-0000.flac\", "
          "\"vctk_p287_004.flac\"]\nsynthetic_fraction = 0.5\nvoices = [\"en-us\", \"fr\"]\n"
          "texts = [\"Hello robot, where am I?\", \"Bonjour tout le monde.\"]\n" +
          extra_sources + "[noise]\nsnr_db = [5.0, 15.0]\n";
@@ -140,6 +140,24 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
   EXPECT_THAT(plan.out, HasSubstr("tiny (plan): 3 clips"));
   EXPECT_THAT(plan.out, HasSubstr(", " + std::to_string(frames.size() - 1) + " frames"));
+}
+
+// The shipped specs need nothing but the repository's data/ folder: copied alone into an
+// empty folder (no ../shared beside it), every one of them plans.
+TEST(SimCli, TheShippedSpecsPlanFromTheRepositoryAlone) {
+  testing::TempDir dir;
+  const std::filesystem::path data = std::filesystem::path(EARSHOT_SOURCE_DIR) / "data";
+  std::filesystem::create_directories(dir / "clone" / "data");
+  for (const char* folder : {"specs", "speech"}) {
+    std::filesystem::copy(data / folder, dir / "clone" / "data" / folder,
+                          std::filesystem::copy_options::recursive);
+  }
+  for (const char* split : {"train", "valid", "test"}) {
+    const auto spec = dir / "clone" / "data" / "specs" / (std::string(split) + ".toml");
+    const auto run = testing::run_cli("sim --plan --spec " + spec.string(), dir);
+    EXPECT_EQ(run.exit_code, 0) << split << ": " << run.err;
+    EXPECT_THAT(run.out, HasSubstr(std::string(split) + " (plan): ")) << run.err;
+  }
 }
 
 TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {

@@ -25,7 +25,7 @@ height = [1.1, 1.3]
 wall_margin = 0.6
 [sources]
 count_weights = [1, 1, 1]
-speech_dir = "$src/../shared/speech"
+speech_dir = "$src/data/speech"
 speech_files = ["librispeech_1553_140047-0000.flac", "vctk_p287_004.flac"]
 synthetic_fraction = 0.0
 [noise]

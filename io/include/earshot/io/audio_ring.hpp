@@ -62,10 +62,19 @@ class AudioRing {
   std::size_t channels_;
   SpscRing<float> samples_;
   SpscRing<ChunkStamp> stamps_;
-  WakeSignal data_;                            // frames written (reader sleeps on it)
-  WakeSignal space_;                           // frames read (writer sleeps on it)
-  std::atomic<std::size_t> frames_wanted_{1};  // the reader wakes at this many frames
-  std::atomic<std::size_t> space_wanted_{0};   // the writer wakes at this much room; 0: not waiting
+  // Frames in capacity_frames() minus those waiting, from the two counters below.
+  std::uint64_t free_of(std::uint64_t written, std::uint64_t read) const;
+
+  // The wake-ups. Each side publishes its total of frames (written_, read_) and what it
+  // waits for (frames_wanted_, space_wanted_) with sequentially consistent stores, and
+  // reads the other's the same way, so no wake-up is lost (no fences: ThreadSanitizer
+  // does not model them).
+  WakeSignal data_;                              // frames written (the reader sleeps on it)
+  WakeSignal space_;                             // frames read (the writer sleeps on it)
+  std::atomic<std::uint64_t> written_{0};        // frames written so far (producer)
+  std::atomic<std::uint64_t> read_{0};           // frames read so far (consumer)
+  std::atomic<std::uint64_t> frames_wanted_{1};  // the reader wakes at this many frames
+  std::atomic<std::uint64_t> space_wanted_{0};   // the writer, at this much room; 0: none
   bool have_peeked_ = false;
   ChunkStamp peeked_{};
 };
