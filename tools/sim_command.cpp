@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -43,6 +44,16 @@ std::string format(const char* pattern, double value) {
   return text;
 }
 
+// "x:y:z" of each of the robot's noise sources in the clip (array frame, metres), ';'-joined.
+std::string ego_noise_text(const std::vector<Vec3>& positions) {
+  std::string text;
+  for (const Vec3& p : positions) {
+    text += (text.empty() ? "" : ";") + format("%.4f", p.x) + ":" + format("%.4f", p.y) + ":" +
+            format("%.4f", p.z);
+  }
+  return text;
+}
+
 ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   ClipRows rows;
   std::vector<sim::SourceActivity> activity;
@@ -73,7 +84,10 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   rows.clip = clip.name + "," + format("%.3f", rows.seconds) + "," + format("%.3f", clip.rt60_s) +
               "," + format("%.2f", clip.room_size.x) + "," + format("%.2f", clip.room_size.y) +
               "," + format("%.2f", clip.room_size.z) + "," + format("%.2f", clip.snr_db) + "," +
-              std::to_string(clip.sources.size()) + "\n";
+              std::to_string(clip.sources.size()) + "," + clip.kind + "," +
+              (std::isfinite(clip.level_dbfs) ? format("%.2f", clip.level_dbfs) : "-inf") + "," +
+              (clip.clipped ? "1" : "0") + "," + std::to_string(clip.point_noises) + "," +
+              ego_noise_text(clip.ego_noise) + "\n";
   return rows;
 }
 
@@ -170,8 +184,9 @@ void run_sim(const SimOptions& options) {
       "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal", rows,
       &ClipRows::sources);
   write_text_atomically(out / "clips.csv",
-                        "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources", rows,
-                        &ClipRows::clip);
+                        "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources,kind,"
+                        "level_dbfs,clipped,point_noises,ego_noise_m",
+                        rows, &ClipRows::clip);
   // frames.csv last: its presence marks a complete data set.
   write_text_atomically(out / "frames.csv", "clip,frame,n_sources,azimuths_deg", rows,
                         &ClipRows::frames);

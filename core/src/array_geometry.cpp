@@ -1,5 +1,6 @@
 #include "earshot/core/array_geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -21,8 +22,31 @@ std::string mic_label(const std::string& array, std::size_t m) {
 
 }  // namespace
 
-ArrayGeometry::ArrayGeometry(std::string name, std::vector<Microphone> microphones)
-    : name_(std::move(name)), microphones_(std::move(microphones)) {
+const std::vector<std::string>& noise_source_kinds() {
+  static const std::vector<std::string> kinds = {"fan"};
+  return kinds;
+}
+
+ArrayGeometry::ArrayGeometry(std::string name, std::vector<Microphone> microphones,
+                             std::vector<NoiseSource> noise_sources)
+    : name_(std::move(name)),
+      microphones_(std::move(microphones)),
+      noise_sources_(std::move(noise_sources)) {
+  for (std::size_t n = 0; n < noise_sources_.size(); ++n) {
+    const NoiseSource& source = noise_sources_[n];
+    const std::string label = "array '" + name_ + "', noise source " + std::to_string(n);
+    const auto& kinds = noise_source_kinds();
+    if (std::find(kinds.begin(), kinds.end(), source.kind) == kinds.end()) {
+      throw std::invalid_argument(label + ": kind '" + source.kind + "', expected fan");
+    }
+    if (!finite(source.position)) {
+      throw std::invalid_argument(label + ": position is not finite");
+    }
+    if (!(source.jitter_m >= 0.0 && source.jitter_m <= 0.05)) {
+      throw std::invalid_argument(label + ": jitter " + std::to_string(source.jitter_m) +
+                                  " m, expected 0 to 0.05 m");
+    }
+  }
   if (microphones_.size() < 2) {
     throw std::invalid_argument("array '" + name_ + "': " + std::to_string(microphones_.size()) +
                                 " microphone(s), expected at least 2");
@@ -54,12 +78,16 @@ ArrayGeometry::ArrayGeometry(std::string name, std::vector<Microphone> microphon
 
 ArrayGeometry ArrayGeometry::pepper() {
   const Vec3 forward{1.0, 0.0, 0.0};
-  return ArrayGeometry("pepper", {
-                                     {{-0.0267, +0.0343, 0.0}, forward},
-                                     {{-0.0267, -0.0343, 0.0}, forward},
-                                     {{+0.0313, +0.0343, 0.0}, forward},
-                                     {{+0.0313, -0.0343, 0.0}, forward},
-                                 });
+  return ArrayGeometry("pepper",
+                       {
+                           {{-0.0267, +0.0343, 0.0}, forward},
+                           {{-0.0267, -0.0343, 0.0}, forward},
+                           {{+0.0313, +0.0343, 0.0}, forward},
+                           {{+0.0313, -0.0343, 0.0}, forward},
+                       },
+                       // The fan: 5 cm behind the centroid (x = +2.3 mm), as in the
+                       // authors' reference clips; its mounting varies by up to 5 mm.
+                       {{"fan", {0.0023 - 0.05, 0.0, 0.0}, 0.005}});
 }
 
 Vec3 ArrayGeometry::centroid() const {

@@ -21,8 +21,9 @@ class GeometryParser {
       throw FileError(where(e.source().begin.line) + ": " + std::string(e.description()));
     }
     for (const auto& [key, node] : root) {
-      if (key.str() != "name" && key.str() != "microphones") {
-        fail(key.str(), "unknown key (expected 'name' and [[microphones]])", node);
+      if (key.str() != "name" && key.str() != "microphones" && key.str() != "noise_source") {
+        fail(key.str(), "unknown key (expected 'name', [[microphones]] and [[noise_source]])",
+             node);
       }
     }
     std::string name = path_.stem().string();
@@ -56,14 +57,55 @@ class GeometryParser {
       if (const toml::node* look = table->get("look")) mic.look = vec3(prefix + ".look", *look);
       microphones.push_back(mic);
     }
+    std::vector<NoiseSource> noise_sources = parse_noise_sources(root);
     try {
-      return ArrayGeometry(name, std::move(microphones));
+      return ArrayGeometry(name, std::move(microphones), std::move(noise_sources));
     } catch (const std::invalid_argument& e) {
       throw FileError(quoted(path_) + ": " + e.what());
     }
   }
 
  private:
+  // [[noise_source]] tables: kind, position [x, y, z] (metres, array frame), jitter (m).
+  std::vector<NoiseSource> parse_noise_sources(const toml::table& root) const {
+    std::vector<NoiseSource> sources;
+    const toml::node* node = root.get("noise_source");
+    if (node == nullptr) return sources;
+    const toml::array* tables = node->as_array();
+    if (tables == nullptr) fail("noise_source", "expected [[noise_source]] tables", *node);
+    for (std::size_t n = 0; n < tables->size(); ++n) {
+      const std::string prefix = "noise_source[" + std::to_string(n) + "]";
+      const toml::table* table = (*tables)[n].as_table();
+      if (table == nullptr) fail(prefix, "expected a table", (*tables)[n]);
+      for (const auto& [key, value] : *table) {
+        if (key.str() != "kind" && key.str() != "position" && key.str() != "jitter") {
+          fail(prefix + "." + std::string(key.str()),
+               "unknown key (expected 'kind', 'position', 'jitter')", value);
+        }
+      }
+      NoiseSource source;
+      const toml::node* kind = table->get("kind");
+      if (kind == nullptr || !kind->is_string()) {
+        fail(prefix + ".kind", "expected a string: fan", kind ? *kind : *table);
+      }
+      source.kind = **kind->as_string();
+      const toml::node* position = table->get("position");
+      if (position == nullptr) {
+        fail(prefix + ".position", "missing; expected [x, y, z] in metres", *table);
+      }
+      source.position = vec3(prefix + ".position", *position);
+      if (const toml::node* jitter = table->get("jitter")) {
+        const std::optional<double> v = jitter->value<double>();
+        if (!v || !(*v >= 0.0 && *v <= 0.05)) {
+          fail(prefix + ".jitter", "expected metres from 0 to 0.05", *jitter);
+        }
+        source.jitter_m = *v;
+      }
+      sources.push_back(source);
+    }
+    return sources;
+  }
+
   std::string where(std::uint32_t line) const {
     return quoted(path_) + (line > 0 ? ":" + std::to_string(line) : std::string());
   }

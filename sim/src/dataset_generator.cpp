@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -29,6 +30,9 @@ std::uint64_t clip_seed(std::uint64_t seed, std::uint64_t index) {
   return z ^ (z >> 31);
 }
 
+}  // namespace
+
+// Every random choice of a clip, in order, from the clip's own seed.
 class Draw {
  public:
   explicit Draw(std::uint64_t seed) : rng(seed) {}
@@ -52,6 +56,8 @@ class Draw {
  private:
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
 };
+
+namespace {
 
 bool inside_with_margin(const Vec3& p, const Vec3& size, double margin) {
   return p.x > margin && p.x < size.x - margin && p.y > margin && p.y < size.y - margin &&
@@ -85,6 +91,45 @@ DatasetGenerator::DatasetGenerator(DatasetSpec spec, std::filesystem::path scrat
   }
 }
 
+namespace {
+
+Room draw_room(Draw& draw, const DatasetSpec& spec) {
+  // Size, RT60 and per-wall absorption with jitter.
+  Room room;
+  room.size = {draw.uniform(spec.size_min[0], spec.size_max[0]),
+               draw.uniform(spec.size_min[1], spec.size_max[1]),
+               draw.uniform(spec.size_min[2], spec.size_max[2])};
+  return room;
+}
+
+void draw_absorption(Draw& draw, const DatasetSpec& spec, double rt60_s, Room& room) {
+  double alpha;
+  try {
+    alpha = sabine_absorption(room.size, rt60_s);
+  } catch (const std::invalid_argument&) {
+    alpha = 0.99;  // the shortest RT60 this room can have
+  }
+  for (double& a : room.absorption) {
+    a = std::clamp(alpha * (1 + draw.uniform(-spec.absorption_jitter, spec.absorption_jitter)),
+                   0.01, 0.99);
+  }
+}
+
+// A point uniformly in the ball of `radius` (rejection sampling: 3 draws per try).
+Vec3 in_ball(Draw& draw, double radius) {
+  if (radius <= 0) return {};
+  while (true) {
+    const Vec3 v{draw.uniform(-1, 1), draw.uniform(-1, 1), draw.uniform(-1, 1)};
+    if (dot(v, v) <= 1) return {radius * v.x, radius * v.y, radius * v.z};
+  }
+}
+
+void add_to(std::vector<float>& sum, const std::vector<float>& part, double gain) {
+  for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += static_cast<float>(gain) * part[k];
+}
+
+}  // namespace
+
 GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   Draw draw(clip_seed(spec_.seed, index));
   GeneratedClip clip;
@@ -93,23 +138,27 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
     return std::string(n.size() < 5 ? 5 - n.size() : 0, '0') + n;
   }();
   clip.samples = draw_length(draw, spec_);
+  const std::size_t channels = array_.size();
+  clip.audio.assign(channels * clip.samples, 0.0f);
 
-  // The room: size, RT60 and per-wall absorption with jitter.
-  Room room;
-  room.size = {draw.uniform(spec_.size_min[0], spec_.size_max[0]),
-               draw.uniform(spec_.size_min[1], spec_.size_max[1]),
-               draw.uniform(spec_.size_min[2], spec_.size_max[2])};
+  Room room = draw_room(draw, spec_);
   clip.room_size = room.size;
   clip.rt60_s = draw.uniform(spec_.rt60);
-  double alpha;
-  try {
-    alpha = sabine_absorption(room.size, clip.rt60_s);
-  } catch (const std::invalid_argument&) {
-    alpha = 0.99;  // the shortest RT60 this room can have
+  draw_absorption(draw, spec_, clip.rt60_s, room);
+
+  // Silence, and near-silence (a muted or idle input: sensor noise only): no source.
+  const double kind = draw.uniform(0, 1);
+  if (kind < spec_.silence_fraction) {
+    clip.kind = "silence";
+    clip.level_dbfs = -std::numeric_limits<double>::infinity();
+    return clip;
   }
-  for (double& a : room.absorption) {
-    a = std::clamp(alpha * (1 + draw.uniform(-spec_.absorption_jitter, spec_.absorption_jitter)),
-                   0.01, 0.99);
+  if (kind < spec_.silence_fraction + spec_.near_silence_fraction) {
+    clip.kind = "near-silence";
+    clip.level_dbfs = draw.uniform(spec_.near_silence_dbfs);  // RMS, not peak
+    std::normal_distribution<double> gauss(0.0, std::pow(10.0, clip.level_dbfs / 20.0));
+    for (float& v : clip.audio) v = static_cast<float>(gauss(draw.rng));
+    return clip;
   }
 
   // The robot.
@@ -117,59 +166,39 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
                       draw.uniform(spec_.wall_margin, room.size.y - spec_.wall_margin),
                       draw.uniform(spec_.height)};
   const PlacedArray placed(array_, position, draw.uniform(-std::numbers::pi, std::numbers::pi));
-  const Directivity pattern = directivity_from_string(spec_.directivity);
-  const std::size_t channels = array_.size();
-
-  // The sources: direction and distance from the array, inside the room.
-  const std::size_t count = draw.weighted(spec_.count_weights);
   std::vector<float> speech(channels * clip.samples, 0.0f);
   std::vector<std::uint8_t> speech_active(clip.samples, 0);
+  render_sources(draw, room, placed, clip, speech, speech_active);
+  clip.kind = clip.sources.empty() ? "noise" : "speech";
+  const std::vector<float> noise = render_noise(draw, room, placed, clip);
+
+  clip.snr_db = draw.uniform(spec_.snr_db);
+  double noise_gain;
+  if (!clip.sources.empty() && mean_power(speech, channels, speech_active) > 0) {
+    noise_gain = noise_gain_for_snr(speech, noise, channels, clip.snr_db, speech_active);
+  } else {
+    noise_gain = std::sqrt(kReferenceSpeechPower * std::pow(10.0, -clip.snr_db / 10.0) /
+                           std::max(mean_power(noise, channels), 1e-30));
+  }
+  for (std::size_t k = 0; k < speech.size(); ++k) {
+    clip.audio[k] = speech[k] + static_cast<float>(noise_gain) * noise[k];
+  }
+  bring_to_level(draw, clip);
+  return clip;
+}
+
+void DatasetGenerator::render_sources(Draw& draw, const Room& room, const PlacedArray& placed,
+                                      GeneratedClip& clip, std::vector<float>& speech,
+                                      std::vector<std::uint8_t>& speech_active) const {
+  const Directivity pattern = directivity_from_string(spec_.directivity);
+  const std::size_t count = draw.weighted(spec_.count_weights);
   for (std::size_t s = 0; s < count; ++s) {
     GeneratedSource source;
     source.id = s;
-    Vec3 room_point;
-    bool placed_ok = false;
-    for (int attempt = 0; attempt < 1000 && !placed_ok; ++attempt) {
-      const double az = draw.uniform(-180.0, 180.0), el = draw.uniform(spec_.elevation_deg);
-      const double d = draw.uniform(spec_.distance);
-      bool separated = true;
-      for (const GeneratedSource& other : clip.sources) {
-        separated =
-            separated && angular_distance(az, other.azimuth_deg) >= spec_.min_separation_deg;
-      }
-      const Vec3 u = direction_from_angles(az * kRad, el * kRad);
-      room_point = placed.to_room({d * u.x, d * u.y, d * u.z});
-      if (separated && inside_with_margin(room_point, room.size, 0.2)) {
-        placed_ok = true;
-        const auto dir = placed.direction_of(room_point);
-        source.azimuth_deg = dir.azimuth_deg;
-        source.elevation_deg = dir.elevation_deg;
-        source.distance_m = dir.distance_m;
-      }
-    }
-    if (!placed_ok) {
-      throw std::runtime_error(clip.name + ": cannot place source " + std::to_string(s) +
-                               " inside a " + std::to_string(room.size.x) + " x " +
-                               std::to_string(room.size.y) +
-                               " m room; lower sources.distance or "
-                               "raise room.size_min");
-    }
+    const Vec3 room_point = place_source(draw, room, placed, clip, source);
     // Its signal: recorded or synthetic speech, a random stretch of it placed at a
     // random time, so that sources overlap partly or fully.
-    std::vector<float> dry;
-    if (speech_.empty() || draw.uniform(0, 1) < spec_.synthetic_fraction) {
-      SynthesisVoice voice{spec_.voices[draw.index(spec_.voices.size())],
-                           static_cast<int>(std::lround(draw.uniform(spec_.pitch))),
-                           static_cast<int>(std::lround(draw.uniform(spec_.speed)))};
-      const std::string& text = spec_.texts[draw.index(spec_.texts.size())];
-      dry = synthesize_speech(text, voice, kFs, scratch_);
-      source.signal = "espeak:" + voice.voice + ":" + std::to_string(voice.pitch) + ":" +
-                      std::to_string(voice.speed);
-    } else {
-      const std::size_t k = draw.index(speech_.size());
-      dry = speech_[k];
-      source.signal = spec_.speech_files[k];
-    }
+    std::vector<float> dry = source_signal(draw, source);
     std::size_t start = 0;
     if (dry.size() > clip.samples) {
       const std::size_t skip = draw.index(dry.size() - clip.samples + 1);
@@ -184,58 +213,127 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
       source.active.push_back(i);
       for (std::size_t t = i.start; t < i.end && t < clip.samples; ++t) speech_active[t] = 1;
     }
-    const std::vector<float> wet =
-        render_in_room(room, placed, pattern, room_point, dry, start, clip.samples);
-    for (std::size_t k = 0; k < speech.size(); ++k) speech[k] += wet[k];
+    add_to(speech, render_in_room(room, placed, pattern, room_point, dry, start, clip.samples),
+           1.0);
     clip.sources.push_back(std::move(source));
   }
+}
 
-  // The noise: the fan a few centimetres inside the head (direct path only), diffuse
-  // background relative to it, and independent sensor noise relative to both.
-  const std::vector<float> fan = fan_noise(clip.samples, kFs, {}, draw.rng);
-  const double fan_az = draw.uniform(-std::numbers::pi, std::numbers::pi);
-  const double fan_el = draw.uniform(-0.5, 0.5), fan_d = draw.uniform(spec_.fan_distance);
-  const Vec3 fan_dir = direction_from_angles(fan_az, fan_el);
+Vec3 DatasetGenerator::place_source(Draw& draw, const Room& room, const PlacedArray& placed,
+                                    const GeneratedClip& clip, GeneratedSource& source) const {
+  // Direction and distance from the array, inside the room, apart from the others.
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const double az = draw.uniform(-180.0, 180.0), el = draw.uniform(spec_.elevation_deg);
+    const double d = draw.uniform(spec_.distance);
+    bool separated = true;
+    for (const GeneratedSource& other : clip.sources) {
+      separated = separated && angular_distance(az, other.azimuth_deg) >= spec_.min_separation_deg;
+    }
+    const Vec3 u = direction_from_angles(az * kRad, el * kRad);
+    const Vec3 room_point = placed.to_room({d * u.x, d * u.y, d * u.z});
+    if (separated && inside_with_margin(room_point, room.size, 0.2)) {
+      const auto dir = placed.direction_of(room_point);
+      source.azimuth_deg = dir.azimuth_deg;
+      source.elevation_deg = dir.elevation_deg;
+      source.distance_m = dir.distance_m;
+      return room_point;
+    }
+  }
+  throw std::runtime_error(clip.name + ": cannot place source " + std::to_string(source.id) +
+                           " inside a " + std::to_string(room.size.x) + " x " +
+                           std::to_string(room.size.y) +
+                           " m room; lower sources.distance or raise room.size_min");
+}
+
+std::vector<float> DatasetGenerator::source_signal(Draw& draw, GeneratedSource& source) const {
+  if (speech_.empty() || draw.uniform(0, 1) < spec_.synthetic_fraction) {
+    SynthesisVoice voice{spec_.voices[draw.index(spec_.voices.size())],
+                         static_cast<int>(std::lround(draw.uniform(spec_.pitch))),
+                         static_cast<int>(std::lround(draw.uniform(spec_.speed)))};
+    const std::string& text = spec_.texts[draw.index(spec_.texts.size())];
+    source.signal = "espeak:" + voice.voice + ":" + std::to_string(voice.pitch) + ":" +
+                    std::to_string(voice.speed);
+    return synthesize_speech(text, voice, kFs, scratch_);
+  }
+  const std::size_t k = draw.index(speech_.size());
+  source.signal = spec_.speech_files[k];
+  return speech_[k];
+}
+
+std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
+                                                  const PlacedArray& placed,
+                                                  GeneratedClip& clip) const {
+  const std::size_t channels = array_.size();
+  // The robot's own noise: each declared source at its place in the head (moved by at
+  // most its jitter), direct path only, with a fan spectrum drawn per clip.
+  std::vector<float> ego(channels * clip.samples, 0.0f);
   Room free_field;
-  free_field.size = {position.x * 2, position.y * 2, position.z * 2};
+  free_field.size = {placed.position().x * 2, placed.position().y * 2, placed.position().z * 2};
   free_field.absorption.fill(1.0);
   RirOptions near;
   near.length = 512;
-  const std::vector<float> fan_image =
-      render_in_room(free_field, placed, Directivity::omni(),
-                     placed.to_room({fan_d * fan_dir.x, fan_d * fan_dir.y, fan_d * fan_dir.z}), fan,
-                     0, clip.samples, near);
+  const Vec3 centroid = array_.centroid();
+  for (const NoiseSource& source : array_.noise_sources()) {
+    const std::vector<float> fan = fan_noise(clip.samples, kFs, {}, draw.rng);
+    const Vec3 jitter = in_ball(draw, source.jitter_m);
+    const Vec3 at{source.position.x + jitter.x, source.position.y + jitter.y,
+                  source.position.z + jitter.z};
+    clip.ego_noise.push_back(at);
+    add_to(ego,
+           render_in_room(free_field, placed, Directivity::omni(), placed.to_room(at - centroid),
+                          fan, 0, clip.samples, near),
+           1.0);
+  }
   std::vector<float> diffuse = diffuse_noise(array_, clip.samples, kFs, 64, draw.rng);
-  const double fan_power = mean_power(fan_image, channels);
-  const double diffuse_gain =
-      std::sqrt(fan_power / std::max(mean_power(diffuse, channels), 1e-30) *
-                std::pow(10.0, draw.uniform(spec_.diffuse_to_fan_db) / 10.0));
-  std::vector<float> noise(fan_image.size());
-  for (std::size_t k = 0; k < noise.size(); ++k)
-    noise[k] = fan_image[k] + static_cast<float>(diffuse_gain) * diffuse[k];
+  const double diffuse_power = std::max(mean_power(diffuse, channels), 1e-30);
+  const double ego_power = mean_power(ego, channels);
+  // Without a declared noise source the diffuse background is the reference.
+  const double reference = ego_power > 0 ? ego_power : diffuse_power;
+  std::vector<float> noise = ego;
+  add_to(noise, diffuse,
+         ego_power > 0 ? std::sqrt(reference / diffuse_power *
+                                   std::pow(10.0, draw.uniform(spec_.diffuse_to_fan_db) / 10.0))
+                       : 1.0);
+  // Extra point noises in the room, with the room's reverberation.
+  clip.point_noises = spec_.point_noises;
+  for (std::size_t n = 0; n < spec_.point_noises; ++n) {
+    const Vec3 where{draw.uniform(0.3, room.size.x - 0.3), draw.uniform(0.3, room.size.y - 0.3),
+                     draw.uniform(0.3, room.size.z - 0.3)};
+    const std::vector<float> dry = fan_noise(clip.samples, kFs, {}, draw.rng);
+    const std::vector<float> wet =
+        render_in_room(room, placed, Directivity::omni(), where, dry, 0, clip.samples);
+    const double gain = std::sqrt(reference / std::max(mean_power(wet, channels), 1e-30) *
+                                  std::pow(10.0, draw.uniform(spec_.point_noise_db) / 10.0));
+    add_to(noise, wet, gain);
+  }
+  // Independent sensor noise relative to all of it.
   const double sensor_rms =
       std::sqrt(mean_power(noise, channels) * std::pow(10.0, spec_.sensor_db / 10.0));
   std::normal_distribution<double> gauss(0.0, sensor_rms);
   for (float& v : noise) v += static_cast<float>(gauss(draw.rng));
+  return noise;
+}
 
-  clip.snr_db = draw.uniform(spec_.snr_db);
-  double noise_gain;
-  if (count > 0 && mean_power(speech, channels, speech_active) > 0) {
-    noise_gain = noise_gain_for_snr(speech, noise, channels, clip.snr_db, speech_active);
-  } else {
-    noise_gain = std::sqrt(kReferenceSpeechPower * std::pow(10.0, -clip.snr_db / 10.0) /
-                           std::max(mean_power(noise, channels), 1e-30));
+void DatasetGenerator::bring_to_level(Draw& draw, GeneratedClip& clip) const {
+  const std::size_t channels = array_.size();
+  // Microphones differ a little in gain.
+  std::vector<float> gain(channels);
+  for (float& g : gain) {
+    g = static_cast<float>(
+        std::pow(10.0, draw.uniform(-spec_.channel_mismatch_db, spec_.channel_mismatch_db) / 20.0));
   }
-  clip.audio.resize(speech.size());
   float peak = 0;
-  for (std::size_t k = 0; k < speech.size(); ++k) {
-    clip.audio[k] = speech[k] + static_cast<float>(noise_gain) * noise[k];
+  for (std::size_t k = 0; k < clip.audio.size(); ++k) {
+    clip.audio[k] *= gain[k % channels];
     peak = std::max(peak, std::abs(clip.audio[k]));
   }
-  // One gain for everything (the SNR is unchanged): peaks at half of full scale.
-  const float level = peak > 0 ? 0.5f / peak : 1.0f;
-  for (float& v : clip.audio) v *= level;
-  return clip;
+  // One gain for everything (the SNR is unchanged): the peak at the drawn level, or,
+  // for a clip driven into clipping, 3 to 12 dB above full scale, then clipped.
+  clip.clipped = draw.uniform(0, 1) < spec_.clipping_fraction;
+  clip.level_dbfs = clip.clipped ? draw.uniform(3.0, 12.0) : draw.uniform(spec_.level_dbfs);
+  const float level =
+      peak > 0 ? static_cast<float>(std::pow(10.0, clip.level_dbfs / 20.0)) / peak : 1.0f;
+  for (float& v : clip.audio) v = std::clamp(v * level, -1.0f, 1.0f);
 }
 
 }  // namespace earshot::sim

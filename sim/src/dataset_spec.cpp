@@ -1,6 +1,7 @@
 #include "earshot/sim/dataset_spec.hpp"
 
 #include <toml++/toml.h>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -29,13 +30,23 @@ class SpecReader {
         {"sources",
          {"count_weights", "distance", "elevation", "min_separation", "speech_dir", "speech_files",
           "synthetic_fraction", "voices", "pitch", "speed", "texts"}},
-        {"noise", {"snr_db", "fan_distance", "diffuse_to_fan_db", "sensor_db"}}};
+        {"noise", {"snr_db", "diffuse_to_fan_db", "sensor_db", "point_noises", "point_noise_db"}},
+        {"levels",
+         {"silence_fraction", "near_silence_fraction", "near_silence_dbfs", "level_dbfs",
+          "channel_mismatch_db", "clipping_fraction"}}};
     for (const auto& [section, node] : root) {
+      if (section.str() == "noise" && node.is_table() &&
+          node.as_table()->contains("fan_distance")) {
+        fail("noise.fan_distance",
+             "the robot's fan is no longer placed at random: declare it in the array "
+             "geometry file ([[noise_source]] kind = \"fan\", position, jitter)",
+             *node.as_table()->get("fan_distance"));
+      }
       const auto it = known.find(std::string(section.str()));
       if (it == known.end() || !node.is_table()) {
         fail(std::string(section.str()),
              "unknown section (expected [dataset], [room], [array], "
-             "[sources], [noise])",
+             "[sources], [noise], [levels])",
              node);
       }
       for (const auto& [key, value] : *node.as_table()) {
@@ -124,9 +135,22 @@ class SpecReader {
     }
 
     s.snr_db = range("noise", "snr_db", s.snr_db, -30, 60);
-    s.fan_distance = range("noise", "fan_distance", s.fan_distance, 0.005, 0.5);
     s.diffuse_to_fan_db = range("noise", "diffuse_to_fan_db", s.diffuse_to_fan_db, -60, 60);
     s.sensor_db = number("noise", "sensor_db", s.sensor_db, -100, 0);
+    s.point_noises = static_cast<std::size_t>(integer("noise", "point_noises", 0, 0, 8));
+    s.point_noise_db = range("noise", "point_noise_db", s.point_noise_db, -60, 60);
+
+    s.silence_fraction = number("levels", "silence_fraction", s.silence_fraction, 0, 1);
+    s.near_silence_fraction =
+        number("levels", "near_silence_fraction", s.near_silence_fraction, 0, 1);
+    if (s.silence_fraction + s.near_silence_fraction > 1) {
+      fail("levels.near_silence_fraction", "with levels.silence_fraction, more than every clip",
+           *section("levels"));
+    }
+    s.near_silence_dbfs = range("levels", "near_silence_dbfs", s.near_silence_dbfs, -120, -20);
+    s.level_dbfs = range("levels", "level_dbfs", s.level_dbfs, -80, 0);
+    s.channel_mismatch_db = number("levels", "channel_mismatch_db", s.channel_mismatch_db, 0, 6);
+    s.clipping_fraction = number("levels", "clipping_fraction", s.clipping_fraction, 0, 1);
     return s;
   }
 
@@ -205,6 +229,9 @@ class SpecReader {
     if (!n) return fallback;
     const std::vector<double> v = numbers(sec, key, {});
     if (v.size() != 2) fail(full(sec, key), "expected [min, max]", *n);
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1])) {
+      fail(full(sec, key), "expected finite numbers", *n);
+    }
     if (v[0] > v[1]) fail(full(sec, key), "min is larger than max", *n);
     if (v[0] < lo || v[1] > hi) {
       fail(full(sec, key), "outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", *n);

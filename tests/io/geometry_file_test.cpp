@@ -36,6 +36,46 @@ TEST(GeometryFile, ShippedPepperFileEqualsBuiltIn) {
     ASSERT_TRUE(file.microphone(m).look.has_value());
     EXPECT_DOUBLE_EQ(file.microphone(m).look->x, 1.0);
   }
+  // The head's fan: 5 cm behind the microphones' centre (x = +2.3 mm), in both.
+  ASSERT_EQ(file.noise_sources().size(), 1u);
+  ASSERT_EQ(builtin.noise_sources().size(), 1u);
+  for (const ArrayGeometry* array : {&file, &builtin}) {
+    const NoiseSource& fan = array->noise_sources()[0];
+    EXPECT_EQ(fan.kind, "fan");
+    EXPECT_NEAR(fan.position.x, array->centroid().x - 0.05, 1e-9);
+    EXPECT_DOUBLE_EQ(fan.position.y, 0.0);
+    EXPECT_DOUBLE_EQ(fan.position.z, 0.0);
+    EXPECT_DOUBLE_EQ(fan.jitter_m, 0.005);
+  }
+}
+
+TEST(GeometryFile, NoiseSourcesAreReadAndChecked) {
+  const std::string mics =
+      "[[microphones]]\nposition = [0.03, 0, 0]\n[[microphones]]\nposition = [-0.03, 0, 0]\n";
+  testing::TempDir dir;
+  const auto path = dir / "two.toml";
+  std::ofstream(path)
+      << mics
+      << "[[noise_source]]\nkind = 'fan'\nposition = [0, 0.02, -0.01]\n"
+         "[[noise_source]]\nkind = 'fan'\nposition = [-0.05, 0, 0]\njitter = 0.01\n";
+  const ArrayGeometry array = load_geometry_file(path);
+  ASSERT_EQ(array.noise_sources().size(), 2u);
+  EXPECT_DOUBLE_EQ(array.noise_sources()[0].position.y, 0.02);
+  EXPECT_DOUBLE_EQ(array.noise_sources()[0].jitter_m, 0.0);  // default: fixed
+  EXPECT_DOUBLE_EQ(array.noise_sources()[1].jitter_m, 0.01);
+  EXPECT_THAT(error_of(mics + "[[noise_source]]\nkind = 'motor'\nposition = [0, 0, 0]\n"),
+              HasSubstr("noise source 0: kind 'motor', expected fan"));
+  EXPECT_THAT(error_of(mics + "[[noise_source]]\nkind = 'fan'\n"),
+              HasSubstr("key 'noise_source[0].position': missing"));
+  EXPECT_THAT(error_of(mics + "[[noise_source]]\nposition = [0, 0, 0]\n"),
+              HasSubstr("key 'noise_source[0].kind': expected a string"));
+  EXPECT_THAT(
+      error_of(mics + "[[noise_source]]\nkind = 'fan'\nposition = [0, 0, 0]\njitter = 0.2\n"),
+      HasSubstr("key 'noise_source[0].jitter': expected metres from 0 to 0.05"));
+  EXPECT_THAT(error_of(mics + "[[noise_source]]\nkind = 'fan'\nposition = [0, 0, 0]\nlevel = 3\n"),
+              HasSubstr("key 'noise_source[0].level': unknown key"));
+  EXPECT_THAT(error_of("noise_source = 3\n" + mics),
+              HasSubstr("key 'noise_source': expected [[noise_source]] tables"));
 }
 
 TEST(GeometryFile, OmnidirectionalWhenLookIsOmitted) {

@@ -175,6 +175,11 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
        "key 'sources.elevation': min is larger than max"},
       {tiny_spec(1).replace(tiny_spec(1).find("vctk_p287_004.flac"), 18, "no_such_file.flac"),
        "key 'sources.speech_files': 'no_such_file.flac' is not in"},
+      {tiny_spec(1, "distance = [nan, nan]\n"), "key 'sources.distance': expected finite numbers"},
+      {tiny_spec(1) + "fan_distance = [0.03, 0.08]\n",
+       "key 'noise.fan_distance': the robot's fan is no longer placed at random"},
+      {tiny_spec(1) + "[levels]\nsilence_fraction = 0.7\nnear_silence_fraction = 0.5\n",
+       "key 'levels.near_silence_fraction'"},
   };
   for (const Case& c : cases) {
     testing::write_text(dir / "bad.toml", c.spec);

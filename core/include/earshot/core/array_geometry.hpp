@@ -25,6 +25,18 @@ struct Microphone {
   std::optional<Vec3> look;
 };
 
+// A noise source fixed to the robot, such as the head's fan: its kind ("fan"), where it
+// is in the array's frame (metres, the geometry's own coordinates) and how far it may be
+// from there in any one simulated clip (mounting tolerance, at most 5 cm).
+struct NoiseSource {
+  std::string kind;
+  Vec3 position;
+  double jitter_m = 0.0;
+};
+
+// The noise source kinds the simulator can render.
+const std::vector<std::string>& noise_source_kinds();
+
 // A microphone pair (i < j). Its delay is positive when the sound reaches j after i.
 struct MicPair {
   std::size_t i = 0;
@@ -34,16 +46,22 @@ struct MicPair {
 class ArrayGeometry {
  public:
   // Throws std::invalid_argument for fewer than two microphones, non-finite
-  // coordinates, coincident microphones or a look vector that is not unit length.
-  ArrayGeometry(std::string name, std::vector<Microphone> microphones);
+  // coordinates, coincident microphones, a look vector that is not unit length, or a
+  // noise source of an unknown kind, at a non-finite place or with a jitter outside
+  // [0, 0.05] m.
+  ArrayGeometry(std::string name, std::vector<Microphone> microphones,
+                std::vector<NoiseSource> noise_sources = {});
 
-  // The Pepper head array of docs/DESIGN.md (ODAS's positions, looking forward).
+  // The Pepper head array of docs/DESIGN.md (ODAS's positions, looking forward), with
+  // the head's fan 5 cm behind the microphones' centre.
   static ArrayGeometry pepper();
 
   const std::string& name() const { return name_; }
   std::size_t size() const { return microphones_.size(); }
   const std::vector<Microphone>& microphones() const { return microphones_; }
   const Microphone& microphone(std::size_t m) const { return microphones_.at(m); }
+  // The robot's own noise sources (the simulator renders its ego-noise from them).
+  const std::vector<NoiseSource>& noise_sources() const { return noise_sources_; }
   Vec3 centroid() const;
 
   // All pairs i < j in lexicographic order: (0,1), (0,2), (0,3), (1,2), (1,3), (2,3).
@@ -57,6 +75,7 @@ class ArrayGeometry {
  private:
   std::string name_;
   std::vector<Microphone> microphones_;
+  std::vector<NoiseSource> noise_sources_;
   std::vector<MicPair> pairs_;
 };
 

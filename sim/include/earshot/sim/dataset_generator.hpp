@@ -2,8 +2,10 @@
 // One simulated clip per index, a pure function of the spec's seed and the index (so
 // clips can be made on any number of threads, in any order, with the same bytes): a
 // shoebox room with an RT60, the array at a random place, height and heading, 0..N
-// sources of recorded or synthetic speech around it, the robot's fan noise, diffuse
-// and sensor noise, mixed at a drawn SNR, with the ground truth of every source.
+// sources of recorded or synthetic speech around it, the robot's own noise from the
+// noise sources its geometry declares (never from a random direction), diffuse, sensor
+// and optional point noises, mixed at a drawn SNR and brought to a drawn level, with
+// the ground truth of every source. Some clips are digital silence or near-silence.
 
 #include <filesystem>
 #include <string>
@@ -11,6 +13,8 @@
 
 #include "earshot/core/array_geometry.hpp"
 #include "earshot/sim/dataset_spec.hpp"
+#include "earshot/sim/room_acoustics.hpp"
+#include "earshot/sim/scene.hpp"
 #include "earshot/sim/voice_activity.hpp"
 
 namespace earshot::sim {
@@ -30,7 +34,16 @@ struct GeneratedClip {
   double snr_db = 0;
   double rt60_s = 0;
   Vec3 room_size;
+  // "speech" (at least one source), "noise" (no source), "silence" (all zeros) or
+  // "near-silence" (sensor noise only).
+  std::string kind = "noise";
+  double level_dbfs = 0;  // the peak the clip was brought to (> 0: it was clipped)
+  bool clipped = false;
+  std::vector<Vec3> ego_noise;  // where the robot's noise sources were (array frame)
+  std::size_t point_noises = 0;
 };
+
+class Draw;  // the clip's random draws (dataset_generator.cpp)
 
 class DatasetGenerator {
  public:
@@ -47,6 +60,15 @@ class DatasetGenerator {
   std::size_t clip_samples(std::size_t index) const;
 
  private:
+  void render_sources(Draw& draw, const Room& room, const PlacedArray& placed, GeneratedClip& clip,
+                      std::vector<float>& speech, std::vector<std::uint8_t>& speech_active) const;
+  Vec3 place_source(Draw& draw, const Room& room, const PlacedArray& placed,
+                    const GeneratedClip& clip, GeneratedSource& source) const;
+  std::vector<float> source_signal(Draw& draw, GeneratedSource& source) const;
+  std::vector<float> render_noise(Draw& draw, const Room& room, const PlacedArray& placed,
+                                  GeneratedClip& clip) const;
+  void bring_to_level(Draw& draw, GeneratedClip& clip) const;
+
   DatasetSpec spec_;
   std::filesystem::path scratch_;
   ArrayGeometry array_;

@@ -46,9 +46,26 @@ struct DatasetSpec {
   std::vector<std::string> texts;
   // [noise]
   Range snr_db{0.0, 20.0};
-  Range fan_distance{0.03, 0.08};  // metres from the array's centre, inside the head
+  // The robot's own noise comes from the noise sources its array geometry declares
+  // ([[noise_source]], e.g. Pepper's fan behind the microphones), never from a random
+  // direction; the diffuse background is relative to it.
   Range diffuse_to_fan_db{-10.0, 0.0};
   double sensor_db = -30.0;  // sensor noise relative to the rest of the noise
+  // Extra broadband point noises at random places in the room (not the robot's), per
+  // clip, at a level relative to the robot's own noise; clips.csv counts them.
+  std::size_t point_noises = 0;
+  Range point_noise_db{-10.0, 0.0};
+  // [levels]: shares of clips that are digital silence (all zeros) or near-silence
+  // (sensor noise only, at near_silence_dbfs RMS), both without any source; the peak
+  // level of every other clip (dBFS); a per-channel gain mismatch of up to +-this many
+  // dB; and the share of clips driven into clipping (peak +3..+12 dBFS, clipped at
+  // full scale).
+  double silence_fraction = 0;
+  double near_silence_fraction = 0;
+  Range near_silence_dbfs{-90.0, -60.0};
+  Range level_dbfs{-6.0, -6.0};
+  double channel_mismatch_db = 0;
+  double clipping_fraction = 0;
 };
 
 // Reads and checks a spec; throws FileError naming the file and key.
