@@ -87,7 +87,11 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
               std::to_string(clip.sources.size()) + "," + clip.kind + "," +
               (std::isfinite(clip.level_dbfs) ? format("%.2f", clip.level_dbfs) : "-inf") + "," +
               (clip.clipped ? "1" : "0") + "," + std::to_string(clip.point_noises) + "," +
-              ego_noise_text(clip.ego_noise) + "\n";
+              ego_noise_text(clip.ego_noise) + "," +
+              (clip.ego_recording.empty()
+                   ? std::string()
+                   : clip.ego_recording + "@" + std::to_string(clip.ego_recording_offset)) +
+              "\n";
   return rows;
 }
 
@@ -185,7 +189,7 @@ void run_sim(const SimOptions& options) {
       &ClipRows::sources);
   write_text_atomically(out / "clips.csv",
                         "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources,kind,"
-                        "level_dbfs,clipped,point_noises,ego_noise_m",
+                        "level_dbfs,clipped,point_noises,ego_noise_m,ego_recording",
                         rows, &ClipRows::clip);
   // frames.csv last: its presence marks a complete data set.
   write_text_atomically(out / "frames.csv", "clip,frame,n_sources,azimuths_deg", rows,

@@ -7,7 +7,9 @@
 #include <random>
 #include <stdexcept>
 
+#include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
+#include "earshot/sim/resample.hpp"
 #include "earshot/sim/room_acoustics.hpp"
 #include "earshot/sim/scene.hpp"
 #include "earshot/sim/speech_sources.hpp"
@@ -74,6 +76,26 @@ std::size_t draw_length(Draw& draw, const DatasetSpec& spec) {
   return static_cast<std::size_t>(draw.uniform(spec.clip_seconds) * kFs);
 }
 
+// A multichannel recording at 48 kHz, interleaved; other rates resampled channel by
+// channel. Throws FileError naming the file (wrong channel count, unreadable).
+std::vector<float> load_recording(const std::filesystem::path& path, std::size_t channels) {
+  io::AudioRequirements required;
+  required.sample_rate_hz = 0;  // any rate
+  required.channels = static_cast<int>(channels);
+  const io::AudioClip clip = io::read_audio_file(path, required);
+  if (clip.sample_rate_hz == static_cast<int>(kFs)) return clip.interleaved;
+  std::vector<float> out;
+  for (std::size_t c = 0; c < channels; ++c) {
+    std::vector<float> mono(clip.frames);
+    for (std::size_t n = 0; n < clip.frames; ++n) mono[n] = clip.interleaved[n * channels + c];
+    const std::vector<float> resampled = resample(mono, clip.sample_rate_hz, kFs);
+    if (out.empty()) out.assign(resampled.size() * channels, 0.0f);
+    const std::size_t frames = std::min(resampled.size(), out.size() / channels);
+    for (std::size_t n = 0; n < frames; ++n) out[n * channels + c] = resampled[n];
+  }
+  return out;
+}
+
 }  // namespace
 
 std::size_t DatasetGenerator::clip_samples(std::size_t index) const {
@@ -88,6 +110,9 @@ DatasetGenerator::DatasetGenerator(DatasetSpec spec, std::filesystem::path scrat
   (void)directivity_from_string(spec_.directivity);  // fails early on a bad name
   for (const std::string& file : spec_.speech_files) {
     speech_.push_back(load_speech(spec_.speech_dir / file, kFs));
+  }
+  for (const std::filesystem::path& file : spec_.noise_recordings) {
+    recordings_.push_back(load_recording(file, array_.size()));
   }
 }
 
@@ -183,8 +208,26 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   for (std::size_t k = 0; k < speech.size(); ++k) {
     clip.audio[k] = speech[k] + static_cast<float>(noise_gain) * noise[k];
   }
-  bring_to_level(draw, clip);
+  const double level = bring_to_level(draw, clip);
+  if (!clip.ego_recording.empty()) clip.ego_recording_gain *= noise_gain * level;
   return clip;
+}
+
+std::vector<float> DatasetGenerator::recorded_ego_noise(Draw& draw, GeneratedClip& clip) const {
+  const std::size_t channels = array_.size();
+  std::vector<float> ego(channels * clip.samples, 0.0f);
+  if (recordings_.empty()) return ego;
+  const std::size_t k = draw.index(recordings_.size());
+  const std::vector<float>& recording = recordings_[k];
+  const std::size_t frames = recording.size() / channels;
+  clip.ego_recording = spec_.noise_recordings[k].filename().string();
+  clip.ego_recording_offset = draw.index(frames);
+  clip.ego_recording_gain = 1.0;  // the noise and level gains multiply it in generate()
+  for (std::size_t n = 0; n < clip.samples; ++n) {
+    const std::size_t from = (clip.ego_recording_offset + n) % frames;  // repeats if short
+    std::copy_n(recording.data() + from * channels, channels, ego.data() + n * channels);
+  }
+  return ego;
 }
 
 void DatasetGenerator::render_sources(Draw& draw, const Room& room, const PlacedArray& placed,
@@ -264,16 +307,18 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
                                                   const PlacedArray& placed,
                                                   GeneratedClip& clip) const {
   const std::size_t channels = array_.size();
-  // The robot's own noise: each declared source at its place in the head (moved by at
-  // most its jitter), direct path only, with a fan spectrum drawn per clip.
-  std::vector<float> ego(channels * clip.samples, 0.0f);
+  // The robot's own noise: a stretch of a recording made on it, or else each declared
+  // source at its place in the head (moved by at most its jitter), direct path only,
+  // with a fan spectrum drawn per clip.
+  std::vector<float> ego = recorded_ego_noise(draw, clip);
   Room free_field;
   free_field.size = {placed.position().x * 2, placed.position().y * 2, placed.position().z * 2};
   free_field.absorption.fill(1.0);
   RirOptions near;
   near.length = 512;
   const Vec3 centroid = array_.centroid();
-  for (const NoiseSource& source : array_.noise_sources()) {
+  for (const NoiseSource& source :
+       recordings_.empty() ? array_.noise_sources() : std::vector<NoiseSource>{}) {
     const std::vector<float> fan = fan_noise(clip.samples, kFs, {}, draw.rng);
     const Vec3 jitter = in_ball(draw, source.jitter_m);
     const Vec3 at{source.position.x + jitter.x, source.position.y + jitter.y,
@@ -314,7 +359,7 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
   return noise;
 }
 
-void DatasetGenerator::bring_to_level(Draw& draw, GeneratedClip& clip) const {
+double DatasetGenerator::bring_to_level(Draw& draw, GeneratedClip& clip) const {
   const std::size_t channels = array_.size();
   // Microphones differ a little in gain.
   std::vector<float> gain(channels);
@@ -334,6 +379,7 @@ void DatasetGenerator::bring_to_level(Draw& draw, GeneratedClip& clip) const {
   const float level =
       peak > 0 ? static_cast<float>(std::pow(10.0, clip.level_dbfs / 20.0)) / peak : 1.0f;
   for (float& v : clip.audio) v = std::clamp(v * level, -1.0f, 1.0f);
+  return level;
 }
 
 }  // namespace earshot::sim

@@ -30,7 +30,9 @@ class SpecReader {
         {"sources",
          {"count_weights", "distance", "elevation", "min_separation", "speech_dir", "speech_files",
           "synthetic_fraction", "voices", "pitch", "speed", "texts"}},
-        {"noise", {"snr_db", "diffuse_to_fan_db", "sensor_db", "point_noises", "point_noise_db"}},
+        {"noise",
+         {"snr_db", "diffuse_to_fan_db", "sensor_db", "point_noises", "point_noise_db",
+          "recordings"}},
         {"levels",
          {"silence_fraction", "near_silence_fraction", "near_silence_dbfs", "level_dbfs",
           "channel_mismatch_db", "clipping_fraction"}}};
@@ -139,6 +141,13 @@ class SpecReader {
     s.sensor_db = number("noise", "sensor_db", s.sensor_db, -100, 0);
     s.point_noises = static_cast<std::size_t>(integer("noise", "point_noises", 0, 0, 8));
     s.point_noise_db = range("noise", "point_noise_db", s.point_noise_db, -60, 60);
+    for (const std::string& f : strings("noise", "recordings", {})) {
+      const std::filesystem::path recording = path_.parent_path() / f;
+      if (!std::filesystem::is_regular_file(recording)) {
+        fail("noise.recordings", "no such recording " + io::quoted(recording), *section("noise"));
+      }
+      s.noise_recordings.push_back(recording);
+    }
 
     s.silence_fraction = number("levels", "silence_fraction", s.silence_fraction, 0, 1);
     s.near_silence_fraction =

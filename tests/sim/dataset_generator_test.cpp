@@ -9,9 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <vector>
 
 #include "earshot/core/feature_extractor.hpp"
+#include "earshot/io/audio_file.hpp"
+#include "earshot/io/error.hpp"
 #include "earshot/sim/dataset_generator.hpp"
 #include "support/test_support.hpp"
 
@@ -201,6 +204,74 @@ TEST(DatasetGenerator, LevelsSpanTheSpecAndClippedClipsReachFullScale) {
                                            [](float v) { return std::abs(v) == 1.0f; });
   EXPECT_GT(at_full_scale, 10);
   for (float v : clip.audio) ASSERT_LE(std::abs(v), 1.0f);
+}
+
+// A recording "made on the robot": 4 channels of independent noise, half a second.
+std::vector<float> robot_recording(std::size_t frames, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> gauss(0.0f, 0.1f);
+  std::vector<float> samples(frames * 4);
+  for (float& v : samples) v = std::clamp(gauss(rng), -0.9f, 0.9f);
+  return samples;
+}
+
+TEST(DatasetGenerator, RecordedEgoNoiseIsTheRecordingsSamplesAtTheStatedGain) {
+  testing::TempDir dir;
+  // The recording is one the simulator made itself: the robot idling (its fan), 0.6 s,
+  // shorter than the 1 s clips, so it repeats.
+  DatasetSpec idle = fan_only_spec();
+  idle.clip_seconds = {0.6, 0.6};
+  const GeneratedClip idling = DatasetGenerator(idle, dir.path()).generate(0);
+  const std::size_t frames = idling.samples;
+  io::write_wav16(dir / "idle.wav", idling.audio, 4, 48000);
+  // What the generator reads back (16-bit): the reference for the comparison.
+  io::AudioRequirements required;
+  const io::AudioClip recording = io::read_audio_file(dir / "idle.wav", required);
+  DatasetSpec spec = fan_only_spec();
+  spec.noise_recordings = {dir / "idle.wav"};
+  spec.diffuse_to_fan_db = {-60.0, -60.0};
+  spec.sensor_db = -100.0;
+  const DatasetGenerator generator(spec, dir.path());
+  for (std::size_t k = 0; k < 2; ++k) {
+    const GeneratedClip clip = generator.generate(k);
+    EXPECT_EQ(clip.ego_recording, "idle.wav");
+    EXPECT_TRUE(clip.ego_noise.empty()) << "the recording replaces the declared fan";
+    ASSERT_LT(clip.ego_recording_offset, frames);
+    ASSERT_GT(clip.ego_recording_gain, 0.0);
+    double error = 0, power = 0;
+    for (std::size_t n = 0; n < clip.samples; ++n) {
+      for (std::size_t c = 0; c < 4; ++c) {
+        const double expected =
+            clip.ego_recording_gain *
+            recording.interleaved[((clip.ego_recording_offset + n) % frames) * 4 + c];
+        const double d = clip.audio[n * 4 + c] - expected;
+        error += d * d;
+        power += expected * expected;
+      }
+    }
+    // What is left is the diffuse noise, 60 dB down, and float rounding.
+    EXPECT_LT(std::sqrt(error / power), 3e-3) << "clip " << k;
+  }
+}
+
+TEST(DatasetGenerator, RecordingsOfOtherRatesAreResampledAndWrongOnesNamed) {
+  testing::TempDir dir;
+  io::write_wav16(dir / "idle16k.wav", robot_recording(8000, 4), 4, 16000);
+  DatasetSpec spec = fan_only_spec();
+  spec.clips = 1;
+  spec.noise_recordings = {dir / "idle16k.wav"};
+  const DatasetGenerator generator(spec, dir.path());
+  const GeneratedClip clip = generator.generate(0);
+  EXPECT_EQ(clip.ego_recording, "idle16k.wav");
+  EXPECT_LT(clip.ego_recording_offset, 24000u);  // 0.5 s at 48 kHz
+  io::write_wav16(dir / "stereo.wav", std::vector<float>(2000, 0.1f), 2, 48000);
+  spec.noise_recordings = {dir / "stereo.wav"};
+  try {
+    DatasetGenerator wrong(spec, dir.path());
+    FAIL() << "a 2-channel recording for a 4-microphone array must be refused";
+  } catch (const io::FileError& e) {
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("stereo.wav"));
+  }
 }
 
 }  // namespace

@@ -180,6 +180,8 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
        "key 'noise.fan_distance': the robot's fan is no longer placed at random"},
       {tiny_spec(1) + "[levels]\nsilence_fraction = 0.7\nnear_silence_fraction = 0.5\n",
        "key 'levels.near_silence_fraction'"},
+      {tiny_spec(1) + "recordings = [\"robot_idle.wav\"]\n",
+       "key 'noise.recordings': no such recording"},
   };
   for (const Case& c : cases) {
     testing::write_text(dir / "bad.toml", c.spec);

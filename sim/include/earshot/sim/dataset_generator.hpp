@@ -40,6 +40,12 @@ struct GeneratedClip {
   double level_dbfs = 0;  // the peak the clip was brought to (> 0: it was clipped)
   bool clipped = false;
   std::vector<Vec3> ego_noise;  // where the robot's noise sources were (array frame)
+  // Or, with recorded ego-noise: which recording, from which frame of it (48 kHz; it
+  // repeats when shorter than the clip), and the gain its samples have in `audio` (before
+  // the channel mismatch).
+  std::string ego_recording;
+  std::size_t ego_recording_offset = 0;
+  double ego_recording_gain = 0;
   std::size_t point_noises = 0;
 };
 
@@ -67,12 +73,15 @@ class DatasetGenerator {
   std::vector<float> source_signal(Draw& draw, GeneratedSource& source) const;
   std::vector<float> render_noise(Draw& draw, const Room& room, const PlacedArray& placed,
                                   GeneratedClip& clip) const;
-  void bring_to_level(Draw& draw, GeneratedClip& clip) const;
+  // Returns the gain it applied to every sample (before the channel mismatch).
+  double bring_to_level(Draw& draw, GeneratedClip& clip) const;
+  std::vector<float> recorded_ego_noise(Draw& draw, GeneratedClip& clip) const;
 
   DatasetSpec spec_;
   std::filesystem::path scratch_;
   ArrayGeometry array_;
-  std::vector<std::vector<float>> speech_;  // 48 kHz, unit active RMS
+  std::vector<std::vector<float>> speech_;      // 48 kHz, unit active RMS
+  std::vector<std::vector<float>> recordings_;  // ego-noise, 48 kHz, interleaved
 };
 
 }  // namespace earshot::sim

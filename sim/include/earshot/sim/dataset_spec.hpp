@@ -54,6 +54,11 @@ struct DatasetSpec {
   // Extra broadband point noises at random places in the room (not the robot's), per
   // clip, at a level relative to the robot's own noise; clips.csv counts them.
   std::size_t point_noises = 0;
+  // Recordings of the robot's own noise, made on the robot (the array's channels, any
+  // length, any rate: resampled to 48 kHz), resolved against the spec's folder. When
+  // given, each clip's ego-noise is a random stretch of one of them instead of the
+  // declared noise sources; the SNR drawn sets its level.
+  std::vector<std::filesystem::path> noise_recordings;
   Range point_noise_db{-10.0, 0.0};
   // [levels]: shares of clips that are digital silence (all zeros) or near-silence
   // (sensor noise only, at near_silence_dbfs RMS), both without any source; the peak
