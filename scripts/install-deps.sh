@@ -20,6 +20,7 @@ run_packages=(
   cyclonedds-dev cyclonedds-tools  # DDS publishing (io); idlc generates the types
   libsamplerate0-dev  # resampling speech to 48 kHz (simulator)
   espeak-ng           # synthetic speech sources (simulator)
+  flite               # more synthetic voices (simulator)
 )
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -36,7 +37,23 @@ struct ClipRows {
   std::string sources, frames, clip;
   double seconds = 0;
   std::size_t frame_count = 0;
+  std::vector<std::string> voices;  // voice_of() each source
 };
+
+// Who speaks: a recording's speaker ("<corpus>_<speaker>_<id>.flac" -> "<corpus>_<speaker>",
+// each "unknown" speaker's file counted on its own), a synthetic voice without its pitch
+// and speed ("espeak:en-us+f3").
+std::string voice_of(const std::string& signal) {
+  if (signal.starts_with("espeak:") || signal.starts_with("flite:")) {
+    const std::size_t first = signal.find(':');
+    return signal.substr(0, signal.find(':', first + 1));
+  }
+  const std::size_t first = signal.find('_');
+  const std::size_t second = first == std::string::npos ? first : signal.find('_', first + 1);
+  if (second == std::string::npos) return signal;
+  const std::string speaker = signal.substr(0, second);
+  return speaker.ends_with("_unknown") ? signal : speaker;
+}
 
 std::string format(const char* pattern, double value) {
   char text[64];
@@ -58,6 +75,7 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   ClipRows rows;
   std::vector<sim::SourceActivity> activity;
   for (const sim::GeneratedSource& s : clip.sources) {
+    rows.voices.push_back(voice_of(s.signal));
     std::string intervals;
     for (const sim::Interval& i : s.active) {
       intervals += (intervals.empty() ? "" : ";") +
@@ -196,16 +214,22 @@ void run_sim(const SimOptions& options) {
                         &ClipRows::frames);
   double seconds = 0;
   std::size_t frames = 0;
+  std::set<std::string> voices, synthetic;
   for (const ClipRows& r : rows) {
     seconds += r.seconds;
     frames += r.frame_count;
+    for (const std::string& v : r.voices) {
+      voices.insert(v);
+      if (v.find(':') != std::string::npos) synthetic.insert(v);
+    }
   }
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
-      "%s: %zu clips, %.1f s of audio, %zu frames in %.1f s (%.2f s of audio per second "
-      "on %u threads)\n",
-      spec.name.c_str(), spec.clips, seconds, frames, elapsed, seconds / elapsed, jobs);
+      "%s: %zu clips, %.1f s of audio, %zu frames, %zu distinct voices (%zu recorded "
+      "speakers, %zu synthetic) in %.1f s (%.2f s of audio per second on %u threads)\n",
+      spec.name.c_str(), spec.clips, seconds, frames, voices.size(),
+      voices.size() - synthetic.size(), synthetic.size(), elapsed, seconds / elapsed, jobs);
 }
 
 }  // namespace

@@ -290,12 +290,22 @@ Vec3 DatasetGenerator::place_source(Draw& draw, const Room& room, const PlacedAr
 
 std::vector<float> DatasetGenerator::source_signal(Draw& draw, GeneratedSource& source) const {
   if (speech_.empty() || draw.uniform(0, 1) < spec_.synthetic_fraction) {
-    SynthesisVoice voice{spec_.voices[draw.index(spec_.voices.size())],
-                         static_cast<int>(std::lround(draw.uniform(spec_.pitch))),
-                         static_cast<int>(std::lround(draw.uniform(spec_.speed)))};
+    SynthesisVoice voice;
+    // Draws only for what the spec uses, so a spec without flite or variants keeps the
+    // clips it always made.
+    if (!spec_.flite_voices.empty() && draw.uniform(0, 1) < spec_.flite_fraction) {
+      voice.synthesizer = Synthesizer::flite;
+      voice.voice = spec_.flite_voices[draw.index(spec_.flite_voices.size())];
+    } else {
+      voice.voice = spec_.voices[draw.index(spec_.voices.size())];
+      if (!spec_.variants.empty()) {
+        voice.voice += "+" + spec_.variants[draw.index(spec_.variants.size())];
+      }
+    }
+    voice.pitch = static_cast<int>(std::lround(draw.uniform(spec_.pitch)));
+    voice.speed = static_cast<int>(std::lround(draw.uniform(spec_.speed)));
     const std::string& text = spec_.texts[draw.index(spec_.texts.size())];
-    source.signal = "espeak:" + voice.voice + ":" + std::to_string(voice.pitch) + ":" +
-                    std::to_string(voice.speed);
+    source.signal = signal_name(voice);
     return synthesize_speech(text, voice, kFs, scratch_);
   }
   const std::size_t k = draw.index(speech_.size());

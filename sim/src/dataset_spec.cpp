@@ -29,7 +29,8 @@ class SpecReader {
         {"array", {"geometry", "directivity", "height", "wall_margin"}},
         {"sources",
          {"count_weights", "distance", "elevation", "min_separation", "speech_dir", "speech_files",
-          "synthetic_fraction", "voices", "pitch", "speed", "texts"}},
+          "synthetic_fraction", "voices", "variants", "flite_voices", "flite_fraction", "pitch",
+          "speed", "texts"}},
         {"noise",
          {"snr_db", "diffuse_to_fan_db", "sensor_db", "point_noises", "point_noise_db",
           "recordings"}},
@@ -125,6 +126,13 @@ class SpecReader {
     }
     s.synthetic_fraction = number("sources", "synthetic_fraction", s.synthetic_fraction, 0, 1);
     s.voices = strings("sources", "voices", s.voices);
+    s.variants = strings("sources", "variants", {});
+    s.flite_voices = strings("sources", "flite_voices", {});
+    s.flite_fraction = number("sources", "flite_fraction", s.flite_fraction, 0, 1);
+    if (s.flite_fraction > 0 && s.flite_voices.empty()) {
+      fail("sources.flite_fraction", "asks for flite speakers, but sources.flite_voices is empty",
+           *section("sources"));
+    }
     s.pitch = range("sources", "pitch", s.pitch, 0, 99);
     s.speed = range("sources", "speed", s.speed, 80, 450);
     s.texts = strings("sources", "texts", {});

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "tools/cli_runner.hpp"
@@ -140,6 +141,37 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
   EXPECT_THAT(plan.out, HasSubstr("tiny (plan): 3 clips"));
   EXPECT_THAT(plan.out, HasSubstr(", " + std::to_string(frames.size() - 1) + " frames"));
+}
+
+// Synthetic speakers from espeak-ng's voice variants and from flite, named in sources.csv,
+// and the run's summary counts the distinct voices.
+TEST(SimCli, SyntheticVoicesComeFromEspeakVariantsAndFlite) {
+  SKIP_UNDER_EMULATION();
+  testing::TempDir dir;
+  std::string spec = tiny_spec(5,
+                               "variants = [\"f3\", \"m2\"]\nflite_voices = [\"slt\", \"rms\"]\n"
+                               "flite_fraction = 0.5\n");
+  spec.replace(spec.find("synthetic_fraction = 0.5"), 24, "synthetic_fraction = 1.0");
+  spec.replace(spec.find("count_weights = [0, 1, 2]"), 25, "count_weights = [0, 0, 1]");
+  testing::write_text(dir / "voices.toml", spec);
+  const auto run = testing::run_cli(
+      "sim --spec " + (dir / "voices.toml").string() + " --out " + (dir / "set").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::set<std::string> engines;
+  const auto sources = lines_of(testing::slurp(dir / "set" / "sources.csv"));
+  ASSERT_EQ(sources.size(), 7u);  // the header and 3 clips of 2 speakers
+  for (std::size_t k = 1; k < sources.size(); ++k) {
+    const std::string signal = sources[k].substr(sources[k].rfind(',') + 1);
+    const bool espeak = signal.starts_with("espeak:en-us+f3:") ||
+                        signal.starts_with("espeak:en-us+m2:") ||
+                        signal.starts_with("espeak:fr+f3:") || signal.starts_with("espeak:fr+m2:");
+    const bool flite = signal.starts_with("flite:slt:") || signal.starts_with("flite:rms:");
+    EXPECT_TRUE(espeak || flite) << signal;
+    engines.insert(signal.substr(0, signal.find(':')));
+  }
+  EXPECT_EQ(engines, (std::set<std::string>{"espeak", "flite"}));
+  EXPECT_THAT(run.out, ::testing::ContainsRegex(
+                           "distinct voices \\(0 recorded speakers, [1-6] synthetic\\)"));
 }
 
 // The shipped specs need nothing but the repository's data/ folder: copied alone into an

@@ -23,7 +23,7 @@ struct GeneratedSource {
   std::size_t id = 0;
   double azimuth_deg = 0, elevation_deg = 0, distance_m = 0;  // seen from the array
   std::vector<Interval> active;                               // clip samples
-  std::string signal;  // the speech file, or "espeak:<voice>:<pitch>:<speed>"
+  std::string signal;  // the speech file, or "espeak:<voice>:<pitch>:<speed>" (or flite:)
 };
 
 struct GeneratedClip {

@@ -37,10 +37,13 @@ struct DatasetSpec {
   Range distance{0.5, 2.0};
   Range elevation_deg{-39.0, 56.0};
   double min_separation_deg = 20.0;
-  std::filesystem::path speech_dir;       // resolved against the spec's folder
-  std::vector<std::string> speech_files;  // names in speech_dir
-  double synthetic_fraction = 0.3;        // share of sources from espeak-ng
-  std::vector<std::string> voices{"en-us"};
+  std::filesystem::path speech_dir;          // resolved against the spec's folder
+  std::vector<std::string> speech_files;     // names in speech_dir
+  double synthetic_fraction = 0.3;           // share of sources from espeak-ng
+  std::vector<std::string> voices{"en-us"};  // espeak-ng languages
+  std::vector<std::string> variants;         // espeak-ng voice variants ("f3", "Alicia")
+  std::vector<std::string> flite_voices;     // flite's voices ("slt", "rms", ...)
+  double flite_fraction = 0;                 // share of synthetic speakers from flite
   Range pitch{35, 65};
   Range speed{140, 180};
   std::vector<std::string> texts;
