@@ -339,7 +339,7 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
                           fan, 0, clip.samples, near),
            1.0);
   }
-  std::vector<float> diffuse = diffuse_noise(array_, clip.samples, kFs, 64, draw.rng);
+  std::vector<float> diffuse = diffuse_noise(array_, clip.samples, kFs, draw.rng);
   const double diffuse_power = std::max(mean_power(diffuse, channels), 1e-30);
   const double ego_power = mean_power(ego, channels);
   // Without a declared noise source the diffuse background is the reference.

@@ -116,39 +116,55 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
 }
 
 std::vector<float> diffuse_noise(const ArrayGeometry& array, std::size_t length, double fs,
-                                 std::size_t directions, std::mt19937_64& rng, double c) {
-  if (length == 0 || directions == 0) return {};
-  // One period of n samples made in the frequency domain: each direction's noise has a
-  // white complex Gaussian spectrum, delayed exactly at every microphone.
+                                 std::mt19937_64& rng, double c) {
+  if (length == 0) return {};
+  // One period of n samples made in the frequency domain. In a spherically isotropic
+  // field the cross spectrum of microphones i and j at angular frequency w is
+  // sinc(w d_ij / c) (Cook et al., 1955): every bin mixes independent complex Gaussians
+  // through the Cholesky factor of that coherence matrix, which gives it exactly.
   const std::size_t n = fft_friendly_size(length);
   const std::size_t bins = n / 2 + 1;
   const std::size_t channels = array.size();
+  std::vector<double> distance(channels * channels);
+  for (std::size_t i = 0; i < channels; ++i) {
+    for (std::size_t j = 0; j < channels; ++j) {
+      const Vec3 d = array.microphone(i).position - array.microphone(j).position;
+      distance[i * channels + j] = std::sqrt(dot(d, d));
+    }
+  }
   std::vector<std::vector<std::complex<double>>> spectra(channels,
                                                          std::vector<std::complex<double>>(bins));
   std::normal_distribution<double> gauss(0.0, 1.0);
-  const Vec3 centroid = array.centroid();
-  for (std::size_t d = 0; d < directions; ++d) {
-    // Fibonacci sphere: directions spread evenly; a random turn per clip.
-    const double z = 1.0 - (2.0 * static_cast<double>(d) + 1.0) / static_cast<double>(directions);
-    const double r = std::sqrt(1.0 - z * z);
-    const double phi = static_cast<double>(d) * std::numbers::pi * (3.0 - std::sqrt(5.0));
-    const Vec3 toward{r * std::cos(phi), r * std::sin(phi), z};
-    std::vector<double> delay(channels);  // arrival relative to the centroid, seconds
-    for (std::size_t m = 0; m < channels; ++m) {
-      delay[m] = -dot(array.microphone(m).position - centroid, toward) / c;
+  std::vector<double> lower(channels * channels);  // L, with L L^T = coherence
+  std::vector<std::complex<double>> g(channels);
+  for (std::size_t k = 1; k + 1 < bins; ++k) {
+    const double w = 2 * std::numbers::pi * static_cast<double>(k) * fs / static_cast<double>(n);
+    for (std::size_t i = 0; i < channels; ++i) {
+      for (std::size_t j = 0; j <= i; ++j) {
+        const double x = w * distance[i * channels + j] / c;
+        // A hair of diagonal loading: at low frequencies the matrix is nearly all ones.
+        double sum = (i == j ? 1.0 + 1e-9 : std::sin(x) / x);
+        for (std::size_t m = 0; m < j; ++m)
+          sum -= lower[i * channels + m] * lower[j * channels + m];
+        if (i == j) {
+          lower[i * channels + i] = std::sqrt(std::max(sum, 0.0));
+        } else {
+          const double pivot = lower[j * channels + j];
+          lower[i * channels + j] = pivot > 0 ? sum / pivot : 0.0;
+        }
+      }
     }
-    for (std::size_t k = 1; k + 1 < bins; ++k) {
-      const std::complex<double> x(gauss(rng), gauss(rng));
-      const double w = 2 * std::numbers::pi * static_cast<double>(k) * fs / static_cast<double>(n);
-      for (std::size_t m = 0; m < channels; ++m)
-        spectra[m][k] += x * std::polar(1.0, -w * delay[m]);
+    for (std::size_t m = 0; m < channels; ++m) g[m] = {gauss(rng), gauss(rng)};
+    for (std::size_t i = 0; i < channels; ++i) {
+      std::complex<double> x = 0;
+      for (std::size_t j = 0; j <= i; ++j) x += lower[i * channels + j] * g[j];
+      spectra[i][k] = x;
     }
   }
-  // Unit variance per channel: each bin holds 2 * directions of Gaussian power, and
-  // FFTW's unnormalized c2r sums every bin twice (with its conjugate), so the samples'
-  // variance is 2 n directions before scaling.
-  const double scale =
-      1.0 / std::sqrt(2.0 * static_cast<double>(directions) * static_cast<double>(n));
+  // Unit variance per channel: each bin holds a power of 2 (the coherence's diagonal is
+  // 1, real and imaginary parts), and FFTW's unnormalized c2r sums every bin twice (with
+  // its conjugate), so the samples' variance is 2 n before scaling.
+  const double scale = 1.0 / std::sqrt(2.0 * static_cast<double>(n));
   std::vector<float> out(channels * length);
   InverseRealFft inverse(n);
   for (std::size_t m = 0; m < channels; ++m) {

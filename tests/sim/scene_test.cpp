@@ -112,35 +112,54 @@ TEST(Scene, FanNoiseHasUnitRmsAndAHumInItsRange) {
   EXPECT_NE(fan_noise(n, kFs, {}, other), fan);
 }
 
+// Welch estimate of the coherence of channels a and b of `x` at `hz`.
+double coherence(const std::vector<float>& x, std::size_t channels, std::size_t a, std::size_t b,
+                 double hz) {
+  const std::size_t block = 256, n = x.size() / channels;
+  std::complex<double> cross = 0;
+  double p0 = 0, p1 = 0;
+  for (std::size_t start = 0; start + block <= n; start += block) {
+    std::complex<double> u = 0, v = 0;
+    for (std::size_t t = 0; t < block; ++t) {
+      const double tt = static_cast<double>(t);
+      const double w = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * tt / static_cast<double>(block));
+      const auto e = std::polar(w, -2 * std::numbers::pi * hz * tt / kFs);
+      u += static_cast<double>(x[(start + t) * channels + a]) * e;
+      v += static_cast<double>(x[(start + t) * channels + b]) * e;
+    }
+    cross += u * std::conj(v);
+    p0 += std::norm(u);
+    p1 += std::norm(v);
+  }
+  return cross.real() / std::sqrt(p0 * p1);
+}
+
+double sinc_coherence(double hz, double d) {
+  const double kd = 2 * std::numbers::pi * hz / 343.0 * d;
+  return std::sin(kd) / kd;
+}
+
 TEST(Scene, DiffuseNoiseHasTheSphericalCoherence) {
   // Between two microphones d apart, spherically isotropic noise has coherence
   // sin(k d) / (k d) (Cook et al., 1955), whatever else it is.
   const ArrayGeometry pair("pair", {{{0, 0, 0}, std::nullopt}, {{0.1, 0, 0}, std::nullopt}});
   std::mt19937_64 rng(7);
-  const std::size_t n = 1 << 18;
-  const std::vector<float> x = diffuse_noise(pair, n, kFs, 128, rng);
+  const std::size_t n = 1 << 18;  // 1024 blocks of 256: the estimate's spread is ~0.03
+  const std::vector<float> x = diffuse_noise(pair, n, kFs, rng);
   EXPECT_NEAR(mean_power(x, 2), 1.0, 0.05);
-  // Welch estimate of the coherence at a few frequencies.
-  const std::size_t block = 256;  // 1024 blocks: the estimate's spread is ~0.03
   for (const double hz : {500.0, 1500.0, 3000.0}) {
-    std::complex<double> cross = 0;
-    double p0 = 0, p1 = 0;
-    for (std::size_t b = 0; b + block <= n; b += block) {
-      std::complex<double> a = 0, c = 0;
-      for (std::size_t t = 0; t < block; ++t) {
-        const double tt = static_cast<double>(t);
-        const double w =
-            0.5 - 0.5 * std::cos(2 * std::numbers::pi * tt / static_cast<double>(block));
-        const auto e = std::polar(w, -2 * std::numbers::pi * hz * tt / kFs);
-        a += static_cast<double>(x[(b + t) * 2]) * e;
-        c += static_cast<double>(x[(b + t) * 2 + 1]) * e;
-      }
-      cross += a * std::conj(c);
-      p0 += std::norm(a);
-      p1 += std::norm(c);
+    EXPECT_NEAR(coherence(x, 2, 0, 1, hz), sinc_coherence(hz, 0.1), 0.08) << hz << " Hz";
+  }
+  // Every pair of Pepper's four microphones at once (5.8, 6.9 and 9.0 cm apart).
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  const std::vector<float> y = diffuse_noise(pepper, n, kFs, rng);
+  EXPECT_NEAR(mean_power(y, 4), 1.0, 0.05);
+  for (const MicPair& p : pepper.pairs()) {
+    const Vec3 d = pepper.microphone(p.i).position - pepper.microphone(p.j).position;
+    for (const double hz : {1000.0, 3000.0, 6000.0}) {
+      EXPECT_NEAR(coherence(y, 4, p.i, p.j, hz), sinc_coherence(hz, std::sqrt(dot(d, d))), 0.08)
+          << "pair " << p.i << "-" << p.j << ", " << hz << " Hz";
     }
-    const double kd = 2 * std::numbers::pi * hz / 343.0 * 0.1;
-    EXPECT_NEAR(cross.real() / std::sqrt(p0 * p1), std::sin(kd) / kd, 0.08) << hz << " Hz";
   }
 }
 
@@ -156,7 +175,7 @@ TEST(Scene, MixingReachesTheRequestedSnr) {
       for (std::size_t m = 0; m < 4; ++m) speech[t * 4 + m] = 0;
     }
   }
-  const std::vector<float> noise = diffuse_noise(pepper, n, kFs, 32, rng);
+  const std::vector<float> noise = diffuse_noise(pepper, n, kFs, rng);
   for (const double snr : {-5.0, 0.0, 7.5, 20.0}) {
     const double g = noise_gain_for_snr(speech, noise, 4, snr, active);
     // Achieved SNR, measured independently over the active frames.

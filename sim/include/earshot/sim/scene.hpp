@@ -64,12 +64,13 @@ struct FanNoiseOptions {
 std::vector<float> fan_noise(std::size_t length, double sample_rate_hz,
                              const FanNoiseOptions& options, std::mt19937_64& rng);
 
-// Spatially diffuse noise at the array: `directions` uncorrelated noise plane waves
-// from directions spread uniformly over the sphere, arriving with their exact far-field
-// delays; unit RMS per channel on average. Interleaved.
+// Spatially diffuse noise at the array: the field of infinitely many uncorrelated plane
+// waves from every direction (spherically isotropic), made per frequency bin with
+// exactly its coherence between every two microphones, sin(k d) / (k d); unit RMS per
+// channel on average. Interleaved.
 std::vector<float> diffuse_noise(const ArrayGeometry& array, std::size_t length,
-                                 double sample_rate_hz, std::size_t directions,
-                                 std::mt19937_64& rng, double speed_of_sound = 343.0);
+                                 double sample_rate_hz, std::mt19937_64& rng,
+                                 double speed_of_sound = 343.0);
 
 // Mean power of `interleaved` over the frames where `active` (one flag per frame) is
 // set; all frames when `active` is empty.
