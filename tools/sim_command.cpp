@@ -124,7 +124,8 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
 // Sizes a data set (clips, seconds, frames) without rendering it.
 void print_plan(const sim::DatasetSpec& spec) {
   sim::DatasetSpec lengths_only = spec;
-  lengths_only.speech_files.clear();  // the plan needs no speech loaded
+  lengths_only.speech_files.clear();      // the plan needs no speech loaded
+  lengths_only.noise_recordings.clear();  // nor noise
   const sim::DatasetGenerator generator(lengths_only, std::filesystem::temp_directory_path());
   const FeatureConfig framing;
   double seconds = 0;

@@ -37,7 +37,7 @@ struct GeneratedClip {
   // "speech" (at least one source), "noise" (no source), "silence" (all zeros) or
   // "near-silence" (sensor noise only).
   std::string kind = "noise";
-  double level_dbfs = 0;  // the peak the clip was brought to (> 0: it was clipped)
+  double level_dbfs = 0;  // peak the clip was brought to (> 0: clipped; near-silence: RMS)
   bool clipped = false;
   std::vector<Vec3> ego_noise;  // where the robot's noise sources were (array frame)
   // Or, with recorded ego-noise: which recording, from which frame of it (48 kHz; it
