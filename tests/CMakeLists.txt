@@ -53,12 +53,13 @@ if(EARSHOT_BUILD_TESTS)
   earshot_discover(earshot_core_tests core "")
 
   if(EARSHOT_BUILD_IO)
-    # The reference features need the audio reader, so they live with the io tests.
+    # tests/core/ files that need the audio reader or a model file (core behaviour on real
+    # recordings: the reference features, the SIMD paths) run in this binary.
     add_executable(earshot_io_tests
       io/audio_file_test.cpp
       io/npy_file_test.cpp
       io/geometry_file_test.cpp
-      io/reference_features_test.cpp
+      core/reference_features_test.cpp
       io/evaluation_files_test.cpp
       io/spsc_ring_test.cpp
       io/wake_signal_test.cpp
@@ -67,7 +68,7 @@ if(EARSHOT_BUILD_TESTS)
       io/realtime_test.cpp
       io/model_file_test.cpp
       io/quantized_models_test.cpp
-      io/simd_real_input_test.cpp)
+      core/simd_real_input_test.cpp)
     if(NOT CMAKE_CROSSCOMPILING)
       # The shipped TSNN over three whole clips: minutes under qemu. The emulated builds
       # check the same forward pass on the golden frames (model_file_test.cpp).
@@ -79,8 +80,9 @@ if(EARSHOT_BUILD_TESTS)
     earshot_discover(earshot_io_tests io
                      "SpscRing*:WakeSignal*:AudioRing*:CaptureLoop*:AlsaCapture*")
 
-    # Its own binary: it replaces the global operator new to count allocations.
-    add_executable(earshot_allocation_tests io/no_allocation_test.cpp)
+    # Its own binary: it replaces the global operator new to count allocations (core
+    # behaviour, but it loads the shipped models through io).
+    add_executable(earshot_allocation_tests core/no_allocation_test.cpp)
     target_link_libraries(earshot_allocation_tests PRIVATE earshot_test_support earshot::io
                                                            GTest::gtest_main)
     earshot_target_defaults(earshot_allocation_tests)
