@@ -137,6 +137,8 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
                   f"({per_frame} ms per frame)", file=sys.stderr)
     evaluation = run([args.earshot, "eval", "--gt", str(ground_truth), "--plot", str(plot)]
                      + [str(work / f"{m}.csv") for m in methods]).stdout
+    # The report names files relative to the repository, never the machine's own paths.
+    evaluation = evaluation.replace(str(ROOT) + "/", "")
     known, unknown = parse_eval(evaluation)
     return known, unknown, evaluation, plot
 

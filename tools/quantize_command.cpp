@@ -90,9 +90,15 @@ void run_quantize(const QuantizeOptions& options) {
   const LikelihoodDifference difference =
       int8_float_difference(frames, extractor, *network, *quantized, "checking int8");
 
+  // Which sets, by the last two parts of their paths ("valid/audio"): the metadata holds
+  // no path of the machine that quantized the model.
   std::string sets;
-  for (const std::string& c : options.calibration)
-    sets += (sets.empty() ? "" : ", ") + toml_string(c);
+  for (const std::string& c : options.calibration) {
+    const std::filesystem::path p = std::filesystem::path(c).lexically_normal();
+    const std::filesystem::path leaf = p.has_filename() ? p : p.parent_path();
+    sets += (sets.empty() ? "" : ", ") +
+            toml_string((leaf.parent_path().filename() / leaf.filename()).string());
+  }
   char numbers[160];
   std::snprintf(numbers, sizeof numbers,
                 "calibration_frames = %zu\nlargest_likelihood_difference = %.6f\n"

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Features and targets of a data set for training: `earshot features` on every clip.
 
-    /usr/bin/python3 train/prepare.py --set /work/sim/train --out /work/features/train
+    /usr/bin/python3 train/prepare.py --set out/sim/train --out out/features/train
 """
 
 import argparse

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Train one of the paper's networks on prepared features and export an earshot model file.
 
-    /usr/bin/python3 train/train.py --arch tsnn --train /work/features/train \\
-        --valid /work/features/valid --out models/tsnn-gccfb.eshm --epochs 3 --stage1-epochs 3
+    /usr/bin/python3 train/train.py --arch tsnn --train out/features/train \\
+        --valid out/features/valid --out models/tsnn-gccfb.eshm --epochs 3 --stage1-epochs 3
 
 Adam, MSE loss, mini-batches of 256 (the paper). TSNN-GCCFB trains in two steps: stage 1
 alone against the DOA likelihood of every band position, then both stages end to end.
@@ -140,7 +140,10 @@ def main():
     training = {"date": datetime.date.today().isoformat(), "train_frames": len(features),
                 "valid_frames": len(valid_x), "epochs": args.epochs,
                 "stage1_epochs": stage1_epochs, "batch": args.batch, "learning_rate": args.lr,
-                "seed": args.seed, "train_data": str(args.train),
+                "seed": args.seed,
+                # The set by the last two parts of its path ("features/train"): the model
+                # file holds no path of the machine that trained it.
+                "train_data": "/".join(pathlib.Path(args.train).resolve().parts[-2:]),
                 "seconds_this_run": round(seconds, 1)}
     # Early stopping on the validation split: the end-to-end epoch with the lowest loss.
     if best is not None:
