@@ -28,16 +28,10 @@ import wave
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests/latency"))
+from latency_gate import loopback_dds  # noqa: E402  (one loopback-only Cyclone configuration)
 SAMPLE = ROOT / "data/samples/pepper_one_speaker.wav"
 RATE, CHANNELS, PERIOD = 48000, 4, 1024
-
-
-def loopback_dds(tag):
-    return ('<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo"/>'
-            '</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>'
-            '<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100'
-            '</MaxAutoParticipantIndex><Peers><Peer Address="127.0.0.1"/></Peers>'
-            f'<Tag>{tag}</Tag></Discovery></Domain></CycloneDDS>')
 
 
 def pcm16_of(path):
