@@ -4,6 +4,8 @@
 add_library(earshot_sim
   src/room_acoustics.cpp
   src/fft_convolution.cpp
+  src/diffuse_field.cpp
+  src/normal_noise.cpp
   src/scene.cpp
   src/voice_activity.cpp
   src/resample.cpp

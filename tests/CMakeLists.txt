@@ -93,6 +93,7 @@ if(EARSHOT_BUILD_TESTS)
     add_executable(earshot_sim_tests
       sim/room_acoustics_test.cpp
       sim/scene_test.cpp
+      sim/normal_noise_test.cpp
       sim/voice_activity_test.cpp
       sim/dataset_generator_test.cpp)
     target_link_libraries(earshot_sim_tests PRIVATE earshot_test_support earshot::sim

@@ -1,5 +1,7 @@
 #include "sim_command.hpp"
 
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -154,6 +156,11 @@ void run_sim(const SimOptions& options) {
   std::filesystem::create_directories(out / "audio");
   const std::filesystem::path scratch = out / ".scratch";
   std::filesystem::create_directories(scratch);
+  // Every clip allocates and frees some hundred megabytes of buffers; glibc would hand
+  // them back to the kernel and fault them in again, clip after clip (a tenth of the
+  // time). A hint only: a libc that refuses it just runs slower.
+  mallopt(M_MMAP_THRESHOLD, 16 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   const sim::DatasetGenerator generator(spec, scratch);
   const unsigned jobs =
       options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());

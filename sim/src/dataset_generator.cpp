@@ -9,6 +9,7 @@
 
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
+#include "earshot/sim/normal_noise.hpp"
 #include "earshot/sim/resample.hpp"
 #include "earshot/sim/room_acoustics.hpp"
 #include "earshot/sim/scene.hpp"
@@ -181,8 +182,7 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   if (kind < spec_.silence_fraction + spec_.near_silence_fraction) {
     clip.kind = "near-silence";
     clip.level_dbfs = draw.uniform(spec_.near_silence_dbfs);  // RMS, not peak
-    std::normal_distribution<double> gauss(0.0, std::pow(10.0, clip.level_dbfs / 20.0));
-    for (float& v : clip.audio) v = static_cast<float>(gauss(draw.rng));
+    NormalNoise(draw.rng()).fill(clip.audio, std::pow(10.0, clip.level_dbfs / 20.0));
     return clip;
   }
 
@@ -256,7 +256,8 @@ void DatasetGenerator::render_sources(Draw& draw, const Room& room, const Placed
       source.active.push_back(i);
       for (std::size_t t = i.start; t < i.end && t < clip.samples; ++t) speech_active[t] = 1;
     }
-    add_to(speech, render_in_room(room, placed, pattern, room_point, dry, start, clip.samples),
+    add_to(speech,
+           render_in_room(room, placed, pattern, room_point, dry, start, clip.samples, draw.rng),
            1.0);
     clip.sources.push_back(std::move(source));
   }
@@ -326,6 +327,7 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
   free_field.absorption.fill(1.0);
   RirOptions near;
   near.length = 512;
+  near.late_tail_after_db = 0;  // the direct path only
   const Vec3 centroid = array_.centroid();
   for (const NoiseSource& source :
        recordings_.empty() ? array_.noise_sources() : std::vector<NoiseSource>{}) {
@@ -336,7 +338,7 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
     clip.ego_noise.push_back(at);
     add_to(ego,
            render_in_room(free_field, placed, Directivity::omni(), placed.to_room(at - centroid),
-                          fan, 0, clip.samples, near),
+                          fan, 0, clip.samples, draw.rng, near),
            1.0);
   }
   std::vector<float> diffuse = diffuse_noise(array_, clip.samples, kFs, draw.rng);
@@ -356,7 +358,7 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
                      draw.uniform(0.3, room.size.z - 0.3)};
     const std::vector<float> dry = fan_noise(clip.samples, kFs, {}, draw.rng);
     const std::vector<float> wet =
-        render_in_room(room, placed, Directivity::omni(), where, dry, 0, clip.samples);
+        render_in_room(room, placed, Directivity::omni(), where, dry, 0, clip.samples, draw.rng);
     const double gain = std::sqrt(reference / std::max(mean_power(wet, channels), 1e-30) *
                                   std::pow(10.0, draw.uniform(spec_.point_noise_db) / 10.0));
     add_to(noise, wet, gain);
@@ -364,8 +366,8 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
   // Independent sensor noise relative to all of it.
   const double sensor_rms =
       std::sqrt(mean_power(noise, channels) * std::pow(10.0, spec_.sensor_db / 10.0));
-  std::normal_distribution<double> gauss(0.0, sensor_rms);
-  for (float& v : noise) v += static_cast<float>(gauss(draw.rng));
+  NormalNoise gauss(draw.rng());
+  for (float& v : noise) v += static_cast<float>(sensor_rms * gauss());
   return noise;
 }
 

@@ -2,6 +2,7 @@
 
 #include <fftw3.h>
 
+#include <algorithm>
 #include <complex>
 #include <memory>
 #include <mutex>
@@ -23,15 +24,6 @@ Plan make_plan(Make make) {
   return Plan(make());
 }
 
-// Forward r2c of `data` zero-padded to n.
-void forward(std::span<const float> data, std::size_t n, float* real, fftwf_complex* spectrum) {
-  std::copy(data.begin(), data.end(), real);
-  std::fill(real + data.size(), real + n, 0.0f);
-  const Plan plan = make_plan(
-      [&] { return fftwf_plan_dft_r2c_1d(static_cast<int>(n), real, spectrum, FFTW_ESTIMATE); });
-  fftwf_execute(plan.get());
-}
-
 }  // namespace
 
 std::size_t fft_friendly_size(std::size_t minimum) {
@@ -44,28 +36,50 @@ std::size_t fft_friendly_size(std::size_t minimum) {
   }
 }
 
-std::vector<float> fft_convolve(std::span<const float> signal, std::span<const float> kernel) {
-  if (signal.empty() || kernel.empty()) return {};
-  const std::size_t out_size = signal.size() + kernel.size() - 1;
-  const std::size_t n = fft_friendly_size(out_size);
+std::vector<std::vector<float>> fft_convolve_each(std::span<const float> signal,
+                                                  const std::vector<std::vector<float>>& kernels) {
+  std::vector<std::vector<float>> out(kernels.size());
+  std::size_t longest = 0;
+  for (const std::vector<float>& k : kernels) longest = std::max(longest, k.size());
+  if (signal.empty() || longest == 0) return out;
+  // One transform size for all, so the signal is transformed once.
+  const std::size_t n = fft_friendly_size(signal.size() + longest - 1);
   const std::size_t bins = n / 2 + 1;
   auto real = fftw_alloc<float>(n);
   auto a = fftw_alloc<fftwf_complex>(bins);
   auto b = fftw_alloc<fftwf_complex>(bins);
-  forward(signal, n, real.get(), a.get());
-  forward(kernel, n, real.get(), b.get());
-  const float scale = 1.0f / static_cast<float>(n);
-  for (std::size_t k = 0; k < bins; ++k) {
-    const std::complex<float> x(a[k][0], a[k][1]), y(b[k][0], b[k][1]);
-    const std::complex<float> z = x * y * scale;
-    a[k][0] = z.real();
-    a[k][1] = z.imag();
-  }
-  const Plan plan = make_plan([&] {
-    return fftwf_plan_dft_c2r_1d(static_cast<int>(n), a.get(), real.get(), FFTW_ESTIMATE);
+  const Plan r2c = make_plan([&] {
+    return fftwf_plan_dft_r2c_1d(static_cast<int>(n), real.get(), b.get(), FFTW_ESTIMATE);
   });
-  fftwf_execute(plan.get());
-  return std::vector<float>(real.get(), real.get() + out_size);
+  const Plan c2r = make_plan([&] {
+    return fftwf_plan_dft_c2r_1d(static_cast<int>(n), b.get(), real.get(), FFTW_ESTIMATE);
+  });
+  auto forward = [&](std::span<const float> data, fftwf_complex* spectrum) {
+    std::copy(data.begin(), data.end(), real.get());
+    std::fill(real.get() + data.size(), real.get() + n, 0.0f);
+    fftwf_execute_dft_r2c(r2c.get(), real.get(), spectrum);
+  };
+  forward(signal, a.get());
+  const float scale = 1.0f / static_cast<float>(n);
+  for (std::size_t m = 0; m < kernels.size(); ++m) {
+    if (kernels[m].empty()) continue;
+    forward(kernels[m], b.get());
+    for (std::size_t k = 0; k < bins; ++k) {
+      const std::complex<float> x(a[k][0], a[k][1]), y(b[k][0], b[k][1]);
+      const std::complex<float> z = x * y * scale;
+      b[k][0] = z.real();
+      b[k][1] = z.imag();
+    }
+    fftwf_execute_dft_c2r(c2r.get(), b.get(), real.get());
+    out[m].assign(real.get(), real.get() + signal.size() + kernels[m].size() - 1);
+  }
+  return out;
+}
+
+std::vector<float> fft_convolve(std::span<const float> signal, std::span<const float> kernel) {
+  if (signal.empty() || kernel.empty()) return {};
+  return std::move(
+      fft_convolve_each(signal, {std::vector<float>(kernel.begin(), kernel.end())}).front());
 }
 
 }  // namespace earshot::sim

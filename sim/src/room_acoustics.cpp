@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
+
+#include "earshot/sim/diffuse_field.hpp"
 
 namespace earshot::sim {
 
@@ -87,23 +90,24 @@ Directivity directivity_from_string(const std::string& name) {
                               "hypercardioid or figure8");
 }
 
-std::vector<float> image_source_rir(const Room& room, const Vec3& source, const Microphone& mic,
-                                    const Directivity& pattern, const RirOptions& options) {
-  check_room(room.size);
-  if (!inside(room, source)) throw std::invalid_argument("room: the source is outside the room");
-  if (!inside(room, mic.position)) {
-    throw std::invalid_argument("room: the microphone is outside the room");
-  }
-  const double fs = options.sample_rate_hz, c = options.speed_of_sound;
-  const double direct_m = std::sqrt(dot(source - mic.position, source - mic.position));
-  std::size_t length = options.length;
-  if (length == 0) {
-    length = static_cast<std::size_t>(std::ceil((sabine_rt60(room) + direct_m / c) * fs)) +
-             options.sinc_half_width;
-  }
-  std::vector<double> h(length, 0.0);
-  const double max_distance = static_cast<double>(length + options.sinc_half_width) / fs * c;
+namespace {
 
+// The direct path's length and the default response length (RT60 plus the direct delay).
+std::size_t default_length(const Room& room, double farthest_m, const RirOptions& options) {
+  return static_cast<std::size_t>(std::ceil(
+             (sabine_rt60(room) + farthest_m / options.speed_of_sound) * options.sample_rate_hz)) +
+         static_cast<std::size_t>(options.sinc_half_width);
+}
+
+double distance_between(const Vec3& a, const Vec3& b) { return std::sqrt(dot(a - b, a - b)); }
+
+// Every image within `max_distance` of the microphone, summed into `length` samples
+// (unfiltered).
+std::vector<double> images(const Room& room, const Vec3& source, const Microphone& mic,
+                           const Directivity& pattern, const RirOptions& options,
+                           std::size_t length, double max_distance) {
+  const double fs = options.sample_rate_hz, c = options.speed_of_sound;
+  std::vector<double> h(length, 0.0);
   // Pressure reflection coefficients from the energy absorption.
   std::array<double, 6> beta{};
   for (std::size_t w = 0; w < 6; ++w) beta[w] = std::sqrt(std::max(0.0, 1.0 - room.absorption[w]));
@@ -133,17 +137,18 @@ std::vector<float> image_source_rir(const Room& room, const Vec3& source, const 
       }
     }
   }
+  const double max_d2 = max_distance * max_distance;
   for (const AxisImage& ix : axes[0]) {
     if (ix.gain == 0 || std::abs(ix.offset) > max_distance) continue;
     for (const AxisImage& iy : axes[1]) {
       const double gxy = ix.gain * iy.gain;
       const double dxy2 = ix.offset * ix.offset + iy.offset * iy.offset;
-      if (gxy == 0 || dxy2 > max_distance * max_distance) continue;
+      if (gxy == 0 || dxy2 > max_d2) continue;
       for (const AxisImage& iz : axes[2]) {
         const double g = gxy * iz.gain;
         if (g == 0) continue;
         const double d2 = dxy2 + iz.offset * iz.offset;
-        if (d2 > max_distance * max_distance) continue;
+        if (d2 > max_d2) continue;
         const double d = std::max(std::sqrt(d2), 1e-3);
         double amplitude = g / d;
         if (mic.look) {
@@ -155,9 +160,136 @@ std::vector<float> image_source_rir(const Room& room, const Vec3& source, const 
       }
     }
   }
+  return h;
+}
+
+std::vector<float> filtered(const std::vector<double>& h, const RirOptions& options) {
+  // (In place, after the conversion to float, as the images were always filtered.)
   std::vector<float> out(h.begin(), h.end());
-  if (options.highpass_hz > 0) highpass(out, options.highpass_hz, fs);
+  if (options.highpass_hz > 0) highpass(out, options.highpass_hz, options.sample_rate_hz);
   return out;
+}
+
+void check_inside(const Room& room, const Vec3& source, std::span<const Microphone> mics) {
+  check_room(room.size);
+  if (!inside(room, source)) throw std::invalid_argument("room: the source is outside the room");
+  for (const Microphone& mic : mics) {
+    if (!inside(room, mic.position)) {
+      throw std::invalid_argument("room: the microphone is outside the room");
+    }
+  }
+}
+
+// The statistical tail from sample `first` on (zero before): diffuse noise at the
+// microphones under the decay exp(-delta t) of the room's RT60, at the energy per sample
+// that `early` (the images, high-passed) has over [window_begin, window_end).
+std::vector<std::vector<float>> late_tail(const std::vector<std::vector<float>>& early,
+                                          std::span<const Microphone> mics, std::size_t first,
+                                          std::size_t window_begin, std::size_t window_end,
+                                          double rt60_s, const RirOptions& options,
+                                          std::mt19937_64& rng) {
+  const double fs = options.sample_rate_hz;
+  const double delta = 3.0 * std::log(10.0) / rt60_s;  // amplitude: -60 dB after RT60
+  auto decay = [&](double samples_after_first) {
+    return std::exp(-delta * samples_after_first / fs);
+  };
+  double energy = 0, model = 0;
+  for (std::size_t k = window_begin; k < window_end; ++k) {
+    for (const std::vector<float>& channel : early) {
+      energy += static_cast<double>(channel[k]) * channel[k];
+    }
+    const double e = decay(static_cast<double>(k) - static_cast<double>(first));
+    model += e * e;
+  }
+  std::vector<Vec3> points;
+  for (const Microphone& mic : mics) points.push_back(mic.position);
+  const std::size_t length = early.front().size();
+  const std::vector<float> field =
+      diffuse_field(points, length - first, fs, rng, options.speed_of_sound);
+  const double level = std::sqrt(energy / (model * static_cast<double>(mics.size())));
+  std::vector<std::vector<float>> tail(mics.size(), std::vector<float>(length, 0.0f));
+  for (std::size_t t = 0; t + first < length; ++t) {
+    const double a = level * decay(static_cast<double>(t));
+    for (std::size_t m = 0; m < mics.size(); ++m) {
+      tail[m][first + t] = static_cast<float>(a * field[t * mics.size() + m]);
+    }
+  }
+  return tail;
+}
+
+}  // namespace
+
+std::vector<float> image_source_rir(const Room& room, const Vec3& source, const Microphone& mic,
+                                    const Directivity& pattern, const RirOptions& options) {
+  check_inside(room, source, {&mic, 1});
+  const std::size_t length =
+      options.length ? options.length
+                     : default_length(room, distance_between(source, mic.position), options);
+  const double max_distance =
+      static_cast<double>(length + static_cast<std::size_t>(options.sinc_half_width)) /
+      options.sample_rate_hz * options.speed_of_sound;
+  return filtered(images(room, source, mic, pattern, options, length, max_distance), options);
+}
+
+std::vector<std::vector<float>> room_impulse_responses(const Room& room, const Vec3& source,
+                                                       std::span<const Microphone> mics,
+                                                       const Directivity& pattern,
+                                                       const RirOptions& options,
+                                                       std::mt19937_64& rng) {
+  if (mics.empty()) return {};
+  check_inside(room, source, mics);
+  const double fs = options.sample_rate_hz, c = options.speed_of_sound;
+  double nearest = std::numeric_limits<double>::infinity(), farthest = 0;
+  for (const Microphone& mic : mics) {
+    nearest = std::min(nearest, distance_between(source, mic.position));
+    farthest = std::max(farthest, distance_between(source, mic.position));
+  }
+  const std::size_t length =
+      options.length ? options.length : default_length(room, farthest, options);
+  const auto W = static_cast<std::size_t>(options.sinc_half_width);
+  const double rt60 = sabine_rt60(room);
+  // The tail starts once the reverberation has decayed by late_tail_after_db (and not
+  // before late_tail_min_s); its level is measured over the 40 ms of images before it (past the
+  // direct paths and clear of the images cut off at the transition, whose sincs reach W samples
+  // back).
+  const double exact_s =
+      std::max(options.late_tail_after_db / 60.0 * rt60, options.late_tail_min_s);
+  const auto first = static_cast<std::size_t>(std::ceil((nearest / c + exact_s) * fs));
+  const std::size_t window_end = first > W ? first - W : 0;
+  const std::size_t past_direct = static_cast<std::size_t>(std::ceil(farthest / c * fs)) + W;
+  const std::size_t window_begin =
+      std::max(past_direct, window_end - std::min(window_end, static_cast<std::size_t>(0.04 * fs)));
+  const bool tail = options.late_tail_after_db > 0 && first < length &&
+                    window_end >= window_begin + static_cast<std::size_t>(0.005 * fs);
+  const double max_distance =
+      tail ? static_cast<double>(first) / fs * c : static_cast<double>(length + W) / fs * c;
+  std::vector<std::vector<float>> h;
+  for (const Microphone& mic : mics) {
+    h.push_back(
+        filtered(images(room, source, mic, pattern, options, length, max_distance), options));
+  }
+  if (!tail) return h;
+  // The tail's level is measured above 50 Hz at least: the images, all positive pulses,
+  // sum to a large DC that the zero-mean tail must not copy. The high-pass is linear and
+  // causal, so filtering the tail on its own equals filtering the sum.
+  RirOptions measured = options;
+  measured.highpass_hz = std::max(options.highpass_hz, 50.0);
+  std::vector<std::vector<float>> early;
+  if (measured.highpass_hz == options.highpass_hz) {
+    early = h;
+  } else {
+    for (const std::vector<float>& channel : h) {
+      early.push_back(channel);
+      highpass(early.back(), measured.highpass_hz, fs);
+    }
+  }
+  std::vector<std::vector<float>> decay =
+      late_tail(early, mics, first, window_begin, window_end, rt60, options, rng);
+  for (std::size_t m = 0; m < h.size(); ++m) {
+    if (options.highpass_hz > 0) highpass(decay[m], options.highpass_hz, fs);
+    for (std::size_t k = first; k < length; ++k) h[m][k] += decay[m][k];
+  }
+  return h;
 }
 
 void highpass(std::span<float> signal, double cutoff_hz, double sample_rate_hz) {

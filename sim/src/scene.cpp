@@ -5,8 +5,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "earshot/core/stft.hpp"
+#include "earshot/sim/diffuse_field.hpp"
 #include "earshot/sim/fft_convolution.hpp"
+#include "earshot/sim/normal_noise.hpp"
 
 namespace earshot::sim {
 
@@ -55,15 +56,16 @@ PlacedArray::Direction PlacedArray::direction_of(const Vec3& room_point) const {
 std::vector<float> render_in_room(const Room& room, const PlacedArray& placed,
                                   const Directivity& pattern, const Vec3& source,
                                   std::span<const float> dry, std::size_t start, std::size_t length,
-                                  const RirOptions& options) {
+                                  std::mt19937_64& rng, const RirOptions& options) {
   const std::size_t channels = placed.array().size();
+  std::vector<Microphone> mics;
+  for (std::size_t m = 0; m < channels; ++m) mics.push_back(placed.microphone_in_room(m));
+  const std::vector<std::vector<float>> wet =
+      fft_convolve_each(dry, room_impulse_responses(room, source, mics, pattern, options, rng));
   std::vector<float> out(channels * length, 0.0f);
   for (std::size_t m = 0; m < channels; ++m) {
-    const std::vector<float> h =
-        image_source_rir(room, source, placed.microphone_in_room(m), pattern, options);
-    const std::vector<float> wet = fft_convolve(dry, h);
-    for (std::size_t t = 0; t < wet.size() && start + t < length; ++t) {
-      out[(start + t) * channels + m] = wet[t];
+    for (std::size_t t = 0; t < wet[m].size() && start + t < length; ++t) {
+      out[(start + t) * channels + m] = wet[m][t];
     }
   }
   return out;
@@ -73,7 +75,7 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
                              std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto between = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  NormalNoise gauss(rng());
 
   // Broadband: white noise through a one-pole low-pass.
   const double corner = between(options.corner_hz_min, options.corner_hz_max);
@@ -81,7 +83,7 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
   std::vector<double> broadband(length);
   double state = 0, power = 0;
   for (double& v : broadband) {
-    state = pole * state + (1.0 - pole) * gauss(rng);
+    state = pole * state + (1.0 - pole) * gauss();
     v = state;
     power += v * v;
   }
@@ -95,8 +97,11 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
   for (int h = 1; h <= options.harmonics && h * f0 < fs / 2; ++h) {
     const double amplitude = 1.0 / h, phase = between(0.0, 2 * std::numbers::pi);
     const double w = 2 * std::numbers::pi * h * f0 / fs;
-    for (std::size_t t = 0; t < length; ++t)
-      hum[t] += amplitude * std::sin(w * static_cast<double>(t) + phase);
+    // sin(w t + phase) as the imaginary part of a phasor turned by w every sample (in
+    // double, the phase drifts by about 1e-11 rad over a clip).
+    std::complex<double> phasor = std::polar(amplitude, phase);
+    const std::complex<double> turn = std::polar(1.0, w);
+    for (std::size_t t = 0; t < length; ++t, phasor *= turn) hum[t] += phasor.imag();
     hum_power += amplitude * amplitude / 2;
   }
   const double hum_db = between(options.hum_to_broadband_db_min, options.hum_to_broadband_db_max);
@@ -117,63 +122,9 @@ std::vector<float> fan_noise(std::size_t length, double fs, const FanNoiseOption
 
 std::vector<float> diffuse_noise(const ArrayGeometry& array, std::size_t length, double fs,
                                  std::mt19937_64& rng, double c) {
-  if (length == 0) return {};
-  // One period of n samples made in the frequency domain. In a spherically isotropic
-  // field the cross spectrum of microphones i and j at angular frequency w is
-  // sinc(w d_ij / c) (Cook et al., 1955): every bin mixes independent complex Gaussians
-  // through the Cholesky factor of that coherence matrix, which gives it exactly.
-  const std::size_t n = fft_friendly_size(length);
-  const std::size_t bins = n / 2 + 1;
-  const std::size_t channels = array.size();
-  std::vector<double> distance(channels * channels);
-  for (std::size_t i = 0; i < channels; ++i) {
-    for (std::size_t j = 0; j < channels; ++j) {
-      const Vec3 d = array.microphone(i).position - array.microphone(j).position;
-      distance[i * channels + j] = std::sqrt(dot(d, d));
-    }
-  }
-  std::vector<std::vector<std::complex<double>>> spectra(channels,
-                                                         std::vector<std::complex<double>>(bins));
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::vector<double> lower(channels * channels);  // L, with L L^T = coherence
-  std::vector<std::complex<double>> g(channels);
-  for (std::size_t k = 1; k + 1 < bins; ++k) {
-    const double w = 2 * std::numbers::pi * static_cast<double>(k) * fs / static_cast<double>(n);
-    for (std::size_t i = 0; i < channels; ++i) {
-      for (std::size_t j = 0; j <= i; ++j) {
-        const double x = w * distance[i * channels + j] / c;
-        // A hair of diagonal loading: at low frequencies the matrix is nearly all ones.
-        double sum = (i == j ? 1.0 + 1e-9 : std::sin(x) / x);
-        for (std::size_t m = 0; m < j; ++m)
-          sum -= lower[i * channels + m] * lower[j * channels + m];
-        if (i == j) {
-          lower[i * channels + i] = std::sqrt(std::max(sum, 0.0));
-        } else {
-          const double pivot = lower[j * channels + j];
-          lower[i * channels + j] = pivot > 0 ? sum / pivot : 0.0;
-        }
-      }
-    }
-    for (std::size_t m = 0; m < channels; ++m) g[m] = {gauss(rng), gauss(rng)};
-    for (std::size_t i = 0; i < channels; ++i) {
-      std::complex<double> x = 0;
-      for (std::size_t j = 0; j <= i; ++j) x += lower[i * channels + j] * g[j];
-      spectra[i][k] = x;
-    }
-  }
-  // Unit variance per channel: each bin holds a power of 2 (the coherence's diagonal is
-  // 1, real and imaginary parts), and FFTW's unnormalized c2r sums every bin twice (with
-  // its conjugate), so the samples' variance is 2 n before scaling.
-  const double scale = 1.0 / std::sqrt(2.0 * static_cast<double>(n));
-  std::vector<float> out(channels * length);
-  InverseRealFft inverse(n);
-  for (std::size_t m = 0; m < channels; ++m) {
-    std::complex<float>* in = inverse.input();
-    for (std::size_t k = 0; k < bins; ++k) in[k] = std::complex<float>(spectra[m][k] * scale);
-    const float* samples = inverse.execute();
-    for (std::size_t t = 0; t < length; ++t) out[t * channels + m] = samples[t];
-  }
-  return out;
+  std::vector<Vec3> points;
+  for (std::size_t m = 0; m < array.size(); ++m) points.push_back(array.microphone(m).position);
+  return diffuse_field(points, length, fs, rng, c);
 }
 
 double mean_power(std::span<const float> x, std::size_t channels,

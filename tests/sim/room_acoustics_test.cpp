@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <random>
 
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/sim/fft_convolution.hpp"
@@ -147,6 +149,95 @@ TEST(RoomAcoustics, AFarSourceGivesTheGeometricTdoaThroughGccPhat) {
         testing::argmax(gcc.data() + p * config.delay_count(), config.delay_count());
     EXPECT_NEAR(static_cast<double>(lag) - config.max_delay, tdoa, 1.0) << "pair " << p;
   }
+}
+
+// Energy of h[begin, end), summed over the microphones.
+double energy(const std::vector<std::vector<float>>& h, std::size_t begin, std::size_t end) {
+  double sum = 0;
+  for (const std::vector<float>& channel : h) {
+    for (std::size_t k = begin; k < end && k < channel.size(); ++k) {
+      sum += static_cast<double>(channel[k]) * channel[k];
+    }
+  }
+  return sum;
+}
+
+TEST(RoomAcoustics, TheLateTailContinuesTheImagesDecayLevelAndCoherence) {
+  // The same responses with images throughout and with the statistical tail after 20 dB
+  // of decay (0.12 s at RT60 0.4 s): identical before the transition, the same decay
+  // (Schroeder T20), the same energy after it (within a dB over 10 placements), and the
+  // diffuse coherence sin(kd)/(kd) between two microphones 10 cm apart.
+  const Vec3 size{6.0, 5.0, 3.0};
+  const double rt60 = 0.4;
+  Room room{size, {}};
+  room.absorption.fill(sabine_absorption(size, rt60));
+  const std::vector<Microphone> mics = {{{2.0, 2.5, 1.2}, std::nullopt},
+                                        {{2.1, 2.5, 1.2}, std::nullopt}};
+  RirOptions images_only;
+  images_only.late_tail_after_db = 0;
+  const RirOptions hybrid;  // the tail after 20 dB
+  std::mt19937_64 rng(5);
+  const std::size_t first_tail_after_direct = static_cast<std::size_t>(20.0 / 60.0 * rt60 * kFs);
+  const std::vector<double> bands_hz = {400.0, 1000.0, 2000.0};
+  std::vector<std::complex<double>> cross_tail(bands_hz.size());
+  std::vector<std::array<double, 2>> power_tail(bands_hz.size());
+  double late_exact = 0, late_tail = 0, mean_t20_exact = 0, mean_t20_tail = 0;
+  for (int placement = 0; placement < 10; ++placement) {
+    const Vec3 source{3.5 + 0.2 * placement, 1.0 + 0.3 * placement, 1.0 + 0.1 * placement};
+    const auto exact =
+        room_impulse_responses(room, source, mics, Directivity::omni(), images_only, rng);
+    const auto tail = room_impulse_responses(room, source, mics, Directivity::omni(), hybrid, rng);
+    ASSERT_EQ(exact.size(), 2u);
+    ASSERT_EQ(tail.front().size(), exact.front().size());
+    const double direct = std::sqrt(dot(source - mics[0].position, source - mics[0].position));
+    const auto first = static_cast<std::size_t>(direct / kC * kFs) + first_tail_after_direct;
+    for (std::size_t m = 0; m < 2; ++m) {
+      for (std::size_t k = 0; k + 64 < first; ++k) ASSERT_NEAR(tail[m][k], exact[m][k], 1e-6) << k;
+      const double t20_tail = schroeder_rt60(tail[m], kFs);
+      EXPECT_NEAR(t20_tail, rt60, 0.15 * rt60);
+      mean_t20_tail += t20_tail / 20;
+      mean_t20_exact += schroeder_rt60(exact[m], kFs) / 20;
+    }
+    late_exact += energy(exact, first + 64, exact[0].size());
+    late_tail += energy(tail, first + 64, tail[0].size());
+    // Cross and auto spectra of the tails, summed over a 200 Hz band. (A specular
+    // shoebox's own late part is not diffuse enough for this: its few axial images
+    // dominate, and over 10 placements its coherence strays by 0.2-0.3 from the sinc.)
+    for (std::size_t b = 0; b < bands_hz.size(); ++b) {
+      for (double hz = bands_hz[b] - 100; hz <= bands_hz[b] + 100; hz += 10) {
+        auto spectrum = [&](const std::vector<float>& h) {
+          return response_at(std::vector<float>(h.begin() + static_cast<long>(first) + 64, h.end()),
+                             hz);
+        };
+        const auto t0 = spectrum(tail[0]), t1 = spectrum(tail[1]);
+        cross_tail[b] += t0 * std::conj(t1);
+        power_tail[b][0] += std::norm(t0);
+        power_tail[b][1] += std::norm(t1);
+      }
+    }
+  }
+  EXPECT_NEAR(mean_t20_tail, mean_t20_exact, 0.04 * rt60);
+  EXPECT_NEAR(10 * std::log10(late_tail / late_exact), 0.0, 1.0);
+  for (std::size_t b = 0; b < bands_hz.size(); ++b) {
+    const double kd = 2 * std::numbers::pi * bands_hz[b] / kC * 0.1;
+    const double expected = std::sin(kd) / kd;
+    auto coherence = [](std::complex<double> cross, std::array<double, 2> power) {
+      return cross.real() / std::sqrt(power[0] * power[1]);
+    };
+    EXPECT_NEAR(coherence(cross_tail[b], power_tail[b]), expected, 0.15) << bands_hz[b] << " Hz";
+  }
+}
+
+TEST(RoomAcoustics, NoTailWhereNothingReflects) {
+  // Anechoic: the images before the transition have no energy, so neither has the tail.
+  const Room room = anechoic({20, 20, 10});
+  const std::vector<Microphone> mics = {{{5, 5, 2}, std::nullopt}};
+  RirOptions options;
+  options.length = 48000;
+  std::mt19937_64 rng(2);
+  const auto h = room_impulse_responses(room, {6, 5, 2}, mics, Directivity::omni(), options, rng);
+  EXPECT_NEAR(energy(h, 0, h[0].size()), 1.0, 0.05);  // the direct path at 1 m
+  EXPECT_LT(energy(h, 2000, h[0].size()), 1e-6);
 }
 
 TEST(FftConvolution, EqualsDirectConvolution) {

@@ -49,8 +49,9 @@ TEST(Scene, ATurnedArrayMeasuresTheTdoaOfItsOwnFrame) {
   RirOptions options;
   options.length = 4096;
   const std::vector<float> dry = testing::white_noise(20000, 5);
+  std::mt19937_64 rng(1);
   const std::vector<float> wet = render_in_room(anechoic({40, 40, 20}), placed, Directivity::omni(),
-                                                source, dry, 0, 20000, options);
+                                                source, dry, 0, 20000, rng, options);
   const FeatureConfig config;
   FeatureExtractor extractor(pepper, config, FeatureKind::gcc_phat);
   std::vector<float> gcc(extractor.output_size());
@@ -73,9 +74,10 @@ TEST(Scene, MicrophonesLookWhereTheArrayLooks) {
   options.highpass_hz = 0;
   options.length = 2048;
   const std::vector<float> impulse = {1.0f};
+  std::mt19937_64 rng(1);
   auto gain = [&](const Vec3& array_point) {
     const auto wet = render_in_room(anechoic({20, 20, 10}), placed, Directivity::cardioid(),
-                                    placed.to_room(array_point), impulse, 0, 2048, options);
+                                    placed.to_room(array_point), impulse, 0, 2048, rng, options);
     double area = 0;
     for (std::size_t t = 0; t < 2048; ++t) area += wet[t * 4];
     return area;

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstddef>
+#include <random>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -50,12 +51,37 @@ struct RirOptions {
   std::size_t length = 0;     // samples; 0: RT60 (Sabine) of the room plus the direct delay
   int sinc_half_width = 32;   // taps on each side of an image's delay
   double highpass_hz = 50.0;  // removes the image model's DC (0: none)
+  // room_impulse_responses: exact images until the reverberation has decayed by this
+  // much and for at least late_tail_min_s after the direct sound, then the statistical
+  // tail; 0: images throughout.
+  double late_tail_after_db = 20.0;
+  double late_tail_min_s = 0.08;
 };
 
 // One microphone's impulse response from `source` (both inside the room). The look
 // axis of `mic` (if any) orients `pattern`; an omni microphone ignores it.
 std::vector<float> image_source_rir(const Room& room, const Vec3& source, const Microphone& mic,
                                     const Directivity& pattern, const RirOptions& options = {});
+
+// The impulse responses at every microphone of `mics` from `source`: exact images (as
+// image_source_rir) until the reverberation has decayed by options.late_tail_after_db
+// (Sabine; at least late_tail_min_s after the direct sound), then a statistical late
+// tail, as fast room simulators do (gpuRIR, Diaz-Guerra et al. 2021): diffuse noise at
+// the microphones, with exactly the coherence sin(kd)/(kd) between them, under the
+// exponential decay of the room's Sabine RT60, at the energy per sample the images have
+// (above 50 Hz) over the 40 ms before it. Late reflections are dense and arrive from
+// every direction, so the tail keeps the level, decay and coherence at a fraction of
+// the cost: in a 90 m3 room at RT60 0.6 s a microphone has about 400 thousand images,
+// 15 thousand before 20 dB. Past the transition a specular shoebox decays ever more
+// slowly (its axial images bounce least), the tail at Sabine's rate, as rooms with
+// scattering walls do. The microphones' directivity shapes the tail's level (through
+// the images it is matched to), not its coherence. One length for all microphones:
+// the farthest one's.
+std::vector<std::vector<float>> room_impulse_responses(const Room& room, const Vec3& source,
+                                                       std::span<const Microphone> mics,
+                                                       const Directivity& pattern,
+                                                       const RirOptions& options,
+                                                       std::mt19937_64& rng);
 
 // RT60 measured from an impulse response: Schroeder backward integration, a line fitted
 // to the decay between -5 and -25 dB (T20), extrapolated to 60 dB. Throws when the

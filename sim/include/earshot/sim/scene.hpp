@@ -46,12 +46,13 @@ class PlacedArray {
   Vec3 centroid_;  // of the geometry's own coordinates
 };
 
-// A dry mono signal rendered at every microphone through the room, starting at sample
-// `start` of a clip of `length` samples; returns channels x length, interleaved.
+// A dry mono signal rendered at every microphone through the room (room_impulse_responses:
+// `rng` draws the late tail), starting at sample `start` of a clip of `length` samples;
+// returns channels x length, interleaved.
 std::vector<float> render_in_room(const Room& room, const PlacedArray& placed,
                                   const Directivity& pattern, const Vec3& source,
                                   std::span<const float> dry, std::size_t start, std::size_t length,
-                                  const RirOptions& options = {});
+                                  std::mt19937_64& rng, const RirOptions& options = {});
 
 struct FanNoiseOptions {
   double hum_hz_min = 90.0, hum_hz_max = 250.0;  // fundamental of the fan's hum
