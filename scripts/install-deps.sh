@@ -3,7 +3,8 @@
 # packages already present are left alone, and apt-get runs only when some are missing.
 #
 #   scripts/install-deps.sh run    # build and run earshot on this machine
-#   scripts/install-deps.sh test   # also: tests, benchmarks, i386 (Pepper) and arm64 cross builds
+#   scripts/install-deps.sh train  # also: training the networks (PyTorch, a fast BLAS, plots)
+#   scripts/install-deps.sh test   # also: training, tests, benchmarks, i386 (Pepper) and arm64 cross builds
 set -euo pipefail
 
 mode=${1:-run}
@@ -22,14 +23,20 @@ run_packages=(
   espeak-ng           # synthetic speech sources (simulator)
   flite               # more synthetic voices (simulator)
 )
+train_packages=(
+  python3-numpy python3-torch   # train/ (Debian's Python: /usr/bin/python3)
+  libopenblas0-pthread          # takes over libblas.so.3: fp32 matrix products 20x faster
+                                # than the reference BLAS a fresh Debian gives PyTorch
+  libjemalloc2                  # an allocator that keeps freed pages: 4-5x faster
+                                # training steps (train/earshot_train/allocator.py)
+  python3-matplotlib            # learning curves (docs/TRAINING.md)
+)
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   qemu-user                                   # runs the cross-built tests
   systemd                                     # systemd-analyze verify of the unit
   valgrind                                    # instruction counts of the latency gate
   clang-format                                # the format check (.clang-format)
-  python3-numpy                               # the SSLR importer's test fixture
-  python3-torch                               # train/: the smoke training test
   crossbuild-essential-i386 crossbuild-essential-arm64
   libfftw3-dev:i386 libsndfile1-dev:i386 libsystemd-dev:i386 libasound2-dev:i386 libgtest-dev:i386
   libgmock-dev:i386 cyclonedds-dev:i386 libsamplerate0-dev:i386
@@ -40,8 +47,9 @@ test_packages=(
 
 case "$mode" in
   run) packages=("${run_packages[@]}") ;;
-  test) packages=("${run_packages[@]}" "${test_packages[@]}") ;;
-  *) echo "usage: $0 run|test" >&2; exit 2 ;;
+  train) packages=("${run_packages[@]}" "${train_packages[@]}") ;;
+  test) packages=("${run_packages[@]}" "${train_packages[@]}" "${test_packages[@]}") ;;
+  *) echo "usage: $0 run|train|test" >&2; exit 2 ;;
 esac
 
 sudo=()

@@ -218,6 +218,15 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
            COMMAND /usr/bin/python3 -m unittest -v test_training_data
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
   set_tests_properties(TrainingData.TargetsAndMetrics PROPERTIES LABELS train)
+  # TSNN's matrix-product form against its convolutions; bf16 against fp32 steps.
+  add_test(NAME TrainingNetworks.FastFormsMatchTheReference
+           COMMAND /usr/bin/python3 -m unittest -v test_networks
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
+  set_tests_properties(TrainingNetworks.FastFormsMatchTheReference PROPERTIES LABELS train)
+  add_test(NAME TrainingSpeed.AllocatorAndBenchmark
+           COMMAND /usr/bin/python3 -m unittest -v test_training_speed
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
+  set_tests_properties(TrainingSpeed.AllocatorAndBenchmark PROPERTIES LABELS train)
   # One definition of the DDS messages: the IDL, the ROS 2 .msg files and docs/DDS.md agree.
   add_test(NAME DdsMessages.IdlRosAndDocsAgree
            COMMAND /usr/bin/python3 -m unittest -v test_message_definitions

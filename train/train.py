@@ -6,9 +6,19 @@
 
 Adam, MSE loss, mini-batches of 256 (the paper). TSNN-GCCFB trains in two steps: stage 1
 alone against the DOA likelihood of every band position, then both stages end to end.
+The learning rate halves when the validation loss has not improved for --lr-patience
+epochs; training stops early after --patience end-to-end epochs without improvement.
 A checkpoint is written after every epoch to --checkpoints; --resume continues from the
 last one. The exported model is the end-to-end epoch with the lowest validation loss.
-The run is seeded: the same data, seed and thread count give the same model.
+Features are memory-mapped, not loaded: a split of any size streams from disk. On a CPU
+with bf16 units the matrix products run in bf16 (--precision; weights, Adam and the loss
+stay fp32). The run is seeded: the same data, seed, precision and thread count give the
+same model.
+
+    /usr/bin/python3 train/train.py --benchmark tsnn [--compare]
+
+prints training frames per second on a fixed synthetic batch (last line: "<N> frames/s");
+--compare adds today's configurations beside it (docs/TRAINING.md "Speed").
 """
 
 import argparse
@@ -18,26 +28,33 @@ import pathlib
 import sys
 import time
 
-import numpy as np
-import torch
-
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from earshot_train import dataset, export, metrics, networks  # noqa: E402
+from earshot_train import allocator  # noqa: E402  (standard library only)
+
+if __name__ == "__main__":
+    allocator.reexec_with_fast_allocator()  # before PyTorch: it keeps what it frees
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from earshot_train import benchmark, dataset, export, metrics, networks, training  # noqa: E402
 from earshot_train.progress import ProgressBar  # noqa: E402
 
 
-def predict(model, features, batch=512, stage1=False):
+def predict(model, features, batch=512, stage1=False, precision="fp32"):
     """Eval-mode outputs; in stage 1 the latent likelihood averaged over band positions."""
     model.eval()
     out = []
-    with torch.no_grad():
+    with torch.no_grad(), training.autocast(precision):
         for start in range(0, len(features), batch):
-            x = torch.from_numpy(features[start:start + batch])
-            out.append((model.latent(x).mean(2) if stage1 else model(x)).numpy())
+            x = torch.from_numpy(np.ascontiguousarray(features[start:start + batch]))
+            y = model.latent(x).mean(2) if stage1 else model(x)
+            out.append(y.float().numpy())
     return np.concatenate(out)
 
 
-def run_epoch(model, optimizer, features, targets, rng, batch, stage1, label, max_batches):
+def run_epoch(model, optimizer, features, targets, rng, batch, stage1, label, max_batches,
+              precision):
     model.train()
     order = rng.permutation(len(features))
     batches = (len(order) + batch - 1) // batch
@@ -47,27 +64,40 @@ def run_epoch(model, optimizer, features, targets, rng, batch, stage1, label, ma
     total = 0.0
     for b in range(batches):
         index = np.sort(order[b * batch:(b + 1) * batch])
+        # Sorted indices read the memory-mapped features in file order.
         x = torch.from_numpy(features[index])
         y = torch.from_numpy(targets[index])
-        optimizer.zero_grad()
-        if stage1:  # the latent per-band likelihood against the frame's likelihood
-            loss = torch.mean((model.latent(x) - y[:, :, None]) ** 2)
-        else:
-            loss = torch.mean((model(x) - y) ** 2)
-        loss.backward()
-        optimizer.step()
-        total += loss.item()
-        bar.update(b + 1, f"loss {total / (b + 1):.5f}")
+        total += training.step(model, optimizer, x, y, stage1, precision)
+        seen = (b + 1) * batch
+        bar.update(b + 1, f"loss {total / (b + 1):.5f} "
+                          f"{seen / max(time.monotonic() - bar.start, 1e-9):.0f} frames/s")
     return total / batches
+
+
+def plateau(optimizer, patience):
+    return torch.optim.lr_scheduler.ReduceLROnPlateau(optimizer, mode="min", factor=0.5,
+                                                      patience=patience)
+
+
+def run_benchmark(args):
+    precision = training.resolve_precision(args.precision)
+    if args.compare:
+        benchmark.compare(args.benchmark, args.batch, args.benchmark_seconds, args.threads)
+    fps = benchmark.frames_per_second(args.benchmark, precision, args.form, args.batch,
+                                      args.benchmark_seconds, args.threads)
+    print(f"{args.benchmark} ({args.form}, {precision}, batch {args.batch}, "
+          f"{args.threads} threads, BLAS {training.blas_in_use()}, allocator "
+          f"{allocator.in_use()}):", file=sys.stderr)
+    print(f"{fps:.1f} frames/s")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--arch", required=True, choices=sorted(networks.SHORT_NAMES))
-    parser.add_argument("--train", required=True, help="prepared features (train/prepare.py)")
-    parser.add_argument("--valid", required=True, help="prepared validation features")
-    parser.add_argument("--out", required=True, help="model file to write (.eshm)")
+    parser.add_argument("--arch", choices=sorted(networks.SHORT_NAMES))
+    parser.add_argument("--train", help="prepared features (train/prepare.py)")
+    parser.add_argument("--valid", help="prepared validation features")
+    parser.add_argument("--out", help="model file to write (.eshm)")
     parser.add_argument("--epochs", type=int, default=10, help="(end-to-end) epochs")
     parser.add_argument("--stage1-epochs", type=int, default=4, help="TSNN stage-1 epochs")
     parser.add_argument("--batch", type=int, default=256)
@@ -82,8 +112,36 @@ def main():
                                                "data/arrays/pepper.toml"),
                         help="geometry file of the array the data was made for")
     parser.add_argument("--golden", help="also write golden inputs/outputs (.npy) with this prefix")
+    parser.add_argument("--precision", default="auto", choices=training.PRECISIONS,
+                        help="bf16 mixed precision or fp32 (auto: bf16 where the CPU has it)")
+    parser.add_argument("--lr-patience", type=int, default=1,
+                        help="halve the learning rate after this many epochs without a "
+                             "better validation loss")
+    parser.add_argument("--patience", type=int, default=3,
+                        help="stop after this many end-to-end epochs without a better "
+                             "validation loss (0: never)")
+    parser.add_argument("--export-only", action="store_true",
+                        help="with --checkpoints and --resume: export the best epoch so far "
+                             "of an unfinished run, train nothing")
+    parser.add_argument("--benchmark", metavar="ARCH", choices=sorted(networks.SHORT_NAMES),
+                        help="print training frames/s on a synthetic batch, train nothing")
+    parser.add_argument("--compare", action="store_true",
+                        help="with --benchmark: today's configurations beside the default")
+    parser.add_argument("--form", default="matrix", choices=("matrix", "conv"),
+                        help="with --benchmark: TSNN as matrix products or as convolutions")
+    parser.add_argument("--benchmark-seconds", type=float, default=20.0)
     args = parser.parse_args()
-
+    if args.benchmark:
+        run_benchmark(args)
+        return
+    missing = [f"--{name}" for name in ("arch", "train", "valid", "out")
+               if getattr(args, name) is None]
+    if missing:
+        parser.error(f"the following arguments are required: {', '.join(missing)}")
+    precision = training.resolve_precision(args.precision)
+    training.warn_about_slow_blas(lambda line: print(line, file=sys.stderr))
+    print(f"train.py: {precision} on {args.threads} threads, BLAS: {training.blas_in_use()}, "
+          f"allocator: {allocator.in_use()}", file=sys.stderr)
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.threads)
     model = networks.make(args.arch)
@@ -96,7 +154,9 @@ def main():
     schedule = [("stage1", e) for e in range(stage1_epochs)] + \
                [("full", e) for e in range(args.epochs)]
     optimizer = torch.optim.Adam(model.parameters(), lr=args.lr)
+    scheduler = plateau(optimizer, args.lr_patience)
     done = 0
+    stale = 0  # end-to-end epochs since the best validation loss
     history = []
     best = None  # (history index, model state) of the end-to-end epoch with the lowest valid loss
     checkpoints = pathlib.Path(args.checkpoints) if args.checkpoints else None
@@ -108,39 +168,72 @@ def main():
             model.load_state_dict(state["model"])
             if state["phase"] == schedule[state["done"] - 1][0]:
                 optimizer.load_state_dict(state["optimizer"])
+                if "scheduler" in state:
+                    scheduler.load_state_dict(state["scheduler"])
             done, history, best = state["done"], state["history"], state.get("best")
+            stale = state.get("stale", 0)
             print(f"resumed after {done} of {len(schedule)} epochs", file=sys.stderr)
     started = time.monotonic()
+    if args.export_only:
+        if not checkpoints or not args.resume:
+            sys.exit("train.py: --export-only needs --checkpoints DIR --resume")
+        print(f"exporting after {done} of {len(schedule)} epochs", file=sys.stderr)
+        if best is None:
+            print("train.py: no end-to-end epoch yet: exporting the network as it is",
+                  file=sys.stderr)
+        done = len(schedule)
     for step in range(done, len(schedule)):
         phase, epoch = schedule[step]
+        if phase == "full" and args.patience and stale >= args.patience:
+            print(f"stopping early: no better validation loss for {stale} epochs",
+                  file=sys.stderr)
+            break
         if step > 0 and phase != schedule[step - 1][0]:
             optimizer = torch.optim.Adam(model.parameters(), lr=args.lr)  # new objective
+            scheduler = plateau(optimizer, args.lr_patience)
         rng = np.random.default_rng([args.seed, step])
+        epoch_started = time.monotonic()
         loss = run_epoch(model, optimizer, features, targets, rng, args.batch,
                          phase == "stage1", f"{args.arch} {phase} {epoch + 1}",
-                         args.max_batches)
-        prediction = predict(model, valid_x, stage1=phase == "stage1")
+                         args.max_batches, precision)
+        epoch_seconds = time.monotonic() - epoch_started
+        prediction = predict(model, valid_x, stage1=phase == "stage1", precision=precision)
         valid_loss = float(np.mean((prediction - valid_y) ** 2))
+        scheduler.step(valid_loss)
         numbers = metrics.summary(prediction, valid_azimuths)
         history.append({"phase": phase, "epoch": epoch + 1, "train_loss": loss,
-                        "valid_loss": valid_loss, **numbers})
+                        "valid_loss": valid_loss, "lr": optimizer.param_groups[0]["lr"],
+                        "seconds": round(epoch_seconds, 1), **numbers})
         print(f"{args.arch} {phase} epoch {epoch + 1}: train loss {loss:.5f}, valid loss "
               f"{valid_loss:.5f}, MAE {numbers['mae']:.2f} deg, ACC {numbers['acc']:.3f}, "
-              f"P {numbers['precision']:.3f} R {numbers['recall']:.3f} (xi 0.5)",
-              file=sys.stderr, flush=True)
-        if phase == "full" and (best is None or valid_loss < history[best[0]]["valid_loss"]):
-            best = (len(history) - 1, copy.deepcopy(model.state_dict()))
+              f"P {numbers['precision']:.3f} R {numbers['recall']:.3f} (xi 0.5), "
+              f"{epoch_seconds:.0f} s", file=sys.stderr, flush=True)
+        if phase == "full":
+            if best is None or valid_loss < history[best[0]]["valid_loss"]:
+                best = (len(history) - 1, copy.deepcopy(model.state_dict()))
+                stale = 0
+            else:
+                stale += 1
         if checkpoints:
+            # Written whole, then renamed: an interrupted save never replaces a good one.
+            last = checkpoints / f"{model.architecture}-last.pt"
+            partial = last.with_suffix(".partial")
             torch.save({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
-                        "phase": phase, "done": step + 1, "history": history, "best": best},
-                       checkpoints / f"{model.architecture}-last.pt")
+                        "scheduler": scheduler.state_dict(), "phase": phase,
+                        "done": step + 1, "history": history, "best": best, "stale": stale,
+                        "precision": precision}, partial)
+            partial.replace(last)
     seconds = time.monotonic() - started
 
     name, positions = export.array_positions(args.array)
-    training = {"date": datetime.date.today().isoformat(), "train_frames": len(features),
-                "valid_frames": len(valid_x), "epochs": args.epochs,
-                "stage1_epochs": stage1_epochs, "batch": args.batch, "learning_rate": args.lr,
-                "seed": args.seed,
+    # The epochs this model has been through (fewer than asked when it stopped early or
+    # was exported from an unfinished run).
+    record = {"date": datetime.date.today().isoformat(), "train_frames": len(features),
+                "valid_frames": len(valid_x),
+                "epochs": sum(1 for h in history if h["phase"] == "full"),
+                "stage1_epochs": sum(1 for h in history if h["phase"] == "stage1"),
+                "batch": args.batch, "learning_rate": args.lr,
+                "seed": args.seed, "precision": precision,
                 # The set by the last two parts of its path ("features/train"): the model
                 # file holds no path of the machine that trained it.
                 "train_data": "/".join(pathlib.Path(args.train).resolve().parts[-2:]),
@@ -149,13 +242,13 @@ def main():
     if best is not None:
         model.load_state_dict(best[1])
         chosen = history[best[0]]
-        training["exported_epoch"] = chosen["epoch"]
-        training["train_loss"] = round(float(chosen["train_loss"]), 5)
-        training["valid_loss"] = round(float(chosen["valid_loss"]), 5)
-        training.update({f"valid_{k}": round(float(chosen[k]), 5)
+        record["exported_epoch"] = chosen["epoch"]
+        record["train_loss"] = round(float(chosen["train_loss"]), 5)
+        record["valid_loss"] = round(float(chosen["valid_loss"]), 5)
+        record.update({f"valid_{k}": round(float(chosen[k]), 5)
                          for k in ("mae", "acc", "precision", "recall")})
         print(f"exporting epoch {chosen['epoch']} (lowest validation loss)", file=sys.stderr)
-    export.export(model, args.out, name, positions, training)
+    export.export(model, args.out, name, positions, record)
     print(f"wrote {args.out} ({sum(p.numel() for p in model.parameters())} parameters)",
           file=sys.stderr)
     if args.golden:

@@ -62,4 +62,12 @@ done
   --checkpoints "$tmp/checkpoints" --resume 2>"$tmp/resume.log"
 grep "resumed after 1 of 1 epochs" "$tmp/resume.log"
 "$earshot" model "$tmp/mlp-again.eshm" --golden "$tmp/mlp"
+# An unfinished run exports its best epoch so far without training.
+"$python" "$src/train/train.py" --arch tsnn --train "$tmp/features" --valid "$tmp/features" \
+  --out "$tmp/tsnn-early.eshm" --stage1-epochs 1 --epochs 5 --batch 16 --max-batches 2 \
+  --checkpoints "$tmp/checkpoints" --resume --export-only 2>"$tmp/export.log"
+grep "exporting after 2 of 6 epochs" "$tmp/export.log"
+"$earshot" model "$tmp/tsnn-early.eshm" --golden "$tmp/tsnn"
+"$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.svg"
+grep -q "<svg" "$tmp/curves.svg"
 echo "smoke training: all three architectures trained, exported, quantized, loaded and run"

@@ -138,12 +138,15 @@ def write_targets(truth, out_dir):
 
 
 def load(out_dir, kind):
-    """(features float32 [frames]..., targets [frames][360], azimuths [frames][max N])."""
+    """(features float32 [frames]..., targets [frames][360], azimuths [frames][max N]).
+    The features are memory-mapped (read-only): a split of any size streams from disk."""
     out_dir = pathlib.Path(out_dir)
     for name in (f"{kind}.npy", "targets.npy", "azimuths.npy"):
         if not (out_dir / name).exists():
             raise DataError(f"{out_dir}: no {name}; run `train/prepare.py` on the data set first")
-    features = np.load(out_dir / f"{kind}.npy")
+    features = np.load(out_dir / f"{kind}.npy", mmap_mode="r")
+    if features.dtype != np.float32:
+        raise DataError(f"{out_dir}: {kind}.npy holds {features.dtype}, expected float32")
     targets = np.load(out_dir / "targets.npy")
     azimuths = np.load(out_dir / "azimuths.npy")
     if not (len(features) == len(targets) == len(azimuths)):
