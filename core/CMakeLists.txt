@@ -21,6 +21,7 @@ add_library(earshot_core
   src/music_localizers.cpp
   src/baselines.cpp
   src/frame_pipeline.cpp
+  src/signal_gate.cpp
   src/latency_histogram.cpp
   src/stream_clock.cpp
   src/network_tensors.cpp

@@ -14,6 +14,7 @@
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/framing.hpp"
 #include "earshot/core/isa.hpp"
+#include "earshot/core/signal_gate.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/localization_methods.hpp"
@@ -31,6 +32,7 @@ struct LocalizeOptions {
   std::string model;
   std::string precision = "int8";
   std::string isa = "auto";
+  SignalGateOptions gate;
   std::vector<std::string> inputs;
 };
 
@@ -83,12 +85,20 @@ void run_localize(const LocalizeOptions& options) {
   std::vector<float> scores(kAzimuthBins);
   std::array<Prediction, 10> found{};
   ProgressBar progress(localizer->name(), total_frames);
-  std::size_t done = 0;
+  std::size_t done = 0, quiet = 0, dead_channel = 0;
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t c = 0; c < clips.size(); ++c) {
     const std::size_t frames = frame_count(clips[c].frames, framing);
     for (std::size_t f = 0; f < frames; ++f) {
       const float* window = clips[c].interleaved.data() + frame_start(f, framing) * array.size();
+      // As earshotd: frames the signal gate closes on have no prediction.
+      const GateVerdict gate =
+          gate_frame({window, localizer->input_size()}, array.size(), options.gate).verdict;
+      if (gate != GateVerdict::open) {
+        ++(gate == GateVerdict::quiet ? quiet : dead_channel);
+        progress.update(++done);
+        continue;
+      }
       localizer->localize({window, localizer->input_size()}, scores);
       const std::size_t n = decode_likelihood(scores, decode, found);
       for (std::size_t k = 0; k < n; ++k) rows.push_back({names[c], f, found[k]});
@@ -104,9 +114,14 @@ void run_localize(const LocalizeOptions& options) {
     std::printf("%s,%zu,%.1f,%.6f\n", row.clip.c_str(), row.frame, row.prediction.azimuth_deg,
                 static_cast<double>(row.prediction.score));
   }
-  std::fprintf(stderr, "%s: %zu frames of %zu file(s), %.2f ms per frame\n",
+  std::fprintf(stderr, "%s: %zu frames of %zu file(s), %.2f ms per frame",
                localizer->name().c_str(), total_frames, clips.size(),
                total_frames > 0 ? 1e3 * seconds / static_cast<double>(total_frames) : 0.0);
+  if (quiet + dead_channel > 0) {
+    std::fprintf(stderr, "; the signal gate kept %zu quiet frames and %zu with a dead microphone",
+                 quiet, dead_channel);
+  }
+  std::fprintf(stderr, "\n");
 }
 
 }  // namespace
@@ -135,6 +150,15 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("--isa", options->isa,
                   "SIMD kernels: auto (the best here, or $EARSHOT_ISA), scalar, sse41, avx2, "
                   "avx512, neon, neon-dotprod")
+      ->capture_default_str();
+  cmd->add_option("--min-level-dbfs", options->gate.min_level_dbfs,
+                  "Frames quieter than this (RMS over all channels, dBFS) have no prediction")
+      ->check(CLI::Range(-200.0, 0.0))
+      ->capture_default_str();
+  cmd->add_option("--dead-channel-db", options->gate.dead_channel_db,
+                  "Frames with a channel this many dB below the loudest have no prediction "
+                  "(0: never)")
+      ->check(CLI::Range(0.0, 200.0))
       ->capture_default_str();
   cmd->add_option("files", options->inputs, "Audio files (48 kHz, one channel per microphone)")
       ->required();

@@ -7,11 +7,13 @@
 namespace earshot {
 
 FramePipeline::FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
-                             const FeatureConfig& framing, const DecodeOptions& decode)
+                             const FeatureConfig& framing, const DecodeOptions& decode,
+                             const SignalGateOptions& gate)
     : localizer_(std::move(localizer)),
       channels_(channels),
       framing_(framing),
       decode_(decode),
+      gate_(gate),
       window_(framing.window * channels) {
   framing_.validate();
   if (channels_ == 0) throw std::invalid_argument("frame pipeline: no channel");
@@ -63,8 +65,14 @@ void FramePipeline::process(FrameResult& out) {
   if (!window_ready()) throw std::logic_error("frame pipeline: process() without a whole window");
   out.last_sample_index = window_end_ - 1;
   out.frame_index = (window_end_ - framing_.window) / framing_.hop;
-  localizer_->localize(window_, out.likelihood);
-  out.count = decode_likelihood(out.likelihood, decode_, out.predictions);
+  out.gate = gate_frame(window_, channels_, gate_);
+  if (out.gate.verdict == GateVerdict::open) {
+    localizer_->localize(window_, out.likelihood);
+    out.count = decode_likelihood(out.likelihood, decode_, out.predictions);
+  } else {
+    out.likelihood.fill(0.0f);
+    out.count = 0;
+  }
   // Slide by one hop: the newer hops become the start of the next window.
   const std::size_t hop_samples = framing_.hop * channels_;
   std::move(window_.begin() + static_cast<std::ptrdiff_t>(hop_samples), window_.end(),

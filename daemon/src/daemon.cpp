@@ -24,8 +24,11 @@ FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& arr
   method.noise = config.noise;
   method.network.precision = config.precision;
   method.network.isa = config.kernels();
+  SignalGateOptions gate;
+  gate.min_level_dbfs = config.min_level_dbfs;
+  gate.dead_channel_db = config.dead_channel_db;
   return FramePipeline(io::make_localizer(config.method, array, method), array.size(), framing,
-                       decode);
+                       decode, gate);
 }
 
 io::DdsSettings dds_settings(const DaemonConfig& config) {
@@ -239,6 +242,9 @@ Stats Daemon::stats() const {
   s.lost_frames = input_->lost_frames();
   s.frames_not_published = queue_->dropped();
   s.max_backlog_frames = worker.max_backlog_frames.load();
+  s.frames_quiet = worker.frames_quiet.load();
+  s.frames_dead_channel = worker.frames_dead_channel.load();
+  s.dead_channel = worker.dead_channel.load();
   s.latency_p50_ms = worker.latency_p50_us.load() / 1e3;
   s.latency_p99_ms = worker.latency_p99_us.load() / 1e3;
   s.latency_max_ms = worker.latency_max_us.load() / 1e3;

@@ -11,7 +11,13 @@ void JsonlSink::publish(const FrameResult& frame, double time_s) {
     std::fprintf(out_, "%s{\"azimuth_deg\": %.1f, \"likelihood\": %.4f}", k == 0 ? "" : ", ",
                  frame.predictions[k].azimuth_deg, static_cast<double>(frame.predictions[k].score));
   }
-  std::fprintf(out_, "]}\n");
+  std::fprintf(out_, "]");
+  // Only on frames the signal gate kept from the method: why they have no source.
+  if (frame.gate.verdict == GateVerdict::quiet) std::fprintf(out_, ", \"gate\": \"quiet\"");
+  if (frame.gate.verdict == GateVerdict::dead_channel) {
+    std::fprintf(out_, ", \"gate\": \"dead channel\", \"channel\": %zu", frame.gate.channel);
+  }
+  std::fprintf(out_, "}\n");
   std::fflush(out_);
 }
 

@@ -1,12 +1,26 @@
 #include "earshot/daemon/stats.hpp"
 
 #include <cstdio>
+#include <string>
 
 namespace earshot::daemon {
 
 namespace {
 
 unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
+
+// "" without gated frames, else ", 3 frames quiet, 12 with a dead microphone (2)".
+std::string gated_text(const Stats& s) {
+  if (s.frames_quiet == 0 && s.frames_dead_channel == 0) return "";
+  char text[160];
+  if (s.frames_dead_channel == 0) {
+    std::snprintf(text, sizeof text, ", %llu frames quiet", ull(s.frames_quiet));
+  } else {
+    std::snprintf(text, sizeof text, ", %llu frames quiet, %llu with a dead microphone (%d)",
+                  ull(s.frames_quiet), ull(s.frames_dead_channel), s.dead_channel);
+  }
+  return text;
+}
 
 }  // namespace
 
@@ -17,7 +31,7 @@ std::string status_line(const Stats& s) {
                 "%llu, capture %s, latency p50 %.2f ms p99 %.2f ms",
                 ull(s.frames), ull(s.hops_dropped), ull(s.chunks_dropped), ull(s.xruns),
                 ull(s.lost_frames), s.capture_state.c_str(), s.latency_p50_ms, s.latency_p99_ms);
-  return text;
+  return text + gated_text(s);
 }
 
 std::string summary_line(const Stats& s) {
@@ -29,7 +43,7 @@ std::string summary_line(const Stats& s) {
                 ull(s.frames), ull(s.hops_dropped), ull(s.chunks_dropped), ull(s.xruns),
                 ull(s.lost_frames), ull(s.frames_not_published), ull(s.max_backlog_frames),
                 s.latency_p50_ms, s.latency_p99_ms, s.latency_max_ms);
-  return text;
+  return text + gated_text(s);
 }
 
 io::DdsStatus status_message(const Stats& stats, const std::string& state, const std::string& model,

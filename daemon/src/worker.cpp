@@ -78,6 +78,11 @@ void Worker::process_frame(const io::ChunkStamp& stamp) {
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const auto start = std::chrono::steady_clock::now();
   pipeline_.process(result_);
+  if (result_.gate.verdict == GateVerdict::quiet) stats_.frames_quiet.fetch_add(1);
+  if (result_.gate.verdict == GateVerdict::dead_channel) {
+    stats_.frames_dead_channel.fetch_add(1);
+    stats_.dead_channel.store(static_cast<int>(result_.gate.channel));
+  }
   // Only wall-clock stamps (live, real-time replay) say how long the frame waited.
   if (options_.wall_clock_offset_ns != 0) waiting_.record(std::max(0.0, now_s - time_s));
   if (options_.extra_delay_per_frame.count() > 0) {

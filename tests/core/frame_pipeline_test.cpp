@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -187,6 +188,48 @@ TEST(FramePipeline, SrpPhatOnAStreamFindsTheSource) {
     EXPECT_LE(angular_distance_deg(result.predictions[0].azimuth_deg, azimuth), 2.0);
   }
   EXPECT_EQ(frames, 5u);
+}
+
+TEST(FramePipeline, TheSignalGateStopsSilenceAndADeadMicrophoneBeforeTheMethod) {
+  // SRP-PHAT finds the plane wave; the same stream silent, or with microphone 2 at zero,
+  // gives no prediction, an all-zero likelihood and the gate's verdict, and the method
+  // does not run (a probe counts its calls).
+  class CountingProbe final : public Localizer {
+   public:
+    explicit CountingProbe(int& calls) : calls_(calls) {}
+    std::string name() const override { return "count"; }
+    std::size_t input_size() const override { return 8192 * 4; }
+    void localize(std::span<const float>, std::span<float> scores) override {
+      ++calls_;
+      for (float& s : scores) s = 1.0f;  // a peak everywhere: a phantom if it ever ran
+    }
+
+   private:
+    int& calls_;
+  };
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  std::vector<float> stream =
+      testing::plane_wave(pepper, direction_from_angles(0.3, 0.0), 3u, 2 * kHop);
+  auto run = [&](std::unique_ptr<Localizer> method) {
+    FramePipeline pipeline(std::move(method), 4);
+    EXPECT_EQ(pipeline.append(stream, 0), 2 * kHop);
+    FrameResult result;
+    pipeline.process(result);
+    return result;
+  };
+  EXPECT_EQ(run(make_baseline(BaselineMethod::srp_phat, pepper)).gate.verdict, GateVerdict::open);
+  for (std::size_t k = 2; k < stream.size(); k += 4) stream[k] = 0.0f;
+  int calls = 0;
+  FrameResult dead = run(std::make_unique<CountingProbe>(calls));
+  EXPECT_EQ(dead.gate.verdict, GateVerdict::dead_channel);
+  EXPECT_EQ(dead.gate.channel, 2u);
+  EXPECT_EQ(dead.count, 0u);
+  EXPECT_EQ(calls, 0);
+  for (float v : dead.likelihood) ASSERT_EQ(v, 0.0f);
+  std::fill(stream.begin(), stream.end(), 0.0f);
+  const FrameResult silent = run(make_baseline(BaselineMethod::srp_phat, pepper));
+  EXPECT_EQ(silent.gate.verdict, GateVerdict::quiet);
+  EXPECT_EQ(silent.count, 0u);
 }
 
 TEST(LatencyHistogram, PercentilesWithinTwoPercent) {

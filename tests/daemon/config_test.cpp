@@ -48,7 +48,9 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.lock_memory, defaults.lock_memory);
   EXPECT_EQ(config.precision, defaults.precision);
   EXPECT_EQ(config.isa, defaults.isa);
-  EXPECT_EQ(config_keys().size(), 23u);
+  EXPECT_EQ(config.min_level_dbfs, defaults.min_level_dbfs);
+  EXPECT_EQ(config.dead_channel_db, defaults.dead_channel_db);
+  EXPECT_EQ(config_keys().size(), 25u);
 }
 
 TEST(DaemonConfig, PrecisionAndIsaAreChecked) {

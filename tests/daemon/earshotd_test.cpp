@@ -24,6 +24,7 @@
 
 #include "daemon/source_clip.hpp"
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/io/audio_file.hpp"
 #include "earshot/io/evaluation_files.hpp"
 #include "support/dds_isolation.hpp"
 #include "support/test_support.hpp"
@@ -45,7 +46,10 @@ struct JsonFrame {
 };
 
 std::vector<JsonFrame> parse_jsonl(const std::string& text) {
-  const std::regex line_re(R"(^\{"frame_index": (\d+), "time": ([0-9.]+), "sources": \[(.*)\]\}$)");
+  // A frame the signal gate closed on ends with why: , "gate": "quiet" (or "dead
+  // channel", "channel": k).
+  const std::regex line_re(R"re(^\{"frame_index": (\d+), "time": ([0-9.]+), "sources": \[(.*)\])re"
+                           R"re((, "gate": "(quiet|dead channel)"(, "channel": \d+)?)?\}$)re");
   const std::regex source_re(R"("azimuth_deg": (-?[0-9.]+), "likelihood": ([0-9.]+))");
   std::vector<JsonFrame> frames;
   std::istringstream in(text);
@@ -106,6 +110,45 @@ TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
   }
   ASSERT_GT(labelled, 20u);
   EXPECT_GE(found * 10, labelled * 8) << found << " of " << labelled;
+}
+
+// Silence and a dead microphone: no phantom speakers, from every method (the shipped
+// networks in int8 and SRP-PHAT), whatever the method would make of such input: the
+// signal gate keeps those frames from it, the JSON lines say why, the exit line counts
+// them. The dead-microphone input is the real recording with channel 2 at zero.
+TEST(Earshotd, SilenceAndADeadMicrophoneGiveNoDetectionFromAnyMethod) {
+  testing::TempDir dir;
+  const std::vector<float> zeros(4 * 48000 * 2, 0.0f);
+  io::write_wav16(dir / "silence.wav", zeros, 4, 48000);
+  io::AudioRequirements pepper;
+  pepper.channels = 4;
+  io::AudioClip real = io::read_audio_file(testing::test_data("ref_one_speaker.wav"), pepper);
+  for (std::size_t k = 2; k < real.interleaved.size(); k += 4) real.interleaved[k] = 0.0f;
+  io::write_wav16(dir / "dead2.wav", real.interleaved, 4, 48000);
+  testing::write_text(dir / "defaults.toml", "");
+  const bool emulated = std::string(EARSHOT_EMULATOR).size() > 0;
+  for (const std::string method : {"tsnn", "cnn", "mlp", "srp-phat"}) {
+    if (emulated && method != "srp-phat" && method != "tsnn") continue;  // time under qemu
+    for (const std::string input : {"silence", "dead2"}) {
+      const CliRun run = testing::run_program(
+          EARSHOT_CLI,
+          "--config " + (dir / "defaults.toml").string() + " --localization.method " + method +
+              " --replay " + (dir / (input + ".wav")).string() + " --pace fast",
+          dir);
+      ASSERT_EQ(run.exit_code, 0) << run.err;
+      const std::vector<JsonFrame> frames = parse_jsonl(run.out);
+      ASSERT_GT(frames.size(), 10u) << method << " " << input;
+      for (const JsonFrame& frame : frames) {
+        EXPECT_TRUE(frame.azimuths.empty()) << method << " " << input << " frame " << frame.index;
+      }
+      const std::string why =
+          input == "silence" ? "\"gate\": \"quiet\"" : "\"gate\": \"dead channel\", \"channel\": 2";
+      EXPECT_THAT(run.out, HasSubstr(why)) << method;
+      EXPECT_THAT(run.err,
+                  HasSubstr(input == "silence" ? "frames quiet" : "with a dead microphone (2)"))
+          << method;
+    }
+  }
 }
 
 TEST(Earshotd, FastReplayFindsTheSourceInEveryFrame) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/io/audio_file.hpp"
 #include "support/test_support.hpp"
 #include "tools/cli_runner.hpp"
 
@@ -43,6 +44,28 @@ std::vector<Row> parse_rows(const std::string& csv) {
     rows.push_back(row);
   }
   return rows;
+}
+
+TEST(LocalizeCli, TheSignalGateKeepsSilenceFromEveryMethodUnlessTurnedOff) {
+  // Digital silence: no row from a baseline or a network, even at threshold 0 (where
+  // every local maximum of the scores would be a row), and the count on stderr; with the
+  // gate turned off, the network lists the local maxima it makes of silence.
+  testing::TempDir dir;
+  const std::vector<float> zeros(4 * 48000, 0.0f);
+  io::write_wav16(dir / "silence.wav", zeros, 4, 48000);
+  for (const std::string method : {"srp-phat", "tsnn"}) {
+    const CliRun run =
+        run_cli("localize --method " + method + " " + (dir / "silence.wav").string(), dir);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_TRUE(parse_rows(run.out).empty()) << method;
+    EXPECT_THAT(run.err, HasSubstr("the signal gate kept 10 quiet frames and 0 with a dead"));
+  }
+  const CliRun open = run_cli(
+      "localize --method srp-phat --min-level-dbfs -200 " + (dir / "silence.wav").string(), dir);
+  ASSERT_EQ(open.exit_code, 0) << open.err;
+  EXPECT_FALSE(parse_rows(open.out).empty());
+  EXPECT_NE(run_cli("localize --min-level-dbfs 3 " + (dir / "silence.wav").string(), dir).exit_code,
+            0);
 }
 
 TEST(LocalizeCli, MvdrFindsTheReferenceSpeaker) {

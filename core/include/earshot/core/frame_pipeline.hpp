@@ -23,6 +23,7 @@
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/feature_config.hpp"
 #include "earshot/core/localizer.hpp"
+#include "earshot/core/signal_gate.hpp"
 
 namespace earshot {
 
@@ -32,12 +33,14 @@ struct FrameResult {
   std::size_t count = 0;                // predictions[0..count), best first
   std::array<Prediction, 10> predictions{};
   std::array<float, kAzimuthBins> likelihood{};
+  GateResult gate;  // not open: the method did not run, the likelihood is all zero
 };
 
 class FramePipeline {
  public:
   FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
-                const FeatureConfig& framing = {}, const DecodeOptions& decode = {});
+                const FeatureConfig& framing = {}, const DecodeOptions& decode = {},
+                const SignalGateOptions& gate = {});
 
   std::size_t channels() const { return channels_; }
   std::size_t hop_frames() const { return framing_.hop; }
@@ -55,8 +58,9 @@ class FramePipeline {
   // The ready window's last frame: where in the appended chunk the frame ends.
   std::uint64_t ready_last_frame() const { return window_end_ - 1; }
 
-  // Runs the method and the decoding on the ready window into `out`, then slides the
-  // window by one hop. Throws std::logic_error when no window is ready. No allocation.
+  // Runs the signal gate, and unless it closes, the method and the decoding on the ready
+  // window into `out`; then slides the window by one hop. Throws std::logic_error when no window is
+  // ready. No allocation.
   void process(FrameResult& out);
 
   // Frames still missing to complete the hop being filled (at least 1): what a caller
@@ -77,6 +81,7 @@ class FramePipeline {
   std::size_t channels_;
   FeatureConfig framing_;
   DecodeOptions decode_;
+  SignalGateOptions gate_;
   std::vector<float> window_;     // window * channels, oldest frame first
   std::size_t filled_ = 0;        // frames in window_
   std::uint64_t window_end_ = 0;  // stream index one past window_'s last filled frame

@@ -35,6 +35,10 @@ struct DaemonConfig {
   std::optional<Isa> isa;  // SIMD kernels; none: auto (kernels(): the best, or $EARSHOT_ISA)
   // docs/DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).
   double threshold = 0.5;
+  // The signal gate (core/signal_gate.hpp): frames quieter than this, or with a microphone
+  // this far below the others, are not localized.
+  double min_level_dbfs = -85.0;
+  double dead_channel_db = 40.0;
   // [output]
   std::string frame_id = "earshot_array";
   std::string topic_prefix = "earshot";  // topics rt/<prefix>/detections, ...

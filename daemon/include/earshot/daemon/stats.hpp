@@ -17,7 +17,10 @@ struct Stats {
   std::uint64_t lost_frames = 0;           // audio the device lost (estimated from its clock)
   std::uint64_t frames_not_published = 0;  // the publish queue was full
   std::uint64_t max_backlog_frames = 0;
-  double latency_p50_ms = 0;  // processing time per frame
+  std::uint64_t frames_quiet = 0;         // the signal gate: too quiet to localize
+  std::uint64_t frames_dead_channel = 0;  // the signal gate: a microphone dead
+  int dead_channel = -1;                  // the last dead microphone (-1: none)
+  double latency_p50_ms = 0;              // processing time per frame
   double latency_p99_ms = 0;
   double latency_max_ms = 0;
   std::string capture_state;  // "running", "recovering", "device lost"

@@ -39,6 +39,11 @@ struct WorkerStats {
   std::atomic<std::uint64_t> frames{0};
   std::atomic<std::uint64_t> hops_dropped{0};
   std::atomic<std::uint64_t> max_backlog_frames{0};
+  // Frames the signal gate kept from the method (core/signal_gate.hpp), and the last
+  // dead microphone seen (-1: none).
+  std::atomic<std::uint64_t> frames_quiet{0};
+  std::atomic<std::uint64_t> frames_dead_channel{0};
+  std::atomic<int> dead_channel{-1};
   // Processing time per frame, refreshed every frame, for status reports from other
   // threads (microseconds).
   std::atomic<std::uint32_t> latency_p50_us{0};
