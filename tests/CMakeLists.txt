@@ -208,31 +208,23 @@ if(EARSHOT_BUILD_TESTS AND EARSHOT_BUILD_DAEMON AND EARSHOT_BUILD_TOOLS AND VALG
                        PROPERTIES LABELS latency TIMEOUT 900)
 endif()
 
-# The SSLR importer (Python, standard library) on a fixture the test makes; numpy only
-# to write the fixture's positions as the authors' code does. Host builds only.
+# Python unit tests (Debian's /usr/bin/python3), host builds only: one test module of
+# tests/<folder>, under a label.
+function(earshot_python_test name folder module label)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 -m unittest -v ${module}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${folder})
+  set_tests_properties(${name} PROPERTIES LABELS ${label})
+endfunction()
 if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
-  add_test(NAME SslrImport.ConvertsAFixture
-           COMMAND /usr/bin/python3 -m unittest -v test_sslr_import
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
-  set_tests_properties(SslrImport.ConvertsAFixture PROPERTIES LABELS train)
-  add_test(NAME TrainingData.TargetsAndMetrics
-           COMMAND /usr/bin/python3 -m unittest -v test_training_data
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
-  set_tests_properties(TrainingData.TargetsAndMetrics PROPERTIES LABELS train)
+  # The SSLR importer (standard library) on a fixture the test makes; numpy only to
+  # write the fixture's positions as the authors' code does.
+  earshot_python_test(SslrImport.ConvertsAFixture train test_sslr_import train)
+  earshot_python_test(TrainingData.TargetsAndMetrics train test_training_data train)
   # TSNN's matrix-product form against its convolutions; bf16 against fp32 steps.
-  add_test(NAME TrainingNetworks.FastFormsMatchTheReference
-           COMMAND /usr/bin/python3 -m unittest -v test_networks
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
-  set_tests_properties(TrainingNetworks.FastFormsMatchTheReference PROPERTIES LABELS train)
-  add_test(NAME TrainingSpeed.AllocatorAndBenchmark
-           COMMAND /usr/bin/python3 -m unittest -v test_training_speed
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/train)
-  set_tests_properties(TrainingSpeed.AllocatorAndBenchmark PROPERTIES LABELS train)
+  earshot_python_test(TrainingNetworks.FastFormsMatchTheReference train test_networks train)
+  earshot_python_test(TrainingSpeed.AllocatorAndBenchmark train test_training_speed train)
   # One definition of the DDS messages: the IDL, the ROS 2 .msg files and docs/DDS.md agree.
-  add_test(NAME DdsMessages.IdlRosAndDocsAgree
-           COMMAND /usr/bin/python3 -m unittest -v test_message_definitions
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dds)
-  set_tests_properties(DdsMessages.IdlRosAndDocsAgree PROPERTIES LABELS dds)
+  earshot_python_test(DdsMessages.IdlRosAndDocsAgree dds test_message_definitions dds)
 endif()
 
 # The training chain end to end on a tiny simulated set (PyTorch under /usr/bin/python3).
