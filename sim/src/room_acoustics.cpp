@@ -272,16 +272,10 @@ std::vector<std::vector<float>> room_impulse_responses(const Room& room, const V
   // The tail's level is measured above 50 Hz at least: the images, all positive pulses,
   // sum to a large DC that the zero-mean tail must not copy. The high-pass is linear and
   // causal, so filtering the tail on its own equals filtering the sum.
-  RirOptions measured = options;
-  measured.highpass_hz = std::max(options.highpass_hz, 50.0);
-  std::vector<std::vector<float>> early;
-  if (measured.highpass_hz == options.highpass_hz) {
-    early = h;
-  } else {
-    for (const std::vector<float>& channel : h) {
-      early.push_back(channel);
-      highpass(early.back(), measured.highpass_hz, fs);
-    }
+  const double measured_above_hz = std::max(options.highpass_hz, 50.0);
+  std::vector<std::vector<float>> early = h;
+  if (measured_above_hz != options.highpass_hz) {
+    for (std::vector<float>& channel : early) highpass(channel, measured_above_hz, fs);
   }
   std::vector<std::vector<float>> decay =
       late_tail(early, mics, first, window_begin, window_end, rt60, options, rng);
