@@ -115,7 +115,8 @@ def main():
     test = evaluate_set(args, methods, sorted((test_dir / "audio").glob("*.wav")),
                         test_dir / "frames.csv", first_noise_clip(valid_dir), work,
                         out.with_name("accuracy-pr.svg"))
-    # The authors' three reference clips: real Pepper recordings, never trained on.
+    # The three reference clips: made by another simulator (pyroomacoustics) with the
+    # authors' feature code; never trained on.
     reference = ROOT / "tests/data"
     real = evaluate_set(args, methods, sorted(reference.glob("ref_*.wav")),
                         reference / "gt_frames.csv", reference / "ref_noise_only.wav",
@@ -260,9 +261,10 @@ over all 360 bins of every frame):
 
 ![precision/recall of every method on the simulated test split]({plot.name})
 
-## Real recordings: the authors' three reference clips
+## Another simulator: the three reference clips
 
-`tests/data/ref_*.wav` (real Pepper recordings of the authors' data, 102 frames; never seen
+`tests/data/ref_*.wav` (not recordings: Pepper clips made with another simulator, pyroomacoustics,
+with the authors' features, 102 frames; never seen
 in training, which is simulated only). GEVD-MUSIC's noise recording is `ref_noise_only.wav`
 itself, as in `docs/BASELINES.md`, which flatters it. Three short clips: a smoke test of the
 transfer from simulation to the robot, not a benchmark.

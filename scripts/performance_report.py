@@ -7,7 +7,7 @@ Runs, one after the other on an otherwise idle machine (one thread each):
   build/host/tests/earshot_peak_bench      this machine's peak for each instruction mix
   build/host/tests/earshot_features_bench  features per frame on every ISA the CPU runs
   build/host/tests/earshot_networks_bench  each network, float and int8, on every ISA, and
-                                           the whole frame's p50/p99 on a real recording
+                                           the whole frame's p50/p99 on a reference clip
   build/silvermont/tests/earshot_networks_bench  the same with Pepper's compiler flags
                                            (-march=silvermont, SSE4.1 kernels only), 64-bit
 and rewrites the part of docs/PERFORMANCE.md between its performance_report markers. Medians

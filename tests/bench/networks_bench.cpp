@@ -1,6 +1,6 @@
 // Per-frame cost of the shipped networks: the float reference forward pass, the int8
 // forward pass on every instruction set this CPU runs, and the whole frame (features +
-// network + peak decoding, through FramePipeline) on a real recording, with its p50 and
+// network + peak decoding, through FramePipeline) on a reference clip, with its p50 and
 // p99 over single frames. Run (docs/PERFORMANCE.md):
 //   build/host/tests/earshot_networks_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true

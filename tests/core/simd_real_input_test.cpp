@@ -1,4 +1,4 @@
-// The SIMD feature paths on real recordings (the authors' reference clips): every frame's
+// The SIMD feature paths on the reference clips (another simulator's): every frame's
 // GCCFB and GCC-PHAT within 1e-5 of the frame's largest value of the scalar reference's.
 
 #include <gtest/gtest.h>

@@ -82,8 +82,8 @@ CliRun run_earshotd(const std::string& arguments, const testing::TempDir& dir,
                               environment);
 }
 
-// The shipped default (no configuration: the TSNN-GCCFB of models/) on a real Pepper
-// recording of one speaker: the first detection within 5 degrees of the labelled azimuth
+// The shipped default (no configuration: the TSNN-GCCFB of models/) on a reference
+// clip of one speaker: the first detection within 5 degrees of the labelled azimuth
 // in at least 80 % of the labelled frames. Host only: the float network over a whole clip
 // takes minutes under qemu.
 TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
@@ -115,7 +115,7 @@ TEST(Earshotd, ShippedDefaultNetworkFindsTheSpeakerOfARealRecording) {
 // Silence and a dead microphone: no phantom speakers, from every method (the shipped
 // networks in int8 and SRP-PHAT), whatever the method would make of such input: the
 // signal gate keeps those frames from it, the JSON lines say why, the exit line counts
-// them. The dead-microphone input is the real recording with channel 2 at zero.
+// them. The dead-microphone input is a reference clip with channel 2 at zero.
 TEST(Earshotd, SilenceAndADeadMicrophoneGiveNoDetectionFromAnyMethod) {
   testing::TempDir dir;
   const std::vector<float> zeros(4 * 48000 * 2, 0.0f);

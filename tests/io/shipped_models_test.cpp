@@ -1,5 +1,5 @@
-// The shipped networks on the authors' reference clips (real Pepper recordings, not our
-// simulator): each must find the labelled speakers and stay quiet on noise.
+// The shipped networks on the reference clips (made by another simulator, not ours):
+// each must find the labelled speakers and stay quiet on noise.
 //
 // Criterion, at the decoding threshold xi = 0.5 of docs/DESIGN.md: of all (frame, true
 // source) pairs of the speech clips, more than half have a prediction within 5 degrees;
