@@ -272,13 +272,16 @@ std::vector<std::vector<float>> room_impulse_responses(const Room& room, const V
   // The tail's level is measured above 50 Hz at least: the images, all positive pulses,
   // sum to a large DC that the zero-mean tail must not copy. The high-pass is linear and
   // causal, so filtering the tail on its own equals filtering the sum.
+  // (A filtered copy only when the responses' own high-pass is below that.)
   const double measured_above_hz = std::max(options.highpass_hz, 50.0);
-  std::vector<std::vector<float>> early = h;
+  std::vector<std::vector<float>> refiltered;
   if (measured_above_hz != options.highpass_hz) {
-    for (std::vector<float>& channel : early) highpass(channel, measured_above_hz, fs);
+    refiltered = h;
+    for (std::vector<float>& channel : refiltered) highpass(channel, measured_above_hz, fs);
   }
   std::vector<std::vector<float>> decay =
-      late_tail(early, mics, first, window_begin, window_end, rt60, options, rng);
+      late_tail(refiltered.empty() ? h : refiltered, mics, first, window_begin, window_end, rt60,
+                options, rng);
   for (std::size_t m = 0; m < h.size(); ++m) {
     if (options.highpass_hz > 0) highpass(decay[m], options.highpass_hz, fs);
     for (std::size_t k = first; k < length; ++k) h[m][k] += decay[m][k];
