@@ -1,9 +1,12 @@
 #include "eval_command.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "earshot/core/evaluation.hpp"
@@ -18,6 +21,7 @@ struct EvalOptions {
   std::string ground_truth;
   std::vector<std::string> predictions;
   double ea_deg = 5.0;
+  double threshold = 0.5;  // earshotd's default localization.threshold
   std::string plot;
 };
 
@@ -25,7 +29,19 @@ struct MethodResult {
   std::string name;
   KnownCountMetrics known;
   PrecisionRecallCurve curve;
+  QuietFrameScore quiet_at_threshold;
+  QuietFrameScore quiet_at_best_f1;
 };
+
+// CLI::Range lets NaN through (every comparison with it is false).
+const CLI::Validator kFinite(
+    [](const std::string& text) {
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      const bool whole = !text.empty() && end == text.c_str() + text.size();
+      return whole && std::isfinite(value) ? std::string() : std::string("not a finite number");
+    },
+    "FINITE");
 
 void print_score(const KnownCountScore& s) {
   if (s.frames == 0) {
@@ -41,9 +57,13 @@ void run_eval(const EvalOptions& options) {
   std::vector<MethodResult> results;
   for (const std::string& path : options.predictions) {
     const std::vector<EvaluatedFrame> frames = io::join(truth, io::read_predictions(path, truth));
-    results.push_back({std::filesystem::path(path).stem().string(),
-                       evaluate_known_count(frames, options.ea_deg),
-                       evaluate_unknown_count(frames, options.ea_deg)});
+    MethodResult r{std::filesystem::path(path).stem().string(),
+                   evaluate_known_count(frames, options.ea_deg),
+                   evaluate_unknown_count(frames, options.ea_deg),
+                   evaluate_quiet_frames(frames, options.threshold),
+                   {}};
+    r.quiet_at_best_f1 = evaluate_quiet_frames(frames, r.curve.best_f1.threshold);
+    results.push_back(std::move(r));
   }
   if (!options.plot.empty()) {
     std::vector<NamedCurve> curves;
@@ -86,6 +106,18 @@ void run_eval(const EvalOptions& options) {
                 r.curve.average_precision, r.curve.best_f1.f1, r.curve.best_f1.precision,
                 r.curve.best_f1.recall, r.curve.best_f1.threshold, r.curve.predictions);
   }
+
+  // Phantom speakers: a frame without a source that reports one. The networks' scores are
+  // likelihoods, so --threshold is earshotd's own; the baselines' scores have their own
+  // scale, for which the best-F1 threshold is the fair comparison.
+  std::printf("\nFrames without a source (N = 0): share with a detection\n");
+  std::printf("%-16s  %11s  %11s\n", "method", "at xi", "at bestF1");
+  for (const MethodResult& r : results) {
+    std::printf("%-16s  %11.4f  %11.4f\n", r.name.c_str(), r.quiet_at_threshold.rate(),
+                r.quiet_at_best_f1.rate());
+  }
+  std::printf("%-16s  %11zu  %11s  (frames; xi = %g)\n", "", results.front().quiet_at_threshold.frames,
+              "", options.threshold);
   if (!options.plot.empty()) std::printf("\nprecision/recall plot: %s\n", options.plot.c_str());
 }
 
@@ -102,7 +134,12 @@ void add_eval_command(CLI::App& app) {
                   "Prediction CSV files, one per method (named by file name)")
       ->required();
   cmd->add_option("--ea", options->ea_deg, "Admissible error E_a in degrees")
-      ->check(CLI::Range(0.0, 180.0))
+      ->check(CLI::Range(0.0, 180.0) & kFinite)
+      ->capture_default_str();
+  cmd->add_option("--threshold", options->threshold,
+                  "Detection threshold xi for the share of source-free frames with a detection "
+                  "(earshotd's default)")
+      ->check(CLI::Range(0.0, 1.0) & kFinite)
       ->capture_default_str();
   cmd->add_option("--plot", options->plot, "Write the precision/recall curves as SVG")
       ->check([](const std::string& path) {

@@ -96,5 +96,20 @@ TEST(UnknownCount, NoPredictionsGiveAnEmptyCurve) {
   EXPECT_EQ(c.average_precision, 0.0);
 }
 
+TEST(QuietFrames, CountsFramesWithoutASourceThatHoldADetection) {
+  std::vector<EvaluatedFrame> frames = hand_made_frames();  // D: one quiet frame, 0.99
+  frames.push_back({{}, {}});                               // quiet, nothing predicted
+  frames.push_back({{}, {{40.0, 0.3}, {-60.0, 0.5}}});      // quiet, best score 0.5
+  const QuietFrameScore at_half = evaluate_quiet_frames(frames, 0.5);
+  EXPECT_EQ(at_half.frames, 3u);
+  EXPECT_EQ(at_half.with_detection, 2u);  // D and the last (>= is a detection)
+  EXPECT_DOUBLE_EQ(at_half.rate(), 2.0 / 3.0);
+  EXPECT_EQ(evaluate_quiet_frames(frames, 0.6).with_detection, 1u);   // D only
+  EXPECT_EQ(evaluate_quiet_frames(frames, 0.995).with_detection, 0u);
+  // Frames with sources never count, whatever they predict.
+  EXPECT_EQ(evaluate_quiet_frames({{{10.0}, {{0.0, 1.0}}}}, 0.5).frames, 0u);
+  EXPECT_EQ(evaluate_quiet_frames({}, 0.5).rate(), 0.0);
+}
+
 }  // namespace
 }  // namespace earshot

@@ -167,6 +167,16 @@ TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
   EXPECT_THAT(run.out, HasSubstr("perfect              0.00 1.000     0.00 1.000     0.00 1.000"));
   EXPECT_THAT(run.out, HasSubstr("perfect            1.000   1.000      1.000      1.000"));
   EXPECT_THAT(run.out, HasSubstr("5 clips, 5 frames (N=0: 1, N=1: 2, N>=2: 2), 6 sources"));
+  // The one source-free frame (d): method_one reports 0.99 there, above 0.5 and above its
+  // best-F1 threshold 0.6; perfect reports nothing.
+  EXPECT_THAT(run.out, HasSubstr("method_one             1.0000       1.0000"));
+  EXPECT_THAT(run.out, HasSubstr("perfect                0.0000       0.0000"));
+  EXPECT_THAT(run.out, HasSubstr("(frames; xi = 0.5)"));
+  const CliRun strict = run_cli("eval --threshold 0.995 --gt " + (dir / "gt.csv").string() + " " +
+                                    (dir / "method_one.csv").string(),
+                                dir);
+  ASSERT_EQ(strict.exit_code, 0) << strict.err;
+  EXPECT_THAT(strict.out, HasSubstr("method_one             0.0000       1.0000"));
   const std::string svg = testing::slurp(plot);
   EXPECT_THAT(svg, HasSubstr("<svg"));
   EXPECT_EQ(std::count(svg.begin(), svg.end(), '\n') > 10, true);
@@ -194,6 +204,9 @@ TEST(EvalCli, BadInputsFailCleanly) {
       {" --gt " + (dir / "empty.csv").string() + " " + (dir / "perfect.csv").string(),
        "empty.csv': empty file"},
       {gt + (dir / "perfect.csv").string() + " --plot " + (dir / "pr.png").string(), ".svg"},
+      {gt + (dir / "perfect.csv").string() + " --threshold nan", "--threshold"},
+      {gt + (dir / "perfect.csv").string() + " --threshold 1.5", "--threshold"},
+      {gt + (dir / "perfect.csv").string() + " --ea nan", "--ea"},
   };
   for (const Case& c : cases) {
     const CliRun run = run_cli("eval" + c.arguments, dir);

@@ -59,4 +59,17 @@ struct PrecisionRecallCurve {
 PrecisionRecallCurve evaluate_unknown_count(const std::vector<EvaluatedFrame>& frames,
                                             double ea_deg = 5.0);
 
+// Frames without a source (N = 0, silence or noise only) and how many of them hold a
+// prediction scoring >= threshold: the phantom speakers a listener would be told about at
+// that detection threshold.
+struct QuietFrameScore {
+  std::size_t frames = 0;
+  std::size_t with_detection = 0;
+  double rate() const {
+    return frames > 0 ? static_cast<double>(with_detection) / static_cast<double>(frames) : 0.0;
+  }
+};
+
+QuietFrameScore evaluate_quiet_frames(const std::vector<EvaluatedFrame>& frames, double threshold);
+
 }  // namespace earshot
