@@ -75,18 +75,24 @@ def localize(earshot, method, audio, out, noise):
 
 
 def parse_eval(text):
-    known, unknown = {}, {}
-    section = None
+    """(known, unknown, quiet): per method, the six known-count numbers (MAE, ACC overall, N = 1,
+    N = 2), the six unknown-count ones (AP, best F1, its precision, recall, threshold,
+    predictions) and the share of source-free frames with a detection (at earshotd's default
+    threshold, at the best-F1 threshold)."""
+    known, unknown, quiet = {}, {}, {}
+    section, width = None, 0
     for line in text.splitlines():
         if line.startswith("Known number"):
-            section = known
+            section, width = known, 6
         elif line.startswith("Unknown number"):
-            section = unknown
+            section, width = unknown, 6
+        elif line.startswith("Frames without a source"):
+            section, width = quiet, 2
         elif section is not None:
             parts = line.split()
-            if parts and parts[0] in TITLES and len(parts) >= 7:
-                section[parts[0]] = [float(v) for v in parts[1:7]]
-    return known, unknown
+            if parts and parts[0] in TITLES and len(parts) >= width + 1:
+                section[parts[0]] = [float(v) for v in parts[1:width + 1]]
+    return known, unknown, quiet
 
 
 def main():
@@ -140,8 +146,8 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
                      + [str(work / f"{m}.csv") for m in methods]).stdout
     # The report names files relative to the repository, never the machine's own paths.
     evaluation = evaluation.replace(str(ROOT) + "/", "")
-    known, unknown = parse_eval(evaluation)
-    return known, unknown, evaluation, plot
+    known, unknown, quiet = parse_eval(evaluation)
+    return known, unknown, quiet, evaluation, plot
 
 
 def likelihood_differences(args, methods, test_dir):
@@ -175,7 +181,8 @@ def int8_lines(known, differences):
     return "\n".join(rows), "\n".join(goals)
 
 
-def goal_lines(known, unknown):
+def goal_lines(known, unknown, quiet):
+    """Issue 16's goals, each met or missed with its figure."""
     lines = []
     def check(ok, text):
         lines.append(f"- {'met' if ok else '**missed**'}: {text}")
@@ -186,30 +193,39 @@ def goal_lines(known, unknown):
         check(k[5] >= 0.80, f"TSNN-GCCFB N = 2 ACC ≥ 0.80: {k[5]:.3f}")
         check(u[2] >= 0.90 and u[3] >= 0.90,
               f"TSNN-GCCFB precision and recall at best F1 ≥ 0.90: {u[2]:.3f} / {u[3]:.3f}")
-    if "srp-phat" in known:
-        for m in NETWORKS:
-            if m in known:
-                check(known[m][4] <= known["srp-phat"][4] / 2,
-                      f"{TITLES[m]} N = 2 MAE at most half SRP-PHAT's ({known['srp-phat'][4]:.2f}° / 2"
-                      f" = {known['srp-phat'][4] / 2:.2f}°): {known[m][4]:.2f}°")
+    baselines = [b for b in BASELINES if b in known and b in unknown]
+    for m in NETWORKS:
+        if m not in known or m not in unknown or not baselines:
+            continue
+        for label, value, index in (("ACC", known, 1), ("AP", unknown, 0), ("best F1", unknown, 1)):
+            best = max(baselines, key=lambda b: value[b][index])
+            check(value[m][index] > value[best][index],
+                  f"{TITLES[m]} beats every baseline on {label}: {value[m][index]:.3f} against "
+                  f"{TITLES[best]}'s {value[best][index]:.3f}")
+    for m in NETWORKS:
+        if m in quiet:
+            check(quiet[m][0] == 0.0,
+                  f"{TITLES[m]}: no detection in a source-free frame at the default threshold "
+                  f"ξ = 0.5: {100 * quiet[m][0]:.2f} % of them have one")
     return lines
 
 
-def table(methods, known, unknown):
-    rows = ["| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC | AP | best F1 | precision | recall |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+def table(methods, known, unknown, quiet):
+    rows = ["| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC | AP | best F1 | precision | recall "
+            "| N = 0 with a detection, ξ = 0.5 / at best F1 |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for m in methods:
-        k, u = known.get(m), unknown.get(m)
-        if k and u:
+        k, u, q = known.get(m), unknown.get(m), quiet.get(m)
+        if k and u and q:
             rows.append(f"| {TITLES[m]} | {k[0]:.2f}° | {k[1]:.3f} | {k[2]:.2f}° | {k[3]:.3f} | "
                         f"{k[4]:.2f}° | {k[5]:.3f} | {u[0]:.3f} | {u[1]:.3f} | {u[2]:.3f} | "
-                        f"{u[3]:.3f} |")
+                        f"{u[3]:.3f} | {100 * q[0]:.1f} % / {100 * q[1]:.1f} % |")
     return "\n".join(rows)
 
 
 def write_report(args, methods, test, real, differences):
-    known, unknown, evaluation, plot = test
-    real_known, real_unknown, real_evaluation, real_plot = real
+    known, unknown, quiet, evaluation, plot = test
+    real_known, real_unknown, real_quiet, real_evaluation, real_plot = real
     frames_line = evaluation.splitlines()[0]
     paper = [f"| {TITLES[m]} | " + " | ".join(f"{v:.2f}°" if i % 2 == 0 else f"{v:.2f}"
                                               for i, v in enumerate(PAPER[m])) + " |"
@@ -232,9 +248,13 @@ is the first noise-only clip of the validation split.
 
 ## Simulated test split: known number of sources (frames with N ≥ 1) and unknown (all frames)
 
-{table(methods, known, unknown)}
+{table(methods, known, unknown, quiet)}
 
-Precision and recall are taken at the threshold of best F1.
+Precision and recall are taken at the threshold of best F1. The last column is the share of
+frames without a source (silence, noise only) in which the method reports a speaker: at
+ξ = 0.5, earshotd's default threshold (meaningful for the networks, whose scores are
+likelihoods; the baselines' scores have their own scale), and at the method's best-F1
+threshold.
 
 For comparison, the paper's results with a known number of sources (real recordings of
 loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
@@ -243,11 +263,11 @@ loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
 | --- | --- | --- | --- | --- | --- | --- |
 {chr(10).join(paper)}
 
-## Goals (issue 5, on the simulated test split)
+## Goals (issue 16, on the simulated test split)
 
-{chr(10).join(goal_lines(known, unknown))}
+{chr(10).join(goal_lines(known, unknown, quiet))}
 
-## int8 versus float (issue 6, simulated test split)
+## int8 versus float (simulated test split)
 
 The same shipped models run in int8 and in float over every test frame (known number of
 sources for MAE and ACC; the likelihood difference from `earshot model --int8-vs-float`
@@ -269,7 +289,7 @@ in training, which is simulated only). GEVD-MUSIC's noise recording is `ref_nois
 itself, as in `docs/BASELINES.md`, which flatters it. Three short clips: a smoke test of the
 transfer from simulation to the robot, not a benchmark.
 
-{table(methods, real_known, real_unknown)}
+{table(methods, real_known, real_unknown, real_quiet)}
 
 ![precision/recall of every method on the reference clips]({real_plot.name})
 
