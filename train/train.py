@@ -91,6 +91,20 @@ def run_benchmark(args):
     print(f"{fps:.1f} frames/s")
 
 
+def check_same_data(checkpoint, recorded, data, args):
+    """Refuse to resume on other data than the checkpoint's (dataset.fingerprint)."""
+    if recorded is None:
+        print(f"train.py: {checkpoint} predates data fingerprints: the data it was trained on "
+              f"cannot be checked", file=sys.stderr)
+        return
+    for split in ("train", "valid"):
+        if recorded.get(split) != data[split]:
+            sys.exit(f"train.py: {checkpoint} was trained with other {split} data than "
+                     f"{getattr(args, split)} (fingerprint {recorded.get(split)}, now "
+                     f"{data[split]}): regenerate the data from its spec, or start afresh "
+                     f"without --resume")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -148,6 +162,8 @@ def main():
     try:
         features, targets, _ = dataset.load(args.train, model.feature_kind)
         valid_x, valid_y, valid_azimuths = dataset.load(args.valid, model.feature_kind)
+        data = {"train": dataset.fingerprint(args.train, model.feature_kind),
+                "valid": dataset.fingerprint(args.valid, model.feature_kind)}
     except dataset.DataError as error:
         sys.exit(f"train.py: {error}")
     stage1_epochs = args.stage1_epochs if model.architecture == "tsnn-gccfb" else 0
@@ -165,6 +181,7 @@ def main():
         last = checkpoints / f"{model.architecture}-last.pt"
         if args.resume and last.exists():
             state = torch.load(last)
+            check_same_data(last, state.get("data"), data, args)
             model.load_state_dict(state["model"])
             if state["phase"] == schedule[state["done"] - 1][0]:
                 optimizer.load_state_dict(state["optimizer"])
@@ -221,7 +238,7 @@ def main():
             torch.save({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
                         "scheduler": scheduler.state_dict(), "phase": phase,
                         "done": step + 1, "history": history, "best": best, "stale": stale,
-                        "precision": precision}, partial)
+                        "precision": precision, "data": data}, partial)
             partial.replace(last)
     seconds = time.monotonic() - started
 

@@ -62,6 +62,17 @@ done
   --checkpoints "$tmp/checkpoints" --resume 2>"$tmp/resume.log"
 grep "resumed after 1 of 1 epochs" "$tmp/resume.log"
 "$earshot" model "$tmp/mlp-again.eshm" --golden "$tmp/mlp"
+# Resuming on other data than the checkpoint's is refused, naming the split.
+cp -r "$tmp/features" "$tmp/other"
+echo "extra,0" >>"$tmp/other/clips.csv"
+if "$python" "$src/train/train.py" --arch mlp --train "$tmp/other" --valid "$tmp/features" \
+  --out "$tmp/mlp-other.eshm" --epochs 2 --batch 16 --max-batches 2 \
+  --checkpoints "$tmp/checkpoints" --resume 2>"$tmp/other.log"; then
+  echo "smoke_training: resuming on other train data was accepted" >&2
+  exit 1
+fi
+grep "was trained with other train data than $tmp/other" "$tmp/other.log"
+test ! -e "$tmp/mlp-other.eshm"
 # An unfinished run exports its best epoch so far without training.
 "$python" "$src/train/train.py" --arch tsnn --train "$tmp/features" --valid "$tmp/features" \
   --out "$tmp/tsnn-early.eshm" --stage1-epochs 1 --epochs 5 --batch 16 --max-batches 2 \

@@ -43,6 +43,29 @@ class Targets(unittest.TestCase):
                 dataset.read_frames_csv(path)
 
 
+class Fingerprint(unittest.TestCase):
+    def test_changes_with_the_labels_and_the_features_and_only_with_them(self):
+        with tempfile.TemporaryDirectory() as d:
+            d = pathlib.Path(d)
+            (d / "clips.csv").write_text("clip,frames\na,3\n")
+            np.save(d / "targets.npy", np.zeros((3, 360), dtype=np.float32))
+            features = np.arange(3 * 306, dtype=np.float32).reshape(3, 6, 51)
+            np.save(d / "gcc.npy", features)
+            first = dataset.fingerprint(d, "gcc", sample_bytes=64)
+            self.assertEqual(dataset.fingerprint(d, "gcc", sample_bytes=64), first)
+            targets = np.zeros((3, 360), dtype=np.float32)
+            targets[1, 7] = 1.0
+            np.save(d / "targets.npy", targets)
+            labels = dataset.fingerprint(d, "gcc", sample_bytes=64)
+            self.assertNotEqual(labels, first)
+            features[-1, -1, -1] += 1.0                     # the last bytes of the file
+            np.save(d / "gcc.npy", features)
+            self.assertNotEqual(dataset.fingerprint(d, "gcc", sample_bytes=64), labels)
+            (d / "clips.csv").unlink()
+            with self.assertRaisesRegex(dataset.DataError, r"no clips.csv"):
+                dataset.fingerprint(d, "gcc")
+
+
 class Metrics(unittest.TestCase):
     def test_known_and_unknown_number_of_sources(self):
         prediction = np.zeros((3, 360), dtype=np.float32)

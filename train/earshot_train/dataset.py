@@ -7,6 +7,7 @@ the likelihood-coded targets of docs/DESIGN.md from the set's frames.csv.
 
 import concurrent.futures
 import csv
+import hashlib
 import os
 import pathlib
 import subprocess
@@ -153,3 +154,28 @@ def load(out_dir, kind):
         raise DataError(f"{out_dir}: {kind}.npy, targets.npy and azimuths.npy disagree on the "
                         f"number of frames ({len(features)}, {len(targets)}, {len(azimuths)})")
     return features, targets, azimuths
+
+
+def fingerprint(out_dir, kind, sample_bytes=4 << 20):
+    """A digest of a prepared split for one feature kind: clips.csv and targets.npy whole, the
+    feature file's size and its first and last `sample_bytes` (hashing 15 GB would take
+    minutes). A checkpoint keeps it, so that resuming on data that is not the data it was
+    trained on is refused instead of silently mixing two data sets."""
+    out_dir = pathlib.Path(out_dir)
+    digest = hashlib.sha256()
+    for name in ("clips.csv", "targets.npy"):
+        path = out_dir / name
+        if not path.exists():
+            raise DataError(f"{out_dir}: no {name}; run `train/prepare.py` on the data set first")
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                digest.update(block)
+    features = out_dir / f"{kind}.npy"
+    size = features.stat().st_size
+    digest.update(str(size).encode())
+    with open(features, "rb") as f:
+        digest.update(f.read(sample_bytes))
+        f.seek(max(0, size - sample_bytes))
+        digest.update(f.read(sample_bytes))
+    return digest.hexdigest()[:16]
+
