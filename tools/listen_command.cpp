@@ -8,6 +8,7 @@
 #include <ctime>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include "earshot/io/dds_topics.hpp"
@@ -34,6 +35,12 @@ double wall_clock_now_s() {
 }
 
 double degrees(float radians) { return static_cast<double>(radians) * 180.0 / std::numbers::pi; }
+
+std::string format_seconds(double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", seconds);
+  return text;
+}
 
 std::string clock_text(const io::DdsHeader& header) {
   const std::time_t seconds = header.sec;
@@ -140,6 +147,19 @@ void run_listen(const ListenOptions& options) {
     (void)subscriber.take_likelihood();
     if (options.timeout_s > 0 && std::chrono::steady_clock::now() - last_frame >
                                      std::chrono::duration<double>(options.timeout_s)) {
+      // A listener that asked for frames and got none (or fewer than --count) failed: a
+      // script waiting on it must not read the silence as success.
+      const std::string topic = io::dds_topic_name(options.prefix, "detections");
+      if (frames == 0) {
+        throw std::runtime_error("no frame on " + topic + " within " +
+                                 format_seconds(options.timeout_s) + " (is earshotd running, "
+                                 "on this DDS domain and prefix?)");
+      }
+      if (options.count > 0) {
+        throw std::runtime_error(std::to_string(frames) + " of the " +
+                                 std::to_string(options.count) + " frames asked for on " + topic +
+                                 ", then none for " + format_seconds(options.timeout_s));
+      }
       return;
     }
   }
@@ -155,6 +175,12 @@ void add_listen_command(CLI::App& app) {
       ->check(CLI::Range(-1, 230))
       ->capture_default_str();
   cmd->add_option("--prefix", options->prefix, "Topic prefix: rt/<prefix>/detections")
+      ->check(
+          [](const std::string& prefix) {
+            return io::is_valid_topic_prefix(prefix) ? std::string()
+                                                     : "'" + prefix + "' " + io::kTopicPrefixRule;
+          },
+          "PREFIX")
       ->capture_default_str();
   cmd->add_flag("--json", options->json,
                 "One JSON object per frame (azimuths in radians and degrees, latency_ms)");
@@ -163,7 +189,8 @@ void add_listen_command(CLI::App& app) {
   cmd->add_flag("--status", options->status, "Also print the daemon's status messages");
   cmd->add_option("--count", options->count, "Exit after this many frames")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--timeout", options->timeout_s, "Exit after this many seconds without a frame")
+  cmd->add_option("--timeout", options->timeout_s, "Exit after this many seconds without a frame: with an error when none arrived, or "
+                 "fewer than --count")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([options] { run_listen(*options); });
 }

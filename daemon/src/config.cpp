@@ -5,6 +5,7 @@
 #include <cmath>
 #include <variant>
 
+#include "earshot/io/dds_topics.hpp"
 #include "earshot/io/localization_methods.hpp"
 
 namespace earshot::daemon {
@@ -273,15 +274,9 @@ void validate(const DaemonConfig& config) {
     throw ConfigError("key 'capture.ring_hops': " + std::to_string(config.ring_hops) +
                       " is not a power of two");
   }
-  const std::string& prefix = config.topic_prefix;
-  const bool prefix_ok =
-      !prefix.empty() && prefix.front() != '/' && prefix.back() != '/' &&
-      prefix.find("//") == std::string::npos &&
-      prefix.find_first_not_of(
-          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/") == std::string::npos;
-  if (!prefix_ok) {
-    throw ConfigError("key 'output.topic_prefix': '" + prefix +
-                      "' is not a ROS 2 name (letters, digits, '_', inner '/')");
+  if (!io::is_valid_topic_prefix(config.topic_prefix)) {
+    throw ConfigError("key 'output.topic_prefix': '" + config.topic_prefix + "' " +
+                      io::kTopicPrefixRule);
   }
   if (config.method == "gevd-music" && config.noise.empty()) {
     throw ConfigError("key 'localization.noise': gevd-music needs a noise-only recording");

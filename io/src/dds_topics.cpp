@@ -53,6 +53,14 @@ std::string dds_topic_name(const std::string& prefix, const std::string& name) {
   return "rt/" + prefix + "/" + name;
 }
 
+bool is_valid_topic_prefix(const std::string& prefix) {
+  return !prefix.empty() && prefix.front() != '/' && prefix.back() != '/' &&
+         prefix.find("//") == std::string::npos &&
+         prefix.find_first_not_of(
+             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_/") ==
+             std::string::npos;
+}
+
 DdsHeader header_at(double time_s, const std::string& frame_id) {
   DdsHeader header;
   const double whole = std::floor(time_s);

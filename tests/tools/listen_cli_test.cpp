@@ -77,6 +77,47 @@ TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
   EXPECT_EQ(received, sent.size());
 }
 
+// Nothing published: a listener that times out waiting has failed, and says on what.
+TEST(ListenCli, TimingOutWithoutAFrameIsAnError) {
+  testing::isolate_dds();
+  testing::TempDir dir;
+  const testing::CliRun none = testing::run_program(EARSHOT_CLI, "listen --count 5 --timeout 1", dir);
+  EXPECT_NE(none.exit_code, 0);
+  EXPECT_THAT(none.err, HasSubstr("no frame on rt/earshot/detections within 1 s"));
+  const testing::CliRun plain = testing::run_cli("listen --json --timeout 0.5", dir);
+  EXPECT_NE(plain.exit_code, 0);
+  EXPECT_EQ(plain.out, "");
+  EXPECT_THAT(plain.err, HasSubstr("no frame on rt/earshot/detections within 0.5 s"));
+}
+
+// Fewer frames than --count before the timeout: an error that counts them.
+TEST(ListenCli, FewerFramesThanAskedForIsAnError) {
+  testing::isolate_dds();
+  testing::TempDir dir;
+  testing::BackgroundProgram listen(EARSHOT_CLI, "listen --json --count 3 --timeout 2", dir,
+                                    "listen");
+  io::DdsSettings settings;
+  io::DdsPublisher publisher(settings);
+  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)))
+      << listen.err();
+  publisher.publish(message(1, 1));
+  dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
+  const testing::CliRun run = listen.wait(std::chrono::seconds(60));
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_THAT(run.err, HasSubstr("1 of the 3 frames asked for on rt/earshot/detections"));
+  EXPECT_THAT(run.out, HasSubstr("\"frame_index\": 1,"));  // what did arrive is printed
+}
+
+TEST(ListenCli, ABadPrefixIsRefusedAsEarshotdRefusesIt) {
+  testing::TempDir dir;
+  for (const char* prefix : {"bad//x", "/lead", "trail/", "sp ace", ""}) {
+    const testing::CliRun run =
+        testing::run_program(EARSHOT_CLI, std::string("listen --timeout 1 --prefix '") + prefix + "'", dir);
+    EXPECT_NE(run.exit_code, 0) << prefix;
+    EXPECT_THAT(run.err, HasSubstr("is not a ROS 2 name")) << prefix;
+  }
+}
+
 TEST(ListenCli, TextLinesAndBearingStrip) {
   testing::isolate_dds();
   testing::TempDir dir;
@@ -98,14 +139,6 @@ TEST(ListenCli, TextLinesAndBearingStrip) {
   const std::string strip = run.out.substr(bar, 73);
   EXPECT_EQ(strip.find('*'), 18u) << strip;
   EXPECT_EQ(strip.find('^'), 36u) << strip;
-}
-
-TEST(ListenCli, GivesUpAfterTheTimeoutWithNothingPublished) {
-  testing::isolate_dds();
-  testing::TempDir dir;
-  const testing::CliRun run = testing::run_cli("listen --json --timeout 0.5", dir);
-  EXPECT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(run.out, "");
 }
 
 }  // namespace

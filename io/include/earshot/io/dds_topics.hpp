@@ -28,6 +28,13 @@ struct DdsSettings {
 // "rt/<prefix>/<name>", as ROS 2 maps the topic /<prefix>/<name>.
 std::string dds_topic_name(const std::string& prefix, const std::string& name);
 
+// Whether `prefix` is a ROS 2 name that dds_topic_name can use: letters, digits, '_' and
+// inner single '/'. The daemon and `earshot listen` refuse any other with
+// kTopicPrefixRule.
+bool is_valid_topic_prefix(const std::string& prefix);
+inline constexpr const char* kTopicPrefixRule =
+    "is not a ROS 2 name (letters, digits, '_', inner '/')";
+
 struct DdsSource {
   float azimuth = 0;  // radians, (-pi, pi]
   float elevation = 0;
