@@ -1,8 +1,6 @@
 #include "eval_command.hpp"
 
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "earshot/core/evaluation.hpp"
+#include "earshot/io/cli_checks.hpp"
 #include "earshot/io/evaluation_files.hpp"
 #include "pr_plot.hpp"
 
@@ -32,16 +31,6 @@ struct MethodResult {
   QuietFrameScore quiet_at_threshold;
   QuietFrameScore quiet_at_best_f1;
 };
-
-// CLI::Range lets NaN through (every comparison with it is false).
-const CLI::Validator kFinite(
-    [](const std::string& text) {
-      char* end = nullptr;
-      const double value = std::strtod(text.c_str(), &end);
-      const bool whole = !text.empty() && end == text.c_str() + text.size();
-      return whole && std::isfinite(value) ? std::string() : std::string("not a finite number");
-    },
-    "FINITE");
 
 void print_score(const KnownCountScore& s) {
   if (s.frames == 0) {
@@ -134,12 +123,12 @@ void add_eval_command(CLI::App& app) {
                   "Prediction CSV files, one per method (named by file name)")
       ->required();
   cmd->add_option("--ea", options->ea_deg, "Admissible error E_a in degrees")
-      ->check(CLI::Range(0.0, 180.0) & kFinite)
+      ->check(CLI::Range(0.0, 180.0) & io::kFinite)
       ->capture_default_str();
   cmd->add_option("--threshold", options->threshold,
                   "Detection threshold xi for the share of source-free frames with a detection "
                   "(earshotd's default)")
-      ->check(CLI::Range(0.0, 1.0) & kFinite)
+      ->check(CLI::Range(0.0, 1.0) & io::kFinite)
       ->capture_default_str();
   cmd->add_option("--plot", options->plot, "Write the precision/recall curves as SVG")
       ->check([](const std::string& path) {

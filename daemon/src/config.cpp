@@ -131,19 +131,9 @@ void set_text(const Key& key, const std::string& value, DaemonConfig& config,
   config.*member = value;
 }
 
-void set_number(const Key& key, double value, bool is_integer, DaemonConfig& config,
-                const std::string& where) {
-  if (const auto* int_member = std::get_if<int DaemonConfig::*>(&key.field)) {
-    if (!is_integer) {
-      throw ConfigError(where + "key '" + full_name(key) + "': expected an integer");
-    }
-    if (value < key.min || value > key.max) {
-      throw ConfigError(where + "key '" + full_name(key) +
-                        "': " + std::to_string(static_cast<long long>(value)) + " out of range " +
-                        range_text(key));
-    }
-    config.*(*int_member) = static_cast<int>(value);
-    return;
+void set_real(const Key& key, double value, DaemonConfig& config, const std::string& where) {
+  if (std::holds_alternative<int DaemonConfig::*>(key.field)) {
+    throw ConfigError(where + "key '" + full_name(key) + "': expected an integer");
   }
   const auto member = std::get<double DaemonConfig::*>(key.field);
   if (!std::isfinite(value) || value < key.min || value > key.max) {
@@ -151,6 +141,21 @@ void set_number(const Key& key, double value, bool is_integer, DaemonConfig& con
                       " out of range " + range_text(key));
   }
   config.*member = value;
+}
+
+// Kept as an integer until range-checked, so that the message quotes the value given
+// (through a double, 2^63 - 1 came back as -2^63).
+void set_integer(const Key& key, long long value, DaemonConfig& config, const std::string& where) {
+  const auto* int_member = std::get_if<int DaemonConfig::*>(&key.field);
+  if (int_member == nullptr) {
+    set_real(key, static_cast<double>(value), config, where);
+    return;
+  }
+  if (static_cast<double>(value) < key.min || static_cast<double>(value) > key.max) {
+    throw ConfigError(where + "key '" + full_name(key) + "': " + std::to_string(value) +
+                      " out of range " + range_text(key));
+  }
+  config.*(*int_member) = static_cast<int>(value);
 }
 
 const Key* find_key(std::string_view section, std::string_view name) {
@@ -179,6 +184,11 @@ const std::vector<std::string>& config_keys() {
 
 void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
   const std::string file = "'" + path.string() + "'";
+  // toml++ reads a directory as an empty file: the daemon would run on the defaults.
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw ConfigError(file + ": is a directory, expected a TOML configuration file");
+  }
   toml::table root;
   try {
     root = toml::parse_file(path.string());
@@ -212,9 +222,9 @@ void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
         }
         set_text(*key, **value.as_string(), config, where);
       } else if (value.is_integer()) {
-        set_number(*key, static_cast<double>(**value.as_integer()), true, config, where);
+        set_integer(*key, **value.as_integer(), config, where);
       } else if (value.is_floating_point()) {
-        set_number(*key, **value.as_floating_point(), false, config, where);
+        set_real(*key, **value.as_floating_point(), config, where);
       } else {
         throw ConfigError(where + "key '" + full_name(*key) + "': expected a number");
       }
@@ -251,14 +261,14 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
     long long integer = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), integer);
     if (ec == std::errc() && end == text.data() + text.size()) {
-      set_number(key, static_cast<double>(integer), true, config, where);
+      set_integer(key, integer, config, where);
       continue;
     }
     try {
       std::size_t used = 0;
       const double value = std::stod(text, &used);
       if (used != text.size()) throw std::invalid_argument(text);
-      set_number(key, value, false, config, where);
+      set_real(key, value, config, where);
     } catch (const std::logic_error&) {
       throw ConfigError(where + "key '" + full_name(key) + "': '" + text + "' is not a number");
     }

@@ -12,6 +12,7 @@
 
 #include "earshot/daemon/config.hpp"
 #include "earshot/daemon/daemon.hpp"
+#include "earshot/io/cli_checks.hpp"
 #include "earshot/version.hpp"
 
 namespace {
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
   app.add_option("--wait-for-subscriber", args.wait_for_subscriber_s,
                  "Replay: first wait up to this many seconds for a DDS subscriber, so it "
                  "receives every frame")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber & earshot::io::kFinite);
   // Test hook: extra processing time per frame, to exercise the fixed-latency path.
   app.add_option("--test-frame-delay-us", args.test_frame_delay_us)->group("");
   // Test hook: extra instructions per frame, to prove the latency gate can fail.

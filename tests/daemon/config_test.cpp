@@ -92,6 +92,25 @@ TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {
               HasSubstr("key 'localization.noise': gevd-music needs a noise-only recording"));
   EXPECT_THAT(error_of("[capture\n"), HasSubstr("d.toml':1: "));
   EXPECT_EQ(error_of("[localization]\nthreshold = 0\n"), "(no error)");  // an integer for a float
+  // The value as given, not as it comes back through a double (it was -2^63).
+  EXPECT_THAT(error_of("[capture]\nring_hops = 9223372036854775807\n"),
+              HasSubstr("key 'capture.ring_hops': 9223372036854775807 out of range"));
+  EXPECT_THAT(error_of("[capture]\nring_hops = -9223372036854775808\n"),
+              HasSubstr("key 'capture.ring_hops': -9223372036854775808 out of range"));
+  EXPECT_THAT(error_of("[localization]\nthreshold = nan\n"),
+              HasSubstr("key 'localization.threshold': nan out of range"));
+}
+
+TEST(DaemonConfig, ADirectoryIsNotAConfigurationFile) {
+  testing::TempDir dir;
+  DaemonConfig config;
+  try {
+    load_config_file(dir.path(), config);
+    FAIL() << "a directory was read as a configuration";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr("'" + dir.path().string() + "': is a directory, expected a TOML"));
+  }
 }
 
 TEST(DaemonConfig, CommandLineOverridesEveryKey) {

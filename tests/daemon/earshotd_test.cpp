@@ -390,6 +390,9 @@ TEST(Earshotd, RefusesBadConfigurationCleanly) {
       {"--replay " + clip.string() + " --localization.method gevd-music", "localization.noise"},
       {"--replay " + (dir / "missing.wav").string(), "missing.wav': no such file"},
       {"--capture.device hw:9,9", "ALSA capture device 'hw:9,9': cannot open it"},
+      {"--config " + dir.path().string() + " --replay " + clip.string(),
+       "': is a directory, expected a TOML configuration file"},
+      {"--replay " + clip.string() + " --wait-for-subscriber nan", "not a finite number"},
   };
   for (const Case& c : cases) {
     const CliRun run = testing::run_program(EARSHOT_CLI, c.arguments, dir);
