@@ -68,6 +68,7 @@ if(EARSHOT_BUILD_TESTS)
       io/alsa_capture_test.cpp
       io/realtime_test.cpp
       io/model_file_test.cpp
+      io/directory_inputs_test.cpp
       io/quantized_models_test.cpp
       core/simd_real_input_test.cpp)
     if(NOT CMAKE_CROSSCOMPILING)

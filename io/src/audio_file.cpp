@@ -37,6 +37,7 @@ std::optional<ChunkShortfall> truncated_data_chunk(SNDFILE* file) {
 }  // namespace
 
 AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirements& required) {
+  require_file(path, "an audio file (WAV or FLAC)");
   SF_INFO info{};
   std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_READ, &info));
   if (!file) {

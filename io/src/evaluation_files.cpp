@@ -14,7 +14,7 @@ namespace {
 class CsvReader {
  public:
   CsvReader(const std::filesystem::path& path, std::string_view expected_header)
-      : path_(path), in_(path) {
+      : path_((require_file(path, "a CSV file"), path)), in_(path) {
     if (!in_) throw FileError(quoted(path) + ": cannot open");
     std::string header;
     if (!next(header)) {

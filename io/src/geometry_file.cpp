@@ -137,6 +137,9 @@ class GeometryParser {
 
 ArrayGeometry load_geometry_file(const std::filesystem::path& path) {
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw FileError(quoted(path) + ": is a directory, expected an array geometry file (TOML)");
+  }
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw FileError(quoted(path) +
                     ": no such geometry file (expected 'pepper' or the "

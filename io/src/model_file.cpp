@@ -80,6 +80,7 @@ class Reader {
 };
 
 std::vector<unsigned char> read_bytes(const std::filesystem::path& path) {
+  require_file(path, "a model file (.eshm)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(quoted(path) + ": cannot open the model file");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),

@@ -67,6 +67,7 @@ void write_npy(const std::filesystem::path& path, std::span<const std::size_t> s
 }
 
 NpyArray read_npy(const std::filesystem::path& path) {
+  require_file(path, "a .npy file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(quoted(path) + ": cannot open (" + std::strerror(errno) + ")");
   char magic[kMagicSize + 4] = {};

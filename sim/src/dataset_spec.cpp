@@ -273,8 +273,7 @@ class SpecReader {
 }  // namespace
 
 DatasetSpec read_dataset_spec(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path))
-    throw io::FileError(io::quoted(path) + ": no such spec file");
+  io::require_file(path, "a dataset spec (TOML)");
   return SpecReader(path).read();
 }
 

@@ -152,7 +152,7 @@ TEST(AudioFileErrors, TruncatedFlac) {
 TEST(AudioFileErrors, UnreadablePaths) {
   testing::TempDir dir;
   EXPECT_THAT(error_of(dir / "missing.wav"), HasSubstr("no such file"));
-  EXPECT_THAT(error_of(dir.path()), HasSubstr("cannot read as audio"));
+  EXPECT_THAT(error_of(dir.path()), HasSubstr("is a directory, expected an audio file"));
   const auto text = dir / "notes.wav";
   std::ofstream(text) << "this is not audio\n";
   EXPECT_THAT(error_of(text), HasSubstr("cannot read as audio"));

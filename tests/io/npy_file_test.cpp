@@ -82,7 +82,7 @@ TEST(Npy, RejectsTruncatedAndForeignFiles) {
     out.write("\0\0\0\0\0\0\0\0", 8);
   }
   EXPECT_THAT(error_of(doubles), HasSubstr("dtype <f8, expected float32"));
-  EXPECT_THAT(error_of(dir / "missing.npy"), HasSubstr("cannot open"));
+  EXPECT_THAT(error_of(dir / "missing.npy"), HasSubstr("missing.npy': no such file"));
 }
 
 TEST(Npy, FailedWriteLeavesNothingBehind) {

@@ -224,6 +224,12 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
     EXPECT_THAT(run.err, HasSubstr("bad.toml"));
     EXPECT_FALSE(std::filesystem::exists(dir / "out" / "frames.csv"));
   }
+  // A directory as the spec (toml++ read it as an empty file).
+  const auto run = testing::run_cli(
+      "sim --spec " + dir.path().string() + " --out " + (dir / "out").string(), dir);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr("'" + dir.path().string() +
+                                 "': is a directory, expected a dataset spec (TOML)"));
 }
 
 }  // namespace
