@@ -108,16 +108,16 @@ void run_quantize(const QuantizeOptions& options) {
       "\n[quantization]\n"
       "scheme = \"int8 weights per output channel, 7-bit activations per tensor, int32 sums "
       "(docs/QUANTIZATION.md)\"\n"
-      "statistic = \"largest magnitude\"\n"
+      "statistic = \"largest magnitude, over the frames the signal gate lets through\"\n"
       "calibration = [" +
       sets + "]\n" + numbers;
   model.metadata = without_quantization(model.metadata) + text;
   io::write_model_file(options.out, model);
   std::printf(
-      "%s: %s quantized on %zu frames of %zu file(s); int8 vs float likelihood: largest "
-      "difference %.4f, mean %.5f\n",
+      "%s: %s quantized on %zu frames of %zu file(s) (%zu left out by the signal gate); int8 vs "
+      "float likelihood: largest difference %.4f, mean %.5f\n",
       options.out.c_str(), to_string(model.architecture), frames.size(), frames.file_count(),
-      difference.largest, difference.mean);
+      frames.gated(), difference.largest, difference.mean);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/framing.hpp"
+#include "earshot/core/signal_gate.hpp"
 #include "earshot/io/error.hpp"
 #include "progress_bar.hpp"
 
@@ -36,7 +37,8 @@ std::vector<std::filesystem::path> wav_files(const std::vector<std::string>& inp
 }  // namespace
 
 RecordingFrames::RecordingFrames(const std::vector<std::string>& inputs, const ArrayGeometry& array,
-                                 const FeatureConfig& framing, std::size_t max_frames)
+                                 const FeatureConfig& framing, std::size_t max_frames,
+                                 const SignalGateOptions& gate)
     : framing_(framing), channels_(array.size()), paths_(wav_files(inputs)) {
   io::AudioRequirements required;
   required.sample_rate_hz = framing.sample_rate_hz;
@@ -46,6 +48,10 @@ RecordingFrames::RecordingFrames(const std::vector<std::string>& inputs, const A
     clips_.push_back(io::read_audio_file(path, required));
     for (std::size_t f = 0; f < frame_count(clips_.back().frames, framing); ++f) {
       frames_.push_back({clips_.size() - 1, f});
+      if (gate_frame(window(frames_.size() - 1), channels_, gate).verdict != GateVerdict::open) {
+        frames_.pop_back();
+        ++gated_;
+      }
     }
   }
   if (max_frames > 0 && frames_.size() > max_frames) {

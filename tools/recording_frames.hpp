@@ -13,6 +13,7 @@
 #include "earshot/core/feature_config.hpp"
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/core/networks.hpp"
+#include "earshot/core/signal_gate.hpp"
 #include "earshot/io/audio_file.hpp"
 
 namespace earshot::tools {
@@ -20,12 +21,16 @@ namespace earshot::tools {
 class RecordingFrames {
  public:
   // Every .wav under the given files and folders (sorted within a folder), read whole;
-  // at most max_frames frames, spread evenly over the set (0: all). Throws FileError
-  // naming a missing path, a folder without WAVs or a bad file.
+  // the frames the signal gate lets through (as at run time, where a network never sees
+  // the others: calibrating on digital silence or a dead microphone would only widen the
+  // int8 steps), at most max_frames of them, spread evenly over the set (0: all). Throws
+  // FileError naming a missing path, a folder without WAVs or a bad file.
   RecordingFrames(const std::vector<std::string>& inputs, const ArrayGeometry& array,
-                  const FeatureConfig& framing, std::size_t max_frames = 0);
+                  const FeatureConfig& framing, std::size_t max_frames = 0,
+                  const SignalGateOptions& gate = {});
 
   std::size_t size() const { return frames_.size(); }
+  std::size_t gated() const { return gated_; }  // frames left out by the gate
   std::size_t file_count() const { return clips_.size(); }
   // The interleaved window of frame i.
   std::span<const float> window(std::size_t i) const;
@@ -42,6 +47,7 @@ class RecordingFrames {
   std::vector<std::filesystem::path> paths_;
   std::vector<io::AudioClip> clips_;
   std::vector<Frame> frames_;
+  std::size_t gated_ = 0;
 };
 
 // |int8 - float| likelihood over every bin of every frame, the largest with where it was.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "earshot/io/audio_file.hpp"
 #include "support/test_support.hpp"
 #include "tools/cli_runner.hpp"
 
@@ -49,6 +50,27 @@ TEST(QuantizeCli, QuantizesAModelThatLocalizesInInt8) {
     ASSERT_EQ(localized.exit_code, 0) << localized.err;
     EXPECT_GE(lines(localized.out), 35u) << precision;  // header + >= 1 row per frame
   }
+}
+
+// Frames the signal gate closes on never reach a network at run time, so calibration
+// leaves them out: a reference clip followed by 2 s of digital silence calibrates on its
+// 34 frames and the 2 that overlap its end; the 21 frames wholly in the silence are
+// counted as gated.
+TEST(QuantizeCli, CalibrationLeavesOutTheFramesTheSignalGateClosesOn) {
+  testing::TempDir dir;
+  io::AudioRequirements pepper;
+  pepper.channels = 4;
+  io::AudioClip clip = io::read_audio_file(testing::test_data("ref_one_speaker.wav"), pepper);
+  clip.interleaved.resize(clip.interleaved.size() + 4 * 96000, 0.0f);
+  io::write_wav16(dir / "then_silence.wav", clip.interleaved, 4, 48000);
+  const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();
+  const CliRun quantize = run_cli("quantize " + model + " --calibration " +
+                                      (dir / "then_silence.wav").string() + " --out " +
+                                      (dir / "cnn-int8.eshm").string(),
+                                  dir);
+  ASSERT_EQ(quantize.exit_code, 0) << quantize.err;
+  EXPECT_THAT(quantize.out,
+              HasSubstr("quantized on 36 frames of 1 file(s) (21 left out by the signal gate)"));
 }
 
 TEST(QuantizeCli, CalibrationPathsWithQuotesAndBackslashesKeepTheMetadataValid) {
