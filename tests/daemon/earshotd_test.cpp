@@ -35,6 +35,7 @@ namespace {
 
 using testing::CliRun;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using testing::kSourceAzimuth;
 using testing::write_source_clip;
@@ -148,6 +149,30 @@ TEST(Earshotd, SilenceAndADeadMicrophoneGiveNoDetectionFromAnyMethod) {
                   HasSubstr(input == "silence" ? "frames quiet" : "with a dead microphone (2)"))
           << method;
     }
+  }
+}
+
+// Noise only (the head's fan and the room, no speaker): loud enough that the signal gate
+// lets every frame through, so it is the networks themselves that must stay quiet at the
+// default threshold.
+TEST(Earshotd, ANoiseOnlyRecordingGivesNoDetectionFromAnyNetwork) {
+  testing::TempDir dir;
+  testing::write_text(dir / "defaults.toml", "");
+  const bool emulated = std::string(EARSHOT_EMULATOR).size() > 0;
+  for (const std::string method : {"tsnn", "cnn", "mlp"}) {
+    if (emulated && method != "tsnn") continue;  // time under qemu
+    const CliRun run = testing::run_program(
+        EARSHOT_CLI,
+        "--config " + (dir / "defaults.toml").string() + " --localization.method " + method +
+            " --replay " + testing::test_data("ref_noise_only.wav").string() + " --pace fast",
+        dir);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const std::vector<JsonFrame> frames = parse_jsonl(run.out);
+    ASSERT_GT(frames.size(), 30u) << method;
+    for (const JsonFrame& frame : frames) {
+      EXPECT_TRUE(frame.azimuths.empty()) << method << " frame " << frame.index;
+    }
+    EXPECT_THAT(run.out, Not(HasSubstr("\"gate\""))) << method;
   }
 }
 

@@ -3,7 +3,7 @@
 //
 // Criterion, at the decoding threshold xi = 0.5 of docs/DESIGN.md: of all (frame, true
 // source) pairs of the speech clips, more than half have a prediction within 5 degrees;
-// of the noise-only clip's frames, more than half have no prediction at all.
+// every frame of the noise-only clip has no prediction at all (no phantom speaker).
 
 #include <gtest/gtest.h>
 
@@ -77,11 +77,13 @@ TEST_P(ShippedModelOnReference, FindsTheSpeakersAndIsQuietOnNoise) {
   ASSERT_GT(speech.pairs, 0u);
   ASSERT_GT(noise.frames, 0u);
   EXPECT_GT(2 * speech.found, speech.pairs);
-  EXPECT_GT(2 * noise.silent, noise.frames);
+  EXPECT_EQ(noise.silent, noise.frames);  // no phantom speaker at the default threshold
 }
 
-INSTANTIATE_TEST_SUITE_P(Tsnn, ShippedModelOnReference,
-                         ::testing::Values(NetworkArchitecture::tsnn_gccfb),
+INSTANTIATE_TEST_SUITE_P(AllNetworks, ShippedModelOnReference,
+                         ::testing::Values(NetworkArchitecture::tsnn_gccfb,
+                                           NetworkArchitecture::cnn_gccfb,
+                                           NetworkArchitecture::mlp_gcc),
                          [](const auto& param_info) {
                            return testing::test_name(to_string(param_info.param));
                          });
