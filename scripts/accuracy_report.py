@@ -128,7 +128,8 @@ def main():
                         reference / "gt_frames.csv", reference / "ref_noise_only.wav",
                         work / "reference", out.with_name("accuracy-reference-pr.svg"))
     differences = likelihood_differences(args, methods, test_dir)
-    write_report(args, methods, test, real, differences)
+    phantoms = phantom_shares(methods, test_dir, work)
+    write_report(args, methods, test, real, differences, phantoms)
 
 
 def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
@@ -148,6 +149,30 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
     evaluation = evaluation.replace(str(ROOT) + "/", "")
     known, unknown, quiet = parse_eval(evaluation)
     return known, unknown, quiet, evaluation, plot
+
+
+def phantom_shares(methods, test_dir, work, threshold=0.5):
+    """method -> (share of frames of noise-only clips, share of the source-free frames of
+    speech clips (pauses), with a prediction scoring >= threshold), from the CSVs."""
+    with open(test_dir / "clips.csv", newline="") as f:
+        noise_only = {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
+    with open(test_dir / "frames.csv", newline="") as f:
+        quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f) if int(r["n_sources"]) == 0]
+    shares = {}
+    for m in methods:
+        detected = set()
+        with open(work / f"{m}.csv", newline="") as f:
+            for r in csv.DictReader(f):
+                if float(r["score"]) >= threshold:
+                    detected.add((r["clip"], int(r["frame"])))
+        counts = {True: [0, 0], False: [0, 0]}  # noise-only clip? -> [frames, with a detection]
+        for key in quiet:
+            c = counts[key[0] in noise_only]
+            c[0] += 1
+            c[1] += key in detected
+        shares[m] = tuple(c[1] / c[0] if c[0] else 0.0 for c in (counts[True], counts[False])) + \
+            (counts[True][0], counts[False][0])
+    return shares
 
 
 def likelihood_differences(args, methods, test_dir):
@@ -181,7 +206,17 @@ def int8_lines(known, differences):
     return "\n".join(rows), "\n".join(goals)
 
 
-def goal_lines(known, unknown, quiet):
+def phantom_lines(methods, phantoms):
+    first = next(iter(phantoms.values()), (0, 0, 0, 0))
+    rows = [f"| method | noise-only clips ({first[2]} frames) | pauses in speech clips ({first[3]} frames) |",
+            "| --- | ---: | ---: |"]
+    for m in methods:
+        if m in phantoms:
+            rows.append(f"| {TITLES[m]} | {100 * phantoms[m][0]:.2f} % | {100 * phantoms[m][1]:.2f} % |")
+    return "\n".join(rows)
+
+
+def goal_lines(known, unknown, quiet, phantoms):
     """Issue 16's goals, each met or missed with its figure."""
     lines = []
     def check(ok, text):
@@ -203,6 +238,11 @@ def goal_lines(known, unknown, quiet):
                   f"{TITLES[m]} beats every baseline on {label}: {value[m][index]:.3f} against "
                   f"{TITLES[best]}'s {value[best][index]:.3f}")
     for m in NETWORKS:
+        if m in phantoms:
+            frames = round(phantoms[m][0] * phantoms[m][2])
+            check(frames == 0, f"{TITLES[m]}: no detection in noise-only clips at ξ = 0.5: "
+                               f"{frames} of {phantoms[m][2]} frames have one")
+    for m in NETWORKS:
         if m in quiet:
             check(quiet[m][0] == 0.0,
                   f"{TITLES[m]}: no detection in a source-free frame at the default threshold "
@@ -223,7 +263,7 @@ def table(methods, known, unknown, quiet):
     return "\n".join(rows)
 
 
-def write_report(args, methods, test, real, differences):
+def write_report(args, methods, test, real, differences, phantoms):
     known, unknown, quiet, evaluation, plot = test
     real_known, real_unknown, real_quiet, real_evaluation, real_plot = real
     frames_line = evaluation.splitlines()[0]
@@ -265,7 +305,17 @@ loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
 
 ## Goals (issue 16, on the simulated test split)
 
-{chr(10).join(goal_lines(known, unknown, quiet))}
+{chr(10).join(goal_lines(known, unknown, quiet, phantoms))}
+
+## Phantom speakers (simulated test split)
+
+Frames without a source, with a detection at ξ = 0.5 (earshotd's default threshold), split
+by where they come from: clips with no speaker at all (the fan, the room, sensor noise;
+digital silence and near-silence are closed by the signal gate and have no prediction),
+and the pauses of clips with speakers (between words, reverberation tails, where the
+ground truth's voice activity says nobody speaks):
+
+{phantom_lines(methods, phantoms)}
 
 ## int8 versus float (simulated test split)
 
