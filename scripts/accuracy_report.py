@@ -7,7 +7,8 @@ the simulated test split, with the precision/recall plot. One command:
 It generates the test split from data/specs/test.toml when --set has none (about 2 min),
 runs `earshot localize` for every method (two at a time; a method whose CSV is already in
 --work is reused unless --force), and `earshot eval` on them all. GEVD-MUSIC's noise
-recording is the first noise-only clip of the validation split (never a test clip).
+recording is the first noise-only clip of the validation split (never a test clip; the fan
+and the room, not one of the clips of digital silence or sensor noise only).
 Nothing here is tuned on the test split: thresholds are swept by `earshot eval`.
 """
 
@@ -51,9 +52,11 @@ def run(command, **kwargs):
 
 
 def first_noise_clip(valid_dir):
+    """The first clip of the robot's and the room's noise (kind "noise"): not a clip of
+    digital silence or sensor noise only, which hold no noise model."""
     with open(valid_dir / "clips.csv", newline="") as f:
         for row in csv.DictReader(f):
-            if int(row["n_sources"]) == 0:
+            if int(row["n_sources"]) == 0 and row["kind"] == "noise":
                 return valid_dir / "audio" / f"{row['clip']}.wav"
     sys.exit(f"accuracy_report: {valid_dir} has no noise-only clip for gevd-music")
 
@@ -118,8 +121,9 @@ def main():
                             "--out", str(directory)], check=True)
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    noise = first_noise_clip(valid_dir)
     test = evaluate_set(args, methods, sorted((test_dir / "audio").glob("*.wav")),
-                        test_dir / "frames.csv", first_noise_clip(valid_dir), work,
+                        test_dir / "frames.csv", noise, work,
                         out.with_name("accuracy-pr.svg"))
     # The three reference clips: made by another simulator (pyroomacoustics) with the
     # authors' feature code; never trained on.
@@ -129,7 +133,7 @@ def main():
                         work / "reference", out.with_name("accuracy-reference-pr.svg"))
     differences = likelihood_differences(args, methods, test_dir)
     phantoms = phantom_shares(methods, test_dir, work)
-    write_report(args, methods, test, real, differences, phantoms)
+    write_report(args, methods, test, real, differences, phantoms, noise)
 
 
 def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
@@ -263,7 +267,7 @@ def table(methods, known, unknown, quiet):
     return "\n".join(rows)
 
 
-def write_report(args, methods, test, real, differences, phantoms):
+def write_report(args, methods, test, real, differences, phantoms, noise):
     known, unknown, quiet, evaluation, plot = test
     real_known, real_unknown, real_quiet, real_evaluation, real_plot = real
     frames_line = evaluation.splitlines()[0]
@@ -284,7 +288,8 @@ voices, texts and seed apart from the training split). {frames_line.split(': ', 
 E_a = 5°; the networks are the shipped models in `models/`, in int8 (the default precision,
 `docs/QUANTIZATION.md`) and as the float reference; thresholds are swept by
 `earshot eval`, so no number below is tuned on the test split. GEVD-MUSIC's noise recording
-is the first noise-only clip of the validation split.
+is the first noise-only clip of the validation split (`{noise.name}`: the fan and the room,
+not one of its clips of silence).
 
 ## Simulated test split: known number of sources (frames with N ≥ 1) and unknown (all frames)
 

@@ -108,6 +108,14 @@ TEST(LocalizeCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   const std::string clip = testing::test_data("ref_one_speaker.wav").string();
   std::ofstream{dir / "empty.wav"};
+  // Noise recordings with no noise model in them: digital silence (GEVD-MUSIC became
+  // SEVD-MUSIC on it without a word) and a dead microphone.
+  io::write_wav16(dir / "silent.wav", std::vector<float>(4 * 48000, 0.0f), 4, 48000);
+  io::AudioRequirements pepper;
+  pepper.channels = 4;
+  io::AudioClip dead = io::read_audio_file(testing::test_data("ref_noise_only.wav"), pepper);
+  for (std::size_t k = 1; k < dead.interleaved.size(); k += 4) dead.interleaved[k] = 0.0f;
+  io::write_wav16(dir / "dead1.wav", dead.interleaved, 4, 48000);
   struct Case {
     std::string arguments;
     std::string message;
@@ -120,6 +128,10 @@ TEST(LocalizeCli, BadInputsFailCleanly) {
       {"--method srp-phat " + clip + " " + clip, "clip name 'ref_one_speaker' given twice"},
       {"--method gevd-music --noise " + (dir / "none.wav").string() + " " + clip, "no such file"},
       {"--threshold 2 " + clip, "threshold"},
+      {"--method gevd-music --noise " + (dir / "silent.wav").string() + " " + clip,
+       "silent.wav': a noise recording at -inf dBFS (below -85.0 dBFS): digital silence"},
+      {"--method gevd-music --noise " + (dir / "dead1.wav").string() + " " + clip,
+       "dead1.wav': channel 1 of the noise recording is dead (40 dB or more below"},
   };
   for (const Case& c : cases) {
     const CliRun run = run_cli("localize " + c.arguments, dir);
