@@ -316,7 +316,8 @@ loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
 
 Frames without a source, with a detection at ξ = 0.5 (earshotd's default threshold), split
 by where they come from: clips with no speaker at all (the fan, the room, sensor noise;
-digital silence and near-silence are closed by the signal gate and have no prediction),
+digital silence and near-silence below -85 dBFS are closed by the signal gate and have no
+prediction),
 and the pauses of clips with speakers (between words, reverberation tails, where the
 ground truth's voice activity says nobody speaks):
 
