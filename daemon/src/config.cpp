@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "earshot/io/dds_topics.hpp"
+#include "earshot/io/error.hpp"
 #include "earshot/io/localization_methods.hpp"
 
 namespace earshot::daemon {
@@ -185,9 +186,10 @@ const std::vector<std::string>& config_keys() {
 void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
   const std::string file = "'" + path.string() + "'";
   // toml++ reads a directory as an empty file: the daemon would run on the defaults.
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw ConfigError(file + ": is a directory, expected a TOML configuration file");
+  try {
+    io::require_file(path, "a TOML configuration file");
+  } catch (const io::FileError& e) {
+    throw ConfigError(e.what());
   }
   toml::table root;
   try {
