@@ -105,8 +105,8 @@ void run_eval(const EvalOptions& options) {
     std::printf("%-16s  %11.4f  %11.4f\n", r.name.c_str(), r.quiet_at_threshold.rate(),
                 r.quiet_at_best_f1.rate());
   }
-  std::printf("%-16s  %11zu  %11s  (frames; xi = %g)\n", "", results.front().quiet_at_threshold.frames,
-              "", options.threshold);
+  std::printf("%-16s  %11zu  %11s  (frames; xi = %g)\n", "",
+              results.front().quiet_at_threshold.frames, "", options.threshold);
   if (!options.plot.empty()) std::printf("\nprecision/recall plot: %s\n", options.plot.c_str());
 }
 

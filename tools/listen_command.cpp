@@ -152,7 +152,8 @@ void run_listen(const ListenOptions& options) {
       const std::string topic = io::dds_topic_name(options.prefix, "detections");
       if (frames == 0) {
         throw std::runtime_error("no frame on " + topic + " within " +
-                                 format_seconds(options.timeout_s) + " (is earshotd running, "
+                                 format_seconds(options.timeout_s) +
+                                 " (is earshotd running, "
                                  "on this DDS domain and prefix?)");
       }
       if (options.count > 0) {
@@ -189,8 +190,10 @@ void add_listen_command(CLI::App& app) {
   cmd->add_flag("--status", options->status, "Also print the daemon's status messages");
   cmd->add_option("--count", options->count, "Exit after this many frames")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--timeout", options->timeout_s, "Exit after this many seconds without a frame: with an error when none arrived, or "
-                 "fewer than --count")
+  cmd->add_option(
+         "--timeout", options->timeout_s,
+         "Exit after this many seconds without a frame: with an error when none arrived, or "
+         "fewer than --count")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([options] { run_listen(*options); });
 }

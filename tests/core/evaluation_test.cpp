@@ -104,7 +104,7 @@ TEST(QuietFrames, CountsFramesWithoutASourceThatHoldADetection) {
   EXPECT_EQ(at_half.frames, 3u);
   EXPECT_EQ(at_half.with_detection, 2u);  // D and the last (>= is a detection)
   EXPECT_DOUBLE_EQ(at_half.rate(), 2.0 / 3.0);
-  EXPECT_EQ(evaluate_quiet_frames(frames, 0.6).with_detection, 1u);   // D only
+  EXPECT_EQ(evaluate_quiet_frames(frames, 0.6).with_detection, 1u);  // D only
   EXPECT_EQ(evaluate_quiet_frames(frames, 0.995).with_detection, 0u);
   // Frames with sources never count, whatever they predict.
   EXPECT_EQ(evaluate_quiet_frames({{{10.0}, {{0.0, 1.0}}}}, 0.5).frames, 0u);

@@ -81,7 +81,8 @@ TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
 TEST(ListenCli, TimingOutWithoutAFrameIsAnError) {
   testing::isolate_dds();
   testing::TempDir dir;
-  const testing::CliRun none = testing::run_program(EARSHOT_CLI, "listen --count 5 --timeout 1", dir);
+  const testing::CliRun none =
+      testing::run_program(EARSHOT_CLI, "listen --count 5 --timeout 1", dir);
   EXPECT_NE(none.exit_code, 0);
   EXPECT_THAT(none.err, HasSubstr("no frame on rt/earshot/detections within 1 s"));
   const testing::CliRun plain = testing::run_cli("listen --json --timeout 0.5", dir);
@@ -111,8 +112,8 @@ TEST(ListenCli, FewerFramesThanAskedForIsAnError) {
 TEST(ListenCli, ABadPrefixIsRefusedAsEarshotdRefusesIt) {
   testing::TempDir dir;
   for (const char* prefix : {"bad//x", "/lead", "trail/", "sp ace", ""}) {
-    const testing::CliRun run =
-        testing::run_program(EARSHOT_CLI, std::string("listen --timeout 1 --prefix '") + prefix + "'", dir);
+    const testing::CliRun run = testing::run_program(
+        EARSHOT_CLI, std::string("listen --timeout 1 --prefix '") + prefix + "'", dir);
     EXPECT_NE(run.exit_code, 0) << prefix;
     EXPECT_THAT(run.err, HasSubstr("is not a ROS 2 name")) << prefix;
   }

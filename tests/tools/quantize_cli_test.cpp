@@ -64,10 +64,10 @@ TEST(QuantizeCli, CalibrationLeavesOutTheFramesTheSignalGateClosesOn) {
   clip.interleaved.resize(clip.interleaved.size() + 4 * 96000, 0.0f);
   io::write_wav16(dir / "then_silence.wav", clip.interleaved, 4, 48000);
   const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();
-  const CliRun quantize = run_cli("quantize " + model + " --calibration " +
-                                      (dir / "then_silence.wav").string() + " --out " +
-                                      (dir / "cnn-int8.eshm").string(),
-                                  dir);
+  const CliRun quantize =
+      run_cli("quantize " + model + " --calibration " + (dir / "then_silence.wav").string() +
+                  " --out " + (dir / "cnn-int8.eshm").string(),
+              dir);
   ASSERT_EQ(quantize.exit_code, 0) << quantize.err;
   EXPECT_THAT(quantize.out,
               HasSubstr("quantized on 36 frames of 1 file(s) (21 left out by the signal gate)"));
