@@ -31,18 +31,24 @@ io::DdsDetections message(std::uint64_t frame_index, std::size_t sources) {
   return m;
 }
 
+// Publishes `messages` on the default topics once `listen` has matched, and waits until
+// they are acknowledged.
+void publish_to(const testing::BackgroundProgram& listen,
+                const std::vector<io::DdsDetections>& messages) {
+  io::DdsPublisher publisher(io::DdsSettings{});
+  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)))
+      << listen.err();
+  for (const io::DdsDetections& m : messages) publisher.publish(m);
+  dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
+}
+
 TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
   testing::isolate_dds();
   testing::TempDir dir;
   testing::BackgroundProgram listen(EARSHOT_CLI, "listen --json --count 3 --timeout 60", dir,
                                     "listen");
-  io::DdsSettings settings;
-  io::DdsPublisher publisher(settings);
-  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)))
-      << listen.err();
   const std::vector<io::DdsDetections> sent = {message(7, 0), message(8, 1), message(9, 8)};
-  for (const auto& m : sent) publisher.publish(m);
-  dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
+  ASSERT_NO_FATAL_FAILURE(publish_to(listen, sent));
   const testing::CliRun run = listen.wait(std::chrono::seconds(60));
   ASSERT_EQ(run.exit_code, 0) << run.err;
 
@@ -97,12 +103,7 @@ TEST(ListenCli, FewerFramesThanAskedForIsAnError) {
   testing::TempDir dir;
   testing::BackgroundProgram listen(EARSHOT_CLI, "listen --json --count 3 --timeout 2", dir,
                                     "listen");
-  io::DdsSettings settings;
-  io::DdsPublisher publisher(settings);
-  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)))
-      << listen.err();
-  publisher.publish(message(1, 1));
-  dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
+  ASSERT_NO_FATAL_FAILURE(publish_to(listen, {message(1, 1)}));
   const testing::CliRun run = listen.wait(std::chrono::seconds(60));
   EXPECT_NE(run.exit_code, 0);
   EXPECT_THAT(run.err, HasSubstr("1 of the 3 frames asked for on rt/earshot/detections"));
@@ -124,12 +125,9 @@ TEST(ListenCli, TextLinesAndBearingStrip) {
   testing::TempDir dir;
   testing::BackgroundProgram listen(EARSHOT_CLI, "listen --bearing --count 1 --timeout 60", dir,
                                     "listen");
-  io::DdsPublisher publisher(io::DdsSettings{});
-  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)));
   io::DdsDetections m = message(3, 0);
   m.sources.push_back({1.5707964f, 0.0f, 0.91f, 0});  // +90 degrees: the robot's left
-  publisher.publish(m);
-  dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
+  ASSERT_NO_FATAL_FAILURE(publish_to(listen, {m}));
   const testing::CliRun run = listen.wait(std::chrono::seconds(60));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.out, HasSubstr("frame      3"));
