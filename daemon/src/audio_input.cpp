@@ -51,9 +51,10 @@ class LiveCapture final : public AudioInput {
 
 class FileReplay final : public AudioInput {
  public:
-  FileReplay(std::string path, io::AudioClip clip, std::size_t chunk_frames, io::ReplayPace pace)
+  FileReplay(std::string path, io::AudioFileReader file, std::size_t chunk_frames,
+             io::ReplayPace pace)
       : path_(std::move(path)),
-        source_(std::move(clip), chunk_frames, pace),
+        source_(std::move(file), chunk_frames, pace),
         offset_ns_(pace == io::ReplayPace::realtime ? monotonic_to_wall_clock_ns() : 0) {}
 
   void run(io::AudioRing& ring, const std::atomic<bool>& stop) override { source_.run(ring, stop); }
@@ -100,7 +101,7 @@ std::unique_ptr<AudioInput> open_replay(const std::string& path, unsigned channe
   required.sample_rate_hz = static_cast<int>(rate_hz);
   required.channels = static_cast<int>(channels);
   required.min_frames = min_frames;
-  return std::make_unique<FileReplay>(path, io::read_audio_file(path, required), chunk_frames,
+  return std::make_unique<FileReplay>(path, io::AudioFileReader(path, required), chunk_frames,
                                       pace);
 }
 

@@ -2,6 +2,7 @@
 
 #include <sndfile.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -36,11 +37,17 @@ std::optional<ChunkShortfall> truncated_data_chunk(SNDFILE* file) {
 
 }  // namespace
 
-AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirements& required) {
+struct AudioFileReader::File {
+  std::unique_ptr<SNDFILE, SndfileCloser> handle;
+};
+
+AudioFileReader::AudioFileReader(const std::filesystem::path& path,
+                                 const AudioRequirements& required)
+    : path_(path), file_(std::make_unique<File>()) {
   require_file(path, "an audio file (WAV or FLAC)");
   SF_INFO info{};
-  std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_READ, &info));
-  if (!file) {
+  file_->handle.reset(sf_open(path.c_str(), SFM_READ, &info));
+  if (!file_->handle) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) {
       throw FileError(quoted(path) + ": no such file");
@@ -60,7 +67,7 @@ AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirem
     throw FileError(quoted(path) + ": holds no samples (empty file), expected at least " +
                     std::to_string(required.min_frames) + " frames");
   }
-  if (const auto cut = truncated_data_chunk(file.get())) {
+  if (const auto cut = truncated_data_chunk(file_->handle.get())) {
     const unsigned long long declared_frames =
         static_cast<unsigned long long>(info.frames) * cut->declared_bytes / cut->present_bytes;
     throw FileError(quoted(path) + ": truncated: the header declares " +
@@ -69,33 +76,53 @@ AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirem
                     std::to_string(info.frames) + " (" + std::to_string(cut->present_bytes) +
                     " bytes); expected a complete file (was the recording closed properly?)");
   }
-  const auto declared = static_cast<std::size_t>(info.frames);
-  if (declared < required.min_frames) {
-    throw FileError(quoted(path) + ": " + std::to_string(declared) + " frames, expected at least " +
+  frames_ = static_cast<std::size_t>(info.frames);
+  if (frames_ < required.min_frames) {
+    throw FileError(quoted(path) + ": " + std::to_string(frames_) + " frames, expected at least " +
                     std::to_string(required.min_frames));
   }
+  sample_rate_hz_ = info.samplerate;
+  channels_ = info.channels;
+}
 
-  AudioClip clip;
-  clip.sample_rate_hz = info.samplerate;
-  clip.channels = info.channels;
-  clip.interleaved.resize(declared * static_cast<std::size_t>(info.channels));
-  const sf_count_t got = sf_readf_float(file.get(), clip.interleaved.data(), info.frames);
-  const int decode_error = sf_error(file.get());
-  if (got != info.frames || decode_error != SF_ERR_NO_ERROR) {
-    std::string why = decode_error != SF_ERR_NO_ERROR ? std::string(": ") + sf_strerror(file.get())
-                                                      : std::string();
-    throw FileError(quoted(path) + ": truncated or corrupt: header declares " +
-                    std::to_string(declared) + " frames, " + std::to_string(got < 0 ? 0 : got) +
+AudioFileReader::~AudioFileReader() = default;
+AudioFileReader::AudioFileReader(AudioFileReader&&) noexcept = default;
+AudioFileReader& AudioFileReader::operator=(AudioFileReader&&) noexcept = default;
+
+std::size_t AudioFileReader::read(std::span<float> interleaved) {
+  const auto channels = static_cast<std::size_t>(channels_);
+  const std::size_t wanted = std::min(interleaved.size() / channels, frames_ - position_);
+  if (wanted == 0) return 0;
+  const sf_count_t got =
+      sf_readf_float(file_->handle.get(), interleaved.data(), static_cast<sf_count_t>(wanted));
+  const int decode_error = sf_error(file_->handle.get());
+  if (got != static_cast<sf_count_t>(wanted) || decode_error != SF_ERR_NO_ERROR) {
+    const std::string why = decode_error != SF_ERR_NO_ERROR
+                                ? std::string(": ") + sf_strerror(file_->handle.get())
+                                : std::string();
+    const std::size_t read_so_far = position_ + static_cast<std::size_t>(got < 0 ? 0 : got);
+    throw FileError(quoted(path_) + ": truncated or corrupt: header declares " +
+                    std::to_string(frames_) + " frames, " + std::to_string(read_so_far) +
                     " could be read" + why);
   }
-  for (std::size_t n = 0; n < clip.interleaved.size(); ++n) {
-    if (!std::isfinite(clip.interleaved[n])) {
-      throw FileError(quoted(path) + ": non-finite sample at frame " +
-                      std::to_string(n / static_cast<std::size_t>(info.channels)) +
-                      ", expected finite values");
+  for (std::size_t n = 0; n < wanted * channels; ++n) {
+    if (!std::isfinite(interleaved[n])) {
+      throw FileError(quoted(path_) + ": non-finite sample at frame " +
+                      std::to_string(position_ + n / channels) + ", expected finite values");
     }
   }
-  clip.frames = declared;
+  position_ += wanted;
+  return wanted;
+}
+
+AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirements& required) {
+  AudioFileReader reader(path, required);
+  AudioClip clip;
+  clip.sample_rate_hz = reader.sample_rate_hz();
+  clip.channels = reader.channels();
+  clip.frames = reader.frames();
+  clip.interleaved.resize(clip.frames * static_cast<std::size_t>(clip.channels));
+  (void)reader.read(clip.interleaved);  // all of it, or it throws
   return clip;
 }
 

@@ -1,26 +1,26 @@
 #include "earshot/io/replay_source.hpp"
 
-#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
 
 namespace earshot::io {
 
-ReplaySource::ReplaySource(AudioClip clip, std::size_t chunk_frames, ReplayPace pace)
-    : clip_(std::move(clip)), chunk_frames_(chunk_frames), pace_(pace) {
+ReplaySource::ReplaySource(AudioFileReader file, std::size_t chunk_frames, ReplayPace pace)
+    : file_(std::move(file)), chunk_frames_(chunk_frames), pace_(pace) {
   if (chunk_frames_ == 0) throw std::invalid_argument("ReplaySource: chunk of 0 frames");
+  chunk_.resize(chunk_frames_ * static_cast<std::size_t>(file_.channels()));
 }
 
 void ReplaySource::run(AudioRing& ring, const std::atomic<bool>& stop) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  const auto channels = static_cast<std::size_t>(clip_.channels);
-  const double fs = clip_.sample_rate_hz;
-  for (std::size_t first = 0; first < clip_.frames && !stop.load(); first += chunk_frames_) {
-    const std::size_t frames = std::min(chunk_frames_, clip_.frames - first);
-    const std::span<const float> chunk(clip_.interleaved.data() + first * channels,
-                                       frames * channels);
+  const auto channels = static_cast<std::size_t>(file_.channels());
+  const double fs = file_.sample_rate_hz();
+  while (file_.position() < file_.frames() && !stop.load()) {
+    const std::size_t first = file_.position();
+    const std::size_t frames = file_.read(chunk_);
+    const std::span<const float> chunk(chunk_.data(), frames * channels);
     const auto stream_ns = static_cast<std::int64_t>(static_cast<double>(first) / fs * 1e9);
     if (pace_ == ReplayPace::realtime) {
       // Stamped like live capture: the monotonic time the chunk's first frame "arrived".

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "earshot/core/feature_config.hpp"
 #include "earshot/io/audio_file.hpp"
+#include "earshot/io/audio_windows.hpp"
 #include "support/test_support.hpp"
 
 namespace earshot::io {
@@ -172,6 +175,70 @@ TEST(AudioFileErrors, NonFiniteSamples) {
   sf_writef_float(f, samples.data(), 100);
   sf_close(f);
   EXPECT_THAT(error_of(path), HasSubstr("non-finite sample at frame 7"));
+}
+
+// Streaming: read in blocks of an odd size, the file gives the same samples as read whole,
+// and the reader stops at the header's frame count.
+TEST(AudioFileReader, ReadsInBlocksWhatReadingWholeGives) {
+  testing::TempDir dir;
+  const auto path = dir / "ramp.wav";
+  write_test_file(path, SF_FORMAT_WAV | SF_FORMAT_PCM_16, 48000, 4, 10000);
+  AudioRequirements four;
+  const AudioClip whole = read_audio_file(path, four);
+  AudioFileReader reader(path, four);
+  EXPECT_EQ(reader.frames(), 10000u);
+  std::vector<float> streamed, block(999 * 4);
+  while (const std::size_t got = reader.read(block)) {
+    streamed.insert(streamed.end(), block.begin(), block.begin() + static_cast<long>(got * 4));
+  }
+  EXPECT_EQ(reader.position(), 10000u);
+  EXPECT_EQ(streamed, whole.interleaved);
+  EXPECT_EQ(reader.read(block), 0u);
+}
+
+// A bad sample far into a file is found when the reading gets there, and named by its
+// frame; what came before it was read.
+TEST(AudioFileReader, FindsANonFiniteSampleWhenItGetsThere) {
+  testing::TempDir dir;
+  const auto path = dir / "late-nan.wav";
+  SF_INFO info{};
+  info.samplerate = 48000;
+  info.channels = 4;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
+  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
+  ASSERT_NE(f, nullptr);
+  std::vector<float> samples(20000 * 4, 0.1f);
+  samples[15000 * 4 + 1] = INFINITY;
+  ASSERT_EQ(sf_writef_float(f, samples.data(), 20000), 20000);
+  sf_close(f);
+  AudioFileReader reader(path, AudioRequirements{});
+  std::vector<float> block(10000 * 4);
+  EXPECT_EQ(reader.read(block), 10000u);
+  try {
+    (void)reader.read(block);
+    FAIL() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("late-nan.wav': non-finite sample at frame 15000"));
+  }
+}
+
+// The windows of a streamed file are the slices [k * hop, k * hop + window) of the whole
+// clip, and there are as many as frame_count says.
+TEST(AudioWindows, AreTheSlicesOfTheWholeClip) {
+  testing::TempDir dir;
+  const auto path = dir / "ramp.wav";
+  write_test_file(path, SF_FORMAT_WAV | SF_FORMAT_PCM_16, 48000, 4, 30000);
+  const AudioClip whole = read_audio_file(path, AudioRequirements{});
+  FeatureConfig framing;  // window 8192, hop 4096: (30000 - 8192) / 4096 + 1 = 6 frames
+  AudioWindows windows(AudioFileReader(path, AudioRequirements{}), framing);
+  ASSERT_EQ(windows.frames(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) {
+    const std::span<const float> window = windows.next();
+    ASSERT_EQ(window.size(), 8192u * 4);
+    const auto first = whole.interleaved.begin() + static_cast<long>(k * 4096 * 4);
+    EXPECT_TRUE(std::equal(window.begin(), window.end(), first)) << "frame " << k;
+  }
+  EXPECT_TRUE(windows.next().empty());
 }
 
 }  // namespace

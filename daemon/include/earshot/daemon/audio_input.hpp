@@ -17,7 +17,8 @@ namespace earshot::daemon {
 class AudioInput {
  public:
   virtual ~AudioInput() = default;
-  // Fills the ring until `stop` (or, for a replay, the end of the file).
+  // Fills the ring until `stop` (or, for a replay, the end of the file). Throws when the
+  // input fails for good (a replayed file found corrupt).
   virtual void run(io::AudioRing& ring, const std::atomic<bool>& stop) = 0;
   virtual bool live() const = 0;
   // For the start-up line: the device and its negotiated format, or the file.
@@ -36,7 +37,8 @@ class AudioInput {
 std::unique_ptr<AudioInput> open_capture(const DaemonConfig& config, unsigned channels,
                                          unsigned rate_hz);
 
-// Reads the whole file now (throws io::FileError naming it).
+// Opens the file and checks its header now (throws io::FileError naming it); it is read
+// a chunk at a time while it plays, and run() throws io::FileError if it turns out corrupt.
 std::unique_ptr<AudioInput> open_replay(const std::string& path, unsigned channels,
                                         unsigned rate_hz, std::size_t min_frames,
                                         std::size_t chunk_frames, io::ReplayPace pace);

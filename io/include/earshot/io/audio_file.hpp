@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -24,8 +25,41 @@ struct AudioClip {
   std::vector<float> interleaved;  // frames * channels
 };
 
-// Reads the whole file. Throws FileError naming the file when it cannot be opened,
-// has another rate or channel count, holds fewer than min_frames, is truncated
+// An audio file read a block at a time, so that memory does not grow with its length.
+// The constructor checks the header (throws FileError naming the file when it cannot be
+// opened, has another rate or channel count, holds fewer than min_frames, or its data
+// chunk is cut short); read() checks what it decodes.
+class AudioFileReader {
+ public:
+  AudioFileReader(const std::filesystem::path& path, const AudioRequirements& required);
+  ~AudioFileReader();
+  AudioFileReader(AudioFileReader&&) noexcept;
+  AudioFileReader& operator=(AudioFileReader&&) noexcept;
+
+  int sample_rate_hz() const { return sample_rate_hz_; }
+  int channels() const { return channels_; }
+  std::size_t frames() const { return frames_; }      // as the header declares
+  std::size_t position() const { return position_; }  // frames read so far
+  const std::filesystem::path& path() const { return path_; }
+
+  // Fills `interleaved` (a whole number of frames) with the next frames and returns how
+  // many; fewer only at the end of the file, 0 after it. Throws FileError naming the file
+  // and the frame when the file ends before its header said, fails to decode, or holds a
+  // non-finite sample.
+  std::size_t read(std::span<float> interleaved);
+
+ private:
+  struct File;
+  std::filesystem::path path_;
+  std::unique_ptr<File> file_;
+  int sample_rate_hz_ = 0;
+  int channels_ = 0;
+  std::size_t frames_ = 0;
+  std::size_t position_ = 0;
+};
+
+// Reads the whole file (with AudioFileReader's checks). Throws FileError naming the file when it
+// cannot be opened, has another rate or channel count, holds fewer than min_frames, is truncated
 // (fewer samples than its header declares, or a decoding error) or holds
 // non-finite samples.
 AudioClip read_audio_file(const std::filesystem::path& path, const AudioRequirements& required);
