@@ -12,6 +12,7 @@ set_target_properties(earshot_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(earshot_io
   src/atomic_file.cpp
+  src/standard_streams.cpp
   src/wake_signal.cpp
   src/audio_ring.cpp
   src/replay_source.cpp
@@ -24,6 +25,7 @@ add_library(earshot_io
   src/spatial_noise.cpp
   src/systemd_notify.cpp
   src/audio_file.cpp
+  src/audio_windows.cpp
   src/npy_file.cpp
   src/geometry_file.cpp
   src/evaluation_files.cpp

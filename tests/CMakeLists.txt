@@ -122,11 +122,12 @@ if(EARSHOT_BUILD_TESTS)
 
   if(EARSHOT_BUILD_DAEMON)
     earshot_add_program_suite(earshot_daemon_tests earshotd
-      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*"
+      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*:EarshotdOutputs.AStopSignal*"
       daemon/config_test.cpp
       daemon/publish_queue_test.cpp
       daemon/earshotd_test.cpp
       daemon/earshotd_dds_test.cpp
+      daemon/earshotd_outputs_test.cpp
       daemon/source_clip.cpp)
     target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)
     target_compile_definitions(earshot_daemon_tests PRIVATE

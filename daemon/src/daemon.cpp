@@ -1,5 +1,8 @@
 #include "earshot/daemon/daemon.hpp"
 
+#include <malloc.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -56,7 +59,43 @@ void warn_unless_ok(const io::RealtimeResult& result) {
   if (!result.ok) std::fprintf(stderr, "earshotd: warning: %s\n", result.warning.c_str());
 }
 
+sigset_t stop_signals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  return signals;
+}
+
+// A stop signal that arrived while start-up was busy (blocked, so still pending).
+bool stop_signal_pending() {
+  sigset_t pending;
+  sigpending(&pending);
+  return sigismember(&pending, SIGTERM) == 1 || sigismember(&pending, SIGINT) == 1;
+}
+
 }  // namespace
+
+void block_stop_signals() {
+  const sigset_t signals = stop_signals();
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+}
+
+void Daemon::wait_for_subscriber() {
+  // In slices, so that a stop signal ends the wait at once (supervise() then stops).
+  const auto deadline =
+      Clock::now() + std::chrono::duration<double>(options_.wait_for_subscriber_s);
+  while (!stop_signal_pending()) {
+    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+    if (left <= 0) {
+      std::fprintf(stderr, "earshotd: warning: no subscriber on %s after %.1f s; starting anyway\n",
+                   io::dds_topic_name(config_.topic_prefix, "detections").c_str(),
+                   options_.wait_for_subscriber_s);
+      return;
+    }
+    if (dds_->wait_for_subscriber(std::min(left, 0.1))) return;
+  }
+}
 
 Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
     : config_(with_model_resolved(config)),
@@ -72,12 +111,7 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   if (options_.jsonl) sinks_.push_back(&jsonl_);
   if (dds_) sinks_.push_back(&dds_sink_.emplace(*dds_));
   const bool replay = !options_.replay.empty();
-  if (dds_ && replay && options_.wait_for_subscriber_s > 0 &&
-      !dds_->wait_for_subscriber(options_.wait_for_subscriber_s)) {
-    std::fprintf(stderr, "earshotd: warning: no subscriber on %s after %.1f s; starting anyway\n",
-                 io::dds_topic_name(config_.topic_prefix, "detections").c_str(),
-                 options_.wait_for_subscriber_s);
-  }
+  if (dds_ && replay && options_.wait_for_subscriber_s > 0) wait_for_subscriber();
   const auto channels = static_cast<unsigned>(array_.size());
   const auto rate = static_cast<unsigned>(framing_.sample_rate_hz);
   const auto period = static_cast<std::size_t>(config_.period_frames);
@@ -99,6 +133,9 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   worker.extra_delay_per_frame = std::chrono::microseconds(options_.test_frame_delay_us);
   worker.extra_work_per_frame = options_.test_extra_work;
   worker_.emplace(*ring_, pipeline_, *queue_, worker);
+  // What start-up needed only (the model file read whole, its parsed tensors) goes back to
+  // the system: the resident memory is then what the pipeline uses.
+  malloc_trim(0);
 }
 
 Daemon::~Daemon() {
@@ -118,11 +155,9 @@ void Daemon::start() {
   const bool realtime = input_->live();
   if (realtime && config_.lock_memory) warn_unless_ok(io::lock_memory());
   // Signals are taken synchronously by supervise() only: blocked before any other thread
-  // exists, so every thread inherits the mask.
-  sigemptyset(&signals_);
-  sigaddset(&signals_, SIGTERM);
-  sigaddset(&signals_, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+  // exists, so every thread inherits the mask; one that came during start-up is pending.
+  signals_ = stop_signals();
+  block_stop_signals();  // main() did already, before start-up: this is for other callers
 
   publish_thread_ = std::thread([this] {
     warn_unless_ok(io::configure_this_thread("earshot-publish", 0, -1));
@@ -132,7 +167,12 @@ void Daemon::start() {
     warn_unless_ok(io::configure_this_thread("earshot-capture",
                                              realtime ? config_.capture_priority : 0,
                                              realtime ? config_.capture_cpu : -1));
-    input_->run(*ring_, source_stop_);
+    try {
+      input_->run(*ring_, source_stop_);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "earshotd: error: input failed: %s\n", e.what());
+      input_failed_.store(true);
+    }
     source_done_.store(true);
     ring_->wake();  // the worker drains what is left and ends
   });
@@ -182,6 +222,7 @@ void Daemon::supervise() {
       publish_status("stopping");
       request_stop();  // the worker drains what is queued, then ends
     }
+    if (jsonl_.failed() && !output_failure_seen_) on_output_failure();
     if (!source_stop_.load() && input_->state() != state_) publish_status(input_->state());
     if (source_stop_.load() && !stop_requested) stop_requested = Clock::now();
     // A device stuck in a read cannot see the stop request: after 2 s, stop the worker
@@ -198,6 +239,23 @@ void Daemon::supervise() {
       last_status = Clock::now();
     }
   }
+}
+
+void Daemon::on_output_failure() {
+  output_failure_seen_ = true;
+  const std::string what = "standard output: " + jsonl_.failure() + " after " +
+                           std::to_string(jsonl_.lines_written()) + " JSON lines";
+  // A replay is run for its output; the service is run for DDS, which goes on.
+  if (input_->live() && dds_) {
+    std::fprintf(stderr, "earshotd: warning: %s; no more JSON lines, DDS publishing goes on\n",
+                 what.c_str());
+    return;
+  }
+  std::fprintf(stderr, "earshotd: error: %s; stopping\n", what.c_str());
+  output_failed_.store(true);
+  notifier_.stopping();
+  publish_status("stopping");
+  request_stop();
 }
 
 int Daemon::stop() {
@@ -218,7 +276,8 @@ int Daemon::stop() {
     std::_Exit(1);
   }
   source_thread_.join();
-  return worker_failed_.load() ? 1 : 0;  // a failure exits non-zero: systemd restarts us
+  // A failure exits non-zero: systemd restarts us, a script sees it.
+  return worker_failed_.load() || input_failed_.load() || output_failed_.load() ? 1 : 0;
 }
 
 void Daemon::join_threads() {

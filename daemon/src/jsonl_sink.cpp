@@ -1,10 +1,14 @@
 #include "earshot/daemon/jsonl_sink.hpp"
 
+#include <cerrno>
 #include <cinttypes>
+#include <cstring>
 
 namespace earshot::daemon {
 
 void JsonlSink::publish(const FrameResult& frame, double time_s) {
+  if (failed()) return;
+  errno = 0;
   std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, \"sources\": [",
                frame.frame_index, time_s);
   for (std::size_t k = 0; k < frame.count; ++k) {
@@ -18,7 +22,14 @@ void JsonlSink::publish(const FrameResult& frame, double time_s) {
     std::fprintf(out_, ", \"gate\": \"dead channel\", \"channel\": %zu", frame.gate.channel);
   }
   std::fprintf(out_, "}\n");
-  std::fflush(out_);
+  const bool flushed = std::fflush(out_) == 0;
+  const int error = errno;
+  if (flushed && !std::ferror(out_)) {
+    lines_.fetch_add(1);
+    return;
+  }
+  failure_ = error != 0 ? std::strerror(error) : "a write failed";
+  failed_.store(true, std::memory_order_release);
 }
 
 }  // namespace earshot::daemon

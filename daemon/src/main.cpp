@@ -4,6 +4,7 @@
 // reads the command line and the configuration; daemon::Daemon does the rest.
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "earshot/daemon/config.hpp"
 #include "earshot/daemon/daemon.hpp"
 #include "earshot/io/cli_checks.hpp"
+#include "earshot/io/standard_streams.hpp"
 #include "earshot/version.hpp"
 
 namespace {
@@ -61,6 +63,16 @@ daemon::RunOptions run_options(const Arguments& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // First of all: before Cyclone DDS opens a socket that would take a closed stdout's
+  // place, before a signal could find start-up unprepared, before a closed pipe could
+  // kill the process (its writes fail with EPIPE instead, and are reported).
+  const std::string closed = earshot::io::reopen_closed_standard_streams();
+  if (!closed.empty()) {
+    std::fprintf(stderr, "earshotd: warning: %s was closed at start; it now goes to /dev/null\n",
+                 closed.c_str());
+  }
+  std::signal(SIGPIPE, SIG_IGN);
+  daemon::block_stop_signals();
   CLI::App app{"earshotd: real-time speaker detection and localization daemon"};
   app.set_version_flag("--version", std::string("earshotd ") + earshot::kVersion);
   Arguments args;

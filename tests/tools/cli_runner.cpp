@@ -33,6 +33,45 @@ CliRun run_program(const std::string& binary, const std::string& arguments, cons
   return run;
 }
 
+CliRun run_program_with_stdout(const std::string& binary, const std::string& arguments,
+                               const TempDir& scratch, const std::string& stdout_redirection,
+                               const std::string& environment) {
+  std::string command = environment.empty() ? "" : "env " + environment + " ";
+  command += EARSHOT_EMULATOR;
+  command += std::string(command.empty() || command.back() == ' ' ? "" : " ") + binary + " " +
+             arguments + " " + stdout_redirection + " 2>" + (scratch / "stderr").string() +
+             " </dev/null";
+  const int status = std::system(command.c_str());
+  CliRun run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.err = slurp(scratch / "stderr");
+  return run;
+}
+
+CliRun run_program_into_closed_pipe(const std::string& binary, const std::string& arguments,
+                                    const TempDir& scratch) {
+  int ends[2];
+  if (::pipe(ends) != 0) return {};
+  ::close(ends[0]);  // nobody will ever read
+  const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + binary + " " +
+                              arguments + " 2>" + (scratch / "stderr").string() + " </dev/null";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::signal(SIGPIPE, SIG_DFL);  // as a shell would start it
+    ::dup2(ends[1], 1);
+    ::close(ends[1]);
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(ends[1]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  CliRun run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.err = slurp(scratch / "stderr");
+  return run;
+}
+
 BackgroundProgram::BackgroundProgram(const std::string& binary, const std::string& arguments,
                                      const TempDir& scratch, const std::string& name)
     : out_(scratch / (name + ".out")), err_(scratch / (name + ".err")) {

@@ -21,6 +21,15 @@ struct CliRun {
 // `environment` ("NAME=value ...") is put before it.
 CliRun run_program(const std::string& binary, const std::string& arguments, const TempDir& scratch,
                    const std::string& environment = "");
+// As run_program, but stdout goes where `stdout_redirection` says (">/dev/full", ">&-"
+// to close it); out stays empty.
+CliRun run_program_with_stdout(const std::string& binary, const std::string& arguments,
+                               const TempDir& scratch, const std::string& stdout_redirection,
+                               const std::string& environment = "");
+// As run_program, with stdout a pipe whose reading end is closed before the program
+// starts: every write to it fails with EPIPE (or kills by SIGPIPE: exit_code -1).
+CliRun run_program_into_closed_pipe(const std::string& binary, const std::string& arguments,
+                                    const TempDir& scratch);
 // The earshot command line.
 CliRun run_cli(const std::string& arguments, const TempDir& scratch);
 

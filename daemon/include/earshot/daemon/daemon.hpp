@@ -43,6 +43,10 @@ struct RunOptions {
   std::uint64_t test_extra_work = 0;
 };
 
+// Blocks SIGTERM and SIGINT in the calling thread. main() calls it first of all, so that a
+// signal during start-up waits for supervise(), which stops cleanly with the statistics.
+void block_stop_signals();
+
 class Daemon {
  public:
   Daemon(const DaemonConfig& config, const RunOptions& options);
@@ -52,12 +56,14 @@ class Daemon {
 
   void start();
   void supervise();  // returns when the worker has ended (end of replay, signal, failure)
-  int stop();        // 0, or 1 when the worker failed
+  int stop();        // 0, or 1 when the worker, the input or the replay's output failed
 
   Stats stats() const;
 
  private:
   void run_worker();
+  void wait_for_subscriber();
+  void on_output_failure();
   void publish_status(const std::string& state);
   void request_stop();
   void print_start_line() const;
@@ -84,6 +90,8 @@ class Daemon {
   std::atomic<bool> source_stop_{false}, source_done_{false};
   std::atomic<bool> worker_stop_{false}, worker_done_{false}, worker_failed_{false};
   std::atomic<bool> publish_stop_{false};
+  std::atomic<bool> input_failed_{false}, output_failed_{false};
+  bool output_failure_seen_ = false;  // supervise()'s own
   std::thread publish_thread_, source_thread_, worker_thread_;
 };
 

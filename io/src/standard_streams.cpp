@@ -1,0 +1,39 @@
+#include "earshot/io/standard_streams.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "earshot/io/error.hpp"
+
+namespace earshot::io {
+
+std::string reopen_closed_standard_streams() {
+  static const char* const kNames[] = {"standard input", "standard output", "standard error"};
+  std::string closed;
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    // open() returns the lowest free descriptor: this one, as the lower ones are open.
+    const int opened = open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+    if (opened != fd) {
+      if (opened >= 0) close(opened);
+      continue;  // nothing better to do: the check below reports lost output
+    }
+    closed += (closed.empty() ? "" : ", ") + std::string(kNames[fd]);
+  }
+  return closed;
+}
+
+void check_standard_output() {
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  const int error = errno;
+  if (flushed && !std::ferror(stdout)) return;
+  const std::string why = !flushed && error != 0 ? std::strerror(error) : "a write failed";
+  throw FileError("standard output: " + why + "; the output is incomplete");
+}
+
+}  // namespace earshot::io
