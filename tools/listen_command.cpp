@@ -12,6 +12,7 @@
 #include <string>
 
 #include "earshot/io/dds_topics.hpp"
+#include "earshot/io/standard_streams.hpp"
 
 namespace earshot::tools {
 
@@ -96,7 +97,7 @@ void print_detections(const io::DdsDetections& frame, const ListenOptions& optio
     }
     std::printf("\n");
   }
-  std::fflush(stdout);
+  io::check_standard_output();  // a listener whose output is gone stops, with the reason
 }
 
 void print_status(const io::DdsStatus& s, const ListenOptions& options) {
@@ -117,7 +118,7 @@ void print_status(const io::DdsStatus& s, const ListenOptions& options) {
         static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
         s.model.c_str());
   }
-  std::fflush(stdout);
+  io::check_standard_output();  // a listener whose output is gone stops, with the reason
 }
 
 void run_listen(const ListenOptions& options) {

@@ -1,9 +1,12 @@
 #include "localize_command.hpp"
 
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <set>
@@ -15,7 +18,9 @@
 #include "earshot/core/framing.hpp"
 #include "earshot/core/isa.hpp"
 #include "earshot/core/signal_gate.hpp"
+#include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
+#include "earshot/io/audio_windows.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/localization_methods.hpp"
 #include "progress_bar.hpp"
@@ -34,12 +39,7 @@ struct LocalizeOptions {
   std::string isa = "auto";
   SignalGateOptions gate;
   std::vector<std::string> inputs;
-};
-
-struct Row {
-  std::string clip;
-  std::size_t frame;
-  Prediction prediction;
+  std::string out;  // empty: stdout
 };
 
 io::MethodOptions method_options(const LocalizeOptions& options) {
@@ -51,22 +51,61 @@ io::MethodOptions method_options(const LocalizeOptions& options) {
   return method;
 }
 
+// What the signal gate kept from the method, for the summary line.
+struct GateCounts {
+  std::size_t quiet = 0, dead_channel = 0;
+};
+
+// One file's rows, written as its frames are computed: neither the audio nor the rows
+// are held in memory.
+[[noreturn]] void throw_output_failure(const std::string& output, int error) {
+  throw io::FileError(output + ": " + (error != 0 ? std::strerror(error) : "a write failed") +
+                      "; the output is incomplete");
+}
+
+void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer& localizer,
+                   const LocalizeOptions& options, std::ostream& out, const std::string& output,
+                   ProgressBar& progress, std::size_t& done, GateCounts& gated) {
+  DecodeOptions decode;
+  // By default list every local maximum (baseline scores are not calibrated
+  // likelihoods) and let `earshot eval` sweep the threshold.
+  decode.threshold = options.threshold.value_or(0.0f);
+  std::vector<float> scores(kAzimuthBins);
+  std::array<Prediction, 10> found{};
+  char row[64];
+  for (std::size_t f = 0; f < windows.frames(); ++f) {
+    const std::span<const float> window = windows.next().first(localizer.input_size());
+    // As earshotd: frames the signal gate closes on have no prediction.
+    const GateVerdict gate = gate_frame(window, windows.channels(), options.gate).verdict;
+    if (gate != GateVerdict::open) {
+      ++(gate == GateVerdict::quiet ? gated.quiet : gated.dead_channel);
+    } else {
+      localizer.localize(window, scores);
+      const std::size_t n = decode_likelihood(scores, decode, found);
+      for (std::size_t k = 0; k < n; ++k) {
+        std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f\n", f, found[k].azimuth_deg,
+                      static_cast<double>(found[k].score));
+        out << clip << row;
+        if (!out) throw_output_failure(output, errno);
+      }
+    }
+    progress.update(++done);
+  }
+}
+
 void run_localize(const LocalizeOptions& options) {
   const ArrayGeometry array = io::resolve_array(options.array);
   const FeatureConfig framing;
   std::unique_ptr<Localizer> localizer =
       io::make_localizer(options.method, array, method_options(options));
-  DecodeOptions decode;
-  // By default list every local maximum (baseline scores are not calibrated
-  // likelihoods) and let `earshot eval` sweep the threshold.
-  decode.threshold = options.threshold.value_or(0.0f);
 
-  // Read every file first: a bad one fails the run before anything is printed.
+  // Every file's header is checked first: a missing or mismatched one fails the run before
+  // anything is written. The samples are read (and checked) as they are localized.
   io::AudioRequirements required;
   required.sample_rate_hz = framing.sample_rate_hz;
   required.channels = static_cast<int>(array.size());
   required.min_frames = framing.window;
-  std::vector<io::AudioClip> clips;
+  std::vector<io::AudioWindows> files;
   std::vector<std::string> names;
   std::set<std::string> seen;
   std::size_t total_frames = 0;
@@ -76,51 +115,40 @@ void run_localize(const LocalizeOptions& options) {
       throw std::invalid_argument("clip name '" + name + "' given twice ('" + input +
                                   "'): clips are named by file name without extension");
     }
-    clips.push_back(io::read_audio_file(input, required));
+    files.emplace_back(io::AudioFileReader(input, required), framing);
     names.push_back(name);
-    total_frames += frame_count(clips.back().frames, framing);
+    total_frames += files.back().frames();
   }
 
-  std::vector<Row> rows;
-  std::vector<float> scores(kAzimuthBins);
-  std::array<Prediction, 10> found{};
   ProgressBar progress(localizer->name(), total_frames);
-  std::size_t done = 0, quiet = 0, dead_channel = 0;
+  std::size_t done = 0;
+  GateCounts gated;
   const auto start = std::chrono::steady_clock::now();
-  for (std::size_t c = 0; c < clips.size(); ++c) {
-    const std::size_t frames = frame_count(clips[c].frames, framing);
-    for (std::size_t f = 0; f < frames; ++f) {
-      const float* window = clips[c].interleaved.data() + frame_start(f, framing) * array.size();
-      // As earshotd: frames the signal gate closes on have no prediction.
-      const GateVerdict gate =
-          gate_frame({window, localizer->input_size()}, array.size(), options.gate).verdict;
-      if (gate != GateVerdict::open) {
-        ++(gate == GateVerdict::quiet ? quiet : dead_channel);
-        progress.update(++done);
-        continue;
-      }
-      localizer->localize({window, localizer->input_size()}, scores);
-      const std::size_t n = decode_likelihood(scores, decode, found);
-      for (std::size_t k = 0; k < n; ++k) rows.push_back({names[c], f, found[k]});
-      progress.update(++done);
+  // The first failed write stops the run, naming the output and the reason.
+  const std::string output = options.out.empty() ? "standard output" : io::quoted(options.out);
+  const auto write_rows = [&](std::ostream& out) {
+    out << "clip,frame,azimuth_deg,score\n";
+    for (std::size_t c = 0; c < files.size(); ++c) {
+      localize_file(files[c], names[c], *localizer, options, out, output, progress, done, gated);
     }
+  };
+  if (options.out.empty()) {
+    write_rows(std::cout);
+  } else {
+    io::write_file_atomically(options.out, write_rows);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.finish();
 
-  std::printf("clip,frame,azimuth_deg,score\n");
-  for (const Row& row : rows) {
-    std::printf("%s,%zu,%.1f,%.6f\n", row.clip.c_str(), row.frame, row.prediction.azimuth_deg,
-                static_cast<double>(row.prediction.score));
-  }
   std::fprintf(stderr, "%s: %zu frames of %zu file(s), %.2f ms per frame",
-               localizer->name().c_str(), total_frames, clips.size(),
+               localizer->name().c_str(), total_frames, files.size(),
                total_frames > 0 ? 1e3 * seconds / static_cast<double>(total_frames) : 0.0);
-  if (quiet + dead_channel > 0) {
+  if (gated.quiet + gated.dead_channel > 0) {
     std::fprintf(stderr, "; the signal gate kept %zu quiet frames and %zu with a dead microphone",
-                 quiet, dead_channel);
+                 gated.quiet, gated.dead_channel);
   }
+  if (!options.out.empty()) std::fprintf(stderr, " -> %s", options.out.c_str());
   std::fprintf(stderr, "\n");
 }
 
@@ -160,6 +188,8 @@ void add_localize_command(CLI::App& app) {
                   "(0: never)")
       ->check(CLI::Range(0.0, 200.0))
       ->capture_default_str();
+  cmd->add_option("--out", options->out,
+                  "Write the CSV to this file (whole or not at all) instead of stdout");
   cmd->add_option("files", options->inputs, "Audio files (48 kHz, one channel per microphone)")
       ->required();
   cmd->callback([options] { run_localize(*options); });

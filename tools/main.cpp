@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "earshot/io/standard_streams.hpp"
 #include "earshot/version.hpp"
 #include "eval_command.hpp"
 #include "features_command.hpp"
@@ -15,6 +16,12 @@
 #include "sim_command.hpp"
 
 int main(int argc, char** argv) {
+  // Before anything opens a file or socket that would take a closed descriptor's place.
+  const std::string closed = earshot::io::reopen_closed_standard_streams();
+  if (!closed.empty()) {
+    std::fprintf(stderr, "earshot: warning: %s was closed at start; it now goes to /dev/null\n",
+                 closed.c_str());
+  }
   CLI::App app{"earshot: detect and localize simultaneous speakers from a microphone array"};
   app.set_version_flag("--version", std::string("earshot ") + earshot::kVersion);
   app.require_subcommand(1);
@@ -27,6 +34,7 @@ int main(int argc, char** argv) {
   earshot::tools::add_quantize_command(app);
   try {
     app.parse(argc, argv);
+    earshot::io::check_standard_output();  // a result that did not reach stdout is a failure
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {

@@ -19,7 +19,13 @@ void write_file_atomically(const std::filesystem::path& path,
       throw FileError(quoted(path) + ": cannot create the output file (" + std::strerror(errno) +
                       ")");
     }
-    write(out);
+    try {
+      write(out);
+    } catch (...) {
+      out.close();
+      std::filesystem::remove(temporary);  // nothing half-written stays behind
+      throw;
+    }
     out.close();
     if (!out) {
       std::filesystem::remove(temporary);

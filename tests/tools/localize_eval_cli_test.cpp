@@ -3,7 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -160,6 +164,43 @@ void write_hand_made(const testing::TempDir& dir) {
   write_text(dir / "perfect.csv",
              "clip,frame,azimuth_deg,score\na,0,10,0.9\nb,0,-170,0.9\nb,0,50,0.8\nc,0,30,0.7\n"
              "e,0,0,0.9\ne,0,90,0.9\n");
+}
+
+// Output that cannot be written is an error naming the output, never a short CSV with
+// exit 0: stdout on a full disk; --out is written whole or not at all, so a file-size
+// limit that stops it half-way leaves no file (neither the CSV nor its temporary).
+TEST(LocalizeCli, OutputThatCannotBeWrittenFailsAndLeavesNoPartialFile) {
+  testing::TempDir dir;
+  const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  const CliRun full = testing::run_program_with_stdout(
+      EARSHOT_CLI, "localize --method tsnn " + clip, dir, ">/dev/full");
+  EXPECT_EQ(full.exit_code, 1);
+  EXPECT_THAT(
+      full.err,
+      HasSubstr("error: standard output: No space left on device; the output is incomplete"));
+
+  const CliRun to_stdout = run_cli("localize --method tsnn " + clip, dir);
+  ASSERT_EQ(to_stdout.exit_code, 0) << to_stdout.err;
+  const auto csv = dir / "rows.csv";
+  const CliRun to_file = run_cli("localize --method tsnn --out " + csv.string() + " " + clip, dir);
+  ASSERT_EQ(to_file.exit_code, 0) << to_file.err;
+  EXPECT_TRUE(to_file.out.empty());
+  EXPECT_EQ(testing::slurp(csv), to_stdout.out);
+  ASSERT_GT(to_stdout.out.size(), 8192u);  // more than the limit below
+
+  // 8 blocks at most per file (4 KiB in dash, 8 in bash); SIGXFSZ ignored, so the write fails with
+  // EFBIG instead.
+  const auto limited = dir / "limited.csv";
+  const std::string command = "ulimit -f 8; trap '' XFSZ; exec " + std::string(EARSHOT_EMULATOR) +
+                              " " + EARSHOT_CLI + " localize --method tsnn --out " +
+                              limited.string() + " " + clip + " 2>" + (dir / "err").string();
+  const int status = std::system(("sh -c \"" + command + "\"").c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << status;
+  EXPECT_THAT(testing::slurp(dir / "err"),
+              HasSubstr("'" + limited.string() + "': File too large; the output is incomplete"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().string().find("limited"), std::string::npos) << entry.path();
+  }
 }
 
 TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {

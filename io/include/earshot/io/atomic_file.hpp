@@ -10,7 +10,8 @@
 
 namespace earshot::io {
 
-// Throws FileError naming `path` when the file cannot be created, written or moved.
+// Throws FileError naming `path` when the file cannot be created, written or moved. An
+// exception from `write` removes the temporary file and passes through.
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write);
 
