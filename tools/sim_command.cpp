@@ -2,6 +2,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -10,9 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "earshot/io/atomic_file.hpp"
@@ -115,6 +119,20 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   return rows;
 }
 
+// --jobs as asked, but never more threads than clips or than the machine has cores: more
+// would only share the cores, each holding a clip's buffers (hundreds of MB).
+unsigned thread_count(unsigned asked, std::size_t clips) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const auto most =
+      static_cast<unsigned>(std::min<std::size_t>(cores, std::max<std::size_t>(clips, 1)));
+  if (asked == 0) return most;
+  if (asked > most) {
+    std::fprintf(stderr, "earshot sim: --jobs %u capped at %u (%s)\n", asked, most,
+                 most == cores ? "the machine's cores" : "one thread per clip");
+  }
+  return std::min(asked, most);
+}
+
 void write_text_atomically(const std::filesystem::path& path, const std::string& header,
                            const std::vector<ClipRows>& rows, std::string ClipRows::*field) {
   io::write_file_atomically(path, [&](std::ostream& out) {
@@ -156,14 +174,21 @@ void run_sim(const SimOptions& options) {
   std::filesystem::create_directories(out / "audio");
   const std::filesystem::path scratch = out / ".scratch";
   std::filesystem::create_directories(scratch);
+  // The scratch folder goes on every way out, a failure included.
+  struct ScratchRemover {
+    std::filesystem::path path;
+    ~ScratchRemover() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  } scratch_remover{scratch};
   // Every clip allocates and frees some hundred megabytes of buffers; glibc would hand
   // them back to the kernel and fault them in again, clip after clip (a tenth of the
   // time). A hint only: a libc that refuses it just runs slower.
   mallopt(M_MMAP_THRESHOLD, 16 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   const sim::DatasetGenerator generator(spec, scratch);
-  const unsigned jobs =
-      options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const unsigned jobs = thread_count(options.jobs, spec.clips);
 
   // Clips are independent functions of (seed, index): any thread, any order, same bytes.
   std::vector<ClipRows> rows(spec.clips);
@@ -184,6 +209,13 @@ void run_sim(const SimOptions& options) {
         io::write_wav16(out / "audio" / (clip.name + ".wav"), clip.audio,
                         static_cast<int>(generator.array().size()), 48000);
         rows[k] = rows_of(clip, 48000.0);
+      } catch (const std::bad_alloc&) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) {
+          error = std::make_exception_ptr(std::runtime_error(
+              "clip " + std::to_string(k) + ": out of memory with " + std::to_string(jobs) +
+              " clips rendered at once; try a smaller --jobs"));
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -192,7 +224,14 @@ void run_sim(const SimOptions& options) {
     }
   };
   std::vector<std::thread> threads;
-  for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(work);
+  try {
+    for (unsigned j = 0; j < jobs; ++j) threads.emplace_back(work);
+  } catch (const std::system_error& e) {
+    next.store(spec.clips);  // the threads already running take no new clip
+    for (std::thread& t : threads) t.join();
+    throw std::runtime_error("cannot start thread " + std::to_string(threads.size() + 1) + " of " +
+                             std::to_string(jobs) + " (" + e.what() + "); try a smaller --jobs");
+  }
   {
     ProgressBar bar("sim " + spec.name, spec.clips);
     while (done.load() < spec.clips) {
@@ -206,7 +245,6 @@ void run_sim(const SimOptions& options) {
     for (std::thread& t : threads) t.join();
     bar.finish();
   }
-  std::filesystem::remove_all(scratch);
   if (error) std::rethrow_exception(error);
 
   write_text_atomically(
@@ -254,7 +292,8 @@ void add_sim_command(CLI::App& app) {
     if (!options->plan && out->count() == 0) throw CLI::RequiredError("--out");
     run_sim(*options);
   });
-  cmd->add_option("--jobs", options->jobs, "Threads (default: one per core)");
+  cmd->add_option("--jobs", options->jobs,
+                  "Threads (default and most: one per core, and no more than clips)");
   cmd->add_flag("--force", options->force, "Replace a data set already in --out");
   cmd->add_flag("--plan", options->plan,
                 "Only print the data set's size (clips, seconds, frames); render nothing");

@@ -67,6 +67,14 @@ TEST(SimCli, SameSeedSameBytesOnAnyNumberOfThreadsAndAnotherSeedDiffers) {
       "sim --spec " + (dir / "a.toml").string() + " --out " + (dir / "two").string() + " --jobs 2",
       dir);
   ASSERT_EQ(two.exit_code, 0) << two.err;
+  // Far more threads than clips or cores (it used to abort): capped, said, same bytes.
+  const auto many = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
+                                         (dir / "many").string() + " --jobs 100000",
+                                     dir);
+  ASSERT_EQ(many.exit_code, 0) << many.err;
+  EXPECT_THAT(many.err, HasSubstr("--jobs 100000 capped at "));
+  EXPECT_EQ(slurp_binary(dir / "many" / "frames.csv"), slurp_binary(dir / "one" / "frames.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "many" / ".scratch"));
   const auto other = testing::run_cli(
       "sim --spec " + (dir / "b.toml").string() + " --out " + (dir / "other").string(), dir);
   ASSERT_EQ(other.exit_code, 0) << other.err;
