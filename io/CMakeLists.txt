@@ -22,6 +22,7 @@ add_library(earshot_io
   src/realtime.cpp
   src/dds.cpp
   src/dds_topics.cpp
+  src/dds_discovery.cpp
   src/spatial_noise.cpp
   src/systemd_notify.cpp
   src/audio_file.cpp

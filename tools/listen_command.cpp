@@ -1,5 +1,6 @@
 #include "listen_command.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "earshot/io/dds_topics.hpp"
 #include "earshot/io/standard_streams.hpp"
@@ -69,15 +71,35 @@ std::string bearing_strip(const io::DdsDetections& frame) {
   return strip;
 }
 
-void print_detections(const io::DdsDetections& frame, const ListenOptions& options) {
+// Text as a JSON string's contents: a publisher's name comes from the network.
+std::string json_escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void print_detections(const io::DdsDetections& frame, const ListenOptions& options,
+                      bool several_publishers) {
   const double latency_ms = (wall_clock_now_s() - frame.header.seconds()) * 1e3;
   if (options.json) {
     // Full float precision (%.9g) and the stamp as sent, so scripts lose nothing.
     std::printf(
         "{\"frame_index\": %llu, \"time\": %.6f, \"stamp\": {\"sec\": %d, \"nanosec\": %u}, "
-        "\"frame_id\": \"%s\", \"latency_ms\": %.3f, \"sources\": [",
+        "\"frame_id\": \"%s\", \"publisher\": \"%s\", \"latency_ms\": %.3f, \"sources\": [",
         static_cast<unsigned long long>(frame.frame_index), frame.header.seconds(),
-        frame.header.sec, frame.header.nanosec, frame.header.frame_id.c_str(), latency_ms);
+        frame.header.sec, frame.header.nanosec, json_escaped(frame.header.frame_id).c_str(),
+        json_escaped(frame.publisher).c_str(), latency_ms);
     for (std::size_t k = 0; k < frame.sources.size(); ++k) {
       const io::DdsSource& s = frame.sources[k];
       std::printf(
@@ -95,6 +117,7 @@ void print_detections(const io::DdsDetections& frame, const ListenOptions& optio
     for (const io::DdsSource& s : frame.sources) {
       std::printf("  %+6.1f° %.2f", degrees(s.azimuth), static_cast<double>(s.likelihood));
     }
+    if (several_publishers) std::printf("  [%s]", frame.publisher.c_str());
     std::printf("\n");
   }
   io::check_standard_output();  // a listener whose output is gone stops, with the reason
@@ -105,11 +128,11 @@ void print_status(const io::DdsStatus& s, const ListenOptions& options) {
     std::printf(
         "{\"status\": {\"time\": %.6f, \"state\": \"%s\", \"frames_processed\": %llu, "
         "\"hops_dropped\": %llu, \"xruns\": %llu, \"latency_p50_ms\": %.3f, "
-        "\"latency_p99_ms\": %.3f, \"model\": \"%s\"}}\n",
+        "\"latency_p99_ms\": %.3f, \"model\": \"%s\", \"instance\": \"%s\"}}\n",
         s.header.seconds(), s.state.c_str(), static_cast<unsigned long long>(s.frames_processed),
         static_cast<unsigned long long>(s.hops_dropped), static_cast<unsigned long long>(s.xruns),
         static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
-        s.model.c_str());
+        json_escaped(s.model).c_str(), json_escaped(s.instance).c_str());
   } else {
     std::printf(
         "status %s: %llu frames, %llu hops dropped, %llu xruns, p50 %.2f ms, p99 %.2f ms (%s)\n",
@@ -134,6 +157,7 @@ void run_listen(const ListenOptions& options) {
                  options.status ? " and status" : "");
   }
   long long frames = 0;
+  std::vector<std::string> publishers;  // of the detections, in order of appearance
   auto last_frame = std::chrono::steady_clock::now();
   while (!interrupted.load()) {
     subscriber.wait(DDS_MSECS(100));
@@ -141,7 +165,18 @@ void run_listen(const ListenOptions& options) {
       if (options.status) print_status(s, options);
     }
     for (const io::DdsDetections& frame : subscriber.take_detections()) {
-      print_detections(frame, options);
+      if (std::find(publishers.begin(), publishers.end(), frame.publisher) == publishers.end()) {
+        publishers.push_back(frame.publisher);
+        if (publishers.size() > 1) {
+          // Two daemons on one topic: their frames interleave; say so, and whose each is.
+          std::fprintf(stderr,
+                       "earshot listen: warning: detections from %zu publishers on %s, now "
+                       "also %s; each line names its publisher\n",
+                       publishers.size(), io::dds_topic_name(options.prefix, "detections").c_str(),
+                       frame.publisher.c_str());
+        }
+      }
+      print_detections(frame, options, publishers.size() > 1);
       last_frame = std::chrono::steady_clock::now();
       if (options.count > 0 && ++frames >= options.count) return;
     }

@@ -1,6 +1,7 @@
 #include "earshot/daemon/daemon.hpp"
 
 #include <malloc.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,8 +35,16 @@ FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& arr
                        decode, gate);
 }
 
-io::DdsSettings dds_settings(const DaemonConfig& config) {
+// "earshotd@<host>:<pid>": who publishes, in the writers' user data and the status topic.
+std::string instance_name() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "unknown-host");
+  return std::string("earshotd@") + host + ":" + std::to_string(getpid());
+}
+
+io::DdsSettings dds_settings(const DaemonConfig& config, const std::string& instance) {
   io::DdsSettings settings;
+  settings.instance = instance;
   settings.domain_id = config.domain_id;
   settings.topic_prefix = config.topic_prefix;
   settings.frame_id = config.frame_id;
@@ -100,6 +109,7 @@ void Daemon::wait_for_subscriber() {
 Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
     : config_(with_model_resolved(config)),
       options_(options),
+      instance_(instance_name()),
       array_(io::resolve_array(config_.array)),
       pipeline_(make_pipeline(config_, array_, framing_)) {
   model_ = config_.model.empty() ? config_.method : config_.method + " " + config_.model;
@@ -107,7 +117,7 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
     model_ += std::string(" (") + to_string(config_.precision) + ")";
   }
   // Publishing: the worker queues frames; the publish thread hands them to the sinks.
-  if (config_.dds) dds_.emplace(dds_settings(config_));
+  if (config_.dds) dds_.emplace(dds_settings(config_, instance_));
   if (options_.jsonl) sinks_.push_back(&jsonl_);
   if (dds_) sinks_.push_back(&dds_sink_.emplace(*dds_));
   const bool replay = !options_.replay.empty();
@@ -236,9 +246,32 @@ void Daemon::supervise() {
     if (Clock::now() - last_status >= std::chrono::seconds(1)) {
       notifier_.status(status_line(stats()));
       publish_status(state_);
+      if (dds_) report_other_publishers();
       last_status = Clock::now();
     }
   }
+}
+
+void Daemon::report_other_publishers() {
+  const std::vector<std::string> now = dds_->other_publishers();
+  const std::string topic = io::dds_topic_name(config_.topic_prefix, "detections");
+  for (const std::string& other : now) {
+    if (std::find(other_publishers_.begin(), other_publishers_.end(), other) ==
+        other_publishers_.end()) {
+      std::fprintf(stderr,
+                   "earshotd: warning: another publisher on %s: %s; its frames and ours are "
+                   "mixed for every subscriber (give each its own output.topic_prefix or "
+                   "output.domain_id)\n",
+                   topic.c_str(), other.c_str());
+    }
+  }
+  for (const std::string& before : other_publishers_) {
+    if (std::find(now.begin(), now.end(), before) == now.end()) {
+      std::fprintf(stderr, "earshotd: the other publisher on %s has gone: %s\n", topic.c_str(),
+                   before.c_str());
+    }
+  }
+  other_publishers_ = now;
 }
 
 void Daemon::on_output_failure() {
@@ -314,7 +347,10 @@ Stats Daemon::stats() const {
 void Daemon::publish_status(const std::string& state) {
   state_ = state;
   if (dds_) {
-    dds_->publish(status_message(stats(), state, model_, config_.frame_id, wall_clock_now_s()));
+    io::DdsStatus status =
+        status_message(stats(), state, model_, config_.frame_id, wall_clock_now_s());
+    status.instance = instance_;
+    dds_->publish(status);
   }
 }
 
@@ -325,10 +361,11 @@ void Daemon::print_start_line() const {
   const char* pace = input_->live()                          ? ""
                      : options_.pace == io::ReplayPace::fast ? ", fast"
                                                              : ", real time";
-  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s\n", kVersion,
+  const std::string dds = dds_ ? ", DDS as " + instance_ : "";
+  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s%s\n", kVersion,
                config_.method.c_str(), config_.model.empty() ? "" : " ", config_.model.c_str(),
                precision.c_str(), input_->description().c_str(), array_.name().c_str(), pace,
-               to_string(config_.kernels()));
+               to_string(config_.kernels()), dds.c_str());
 }
 
 void Daemon::print_final_report() const {

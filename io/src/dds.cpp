@@ -34,6 +34,11 @@ Qos& Qos::lifespan(dds_duration_t duration) {
   return *this;
 }
 
+Qos& Qos::user_data(const std::string& text) {
+  if (!text.empty()) dds_qset_userdata(qos_, text.data(), text.size());
+  return *this;
+}
+
 bool wait_for_readers(dds_entity_t writer, std::uint32_t count, dds_duration_t timeout) {
   const dds_time_t deadline = dds_time() + timeout;
   dds_set_status_mask(writer, DDS_PUBLICATION_MATCHED_STATUS);

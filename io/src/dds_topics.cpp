@@ -1,8 +1,11 @@
 #include "earshot/io/dds_topics.hpp"
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <optional>
 
+#include "earshot/io/dds_discovery.hpp"
 #include "earshot_msgs.h"
 
 namespace earshot::io {
@@ -85,6 +88,7 @@ struct DdsPublisher::Impl {
   DdsHeader header;
   std::vector<SourceMsg> sources;
   std::vector<float> likelihood;
+  std::optional<PublicationWatch> others;
 };
 
 DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique<Impl>()) {
@@ -99,12 +103,15 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
       make_topic(pp, &earshot_msgs_msg_dds__Status__desc, dds_topic_name(prefix, "status"));
 
   dds::Qos detections_qos;
-  detections_qos.reliable().keep_last(settings.depth).lifespan(DDS_SECS(1));
+  detections_qos.reliable()
+      .keep_last(settings.depth)
+      .lifespan(DDS_SECS(1))
+      .user_data(settings.instance);
   s.detections_writer = dds::Entity(
       dds::check(dds_create_writer(pp, s.detections_topic.get(), detections_qos.get(), nullptr),
                  "DDS: cannot create the detections writer"));
   dds::Qos status_qos;
-  status_qos.reliable().keep_last(1).transient_local(1);
+  status_qos.reliable().keep_last(1).transient_local(1).user_data(settings.instance);
   s.status_writer =
       dds::Entity(dds::check(dds_create_writer(pp, s.status_topic.get(), status_qos.get(), nullptr),
                              "DDS: cannot create the status writer"));
@@ -112,11 +119,12 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
     s.likelihood_topic = make_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
                                     dds_topic_name(prefix, "likelihood"));
     dds::Qos likelihood_qos;
-    likelihood_qos.best_effort().keep_last(1);
+    likelihood_qos.best_effort().keep_last(1).user_data(settings.instance);
     s.likelihood_writer = dds::Entity(
         dds::check(dds_create_writer(pp, s.likelihood_topic.get(), likelihood_qos.get(), nullptr),
                    "DDS: cannot create the likelihood writer"));
   }
+  s.others.emplace(pp, dds_topic_name(prefix, "detections"));
   s.header.frame_id = settings.frame_id;
   s.sources.resize(std::tuple_size_v<decltype(FrameResult::predictions)>);
   s.likelihood.resize(kAzimuthBins);
@@ -125,6 +133,8 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
 DdsPublisher::~DdsPublisher() = default;
 
 dds_entity_t DdsPublisher::detections_writer() const { return impl_->detections_writer.get(); }
+
+std::vector<std::string> DdsPublisher::other_publishers() { return impl_->others->others(); }
 dds_entity_t DdsPublisher::status_writer() const { return impl_->status_writer.get(); }
 
 bool DdsPublisher::wait_for_subscriber(double timeout_s) const {
@@ -194,6 +204,7 @@ void DdsPublisher::publish(const DdsStatus& status) {
   msg.latency_p50_ms = status.latency_p50_ms;
   msg.latency_p99_ms = status.latency_p99_ms;
   msg.model = const_cast<char*>(status.model.c_str());
+  msg.instance = const_cast<char*>(status.instance.c_str());
   write_or_throw(impl_->status_writer.get(), &msg, "status");
 }
 
@@ -204,6 +215,21 @@ struct DdsSubscriber::Impl {
   dds::Entity detections_topic, likelihood_topic, status_topic;
   dds::Entity detections_reader, likelihood_reader, status_reader;
   dds::Entity waitset;
+  std::map<dds_instance_handle_t, std::string> publishers;  // writer handle -> name
+
+  // The name of the writer of a sample: its user data, else its GUID; asked once per writer.
+  const std::string& publisher_of(dds_instance_handle_t writer) {
+    auto it = publishers.find(writer);
+    if (it != publishers.end()) return it->second;
+    std::string name = "unknown writer";
+    if (dds_builtintopic_endpoint_t* endpoint =
+            dds_get_matched_publication_data(detections_reader.get(), writer)) {
+      name = user_data_text(endpoint->qos);
+      if (name.empty()) name = "writer " + guid_text(endpoint->key);
+      dds_builtintopic_free_endpoint(endpoint);
+    }
+    return publishers.emplace(writer, name).first->second;
+  }
 };
 
 DdsSubscriber::DdsSubscriber(const DdsSettings& settings, int queue_depth)
@@ -252,7 +278,7 @@ void DdsSubscriber::wait(std::int64_t timeout_ns) {
 
 namespace {
 
-// Takes every valid sample with a loan and converts it with `convert`.
+// Takes every valid sample with a loan and converts it with `convert(message, info)`.
 template <typename Msg, typename Out, typename Convert>
 std::vector<Out> take_all(dds_entity_t reader, Convert convert) {
   std::vector<Out> out;
@@ -263,7 +289,9 @@ std::vector<Out> take_all(dds_entity_t reader, Convert convert) {
     const dds_return_t n = dds_take(reader, samples, infos, kBatch, kBatch);
     if (n <= 0) break;
     for (dds_return_t k = 0; k < n; ++k) {
-      if (infos[k].valid_data) out.push_back(convert(*static_cast<const Msg*>(samples[k])));
+      if (infos[k].valid_data) {
+        out.push_back(convert(*static_cast<const Msg*>(samples[k]), infos[k]));
+      }
     }
     dds_return_loan(reader, samples, n);
     if (static_cast<std::size_t>(n) < kBatch) break;
@@ -275,8 +303,10 @@ std::vector<Out> take_all(dds_entity_t reader, Convert convert) {
 
 std::vector<DdsDetections> DdsSubscriber::take_detections() {
   return take_all<DetectionsMsg, DdsDetections>(
-      impl_->detections_reader.get(), [](const DetectionsMsg& m) {
+      impl_->detections_reader.get(),
+      [this](const DetectionsMsg& m, const dds_sample_info_t& info) {
         DdsDetections d;
+        d.publisher = impl_->publisher_of(info.publication_handle);
         d.header = read_header(m.header);
         d.frame_index = m.frame_index;
         for (std::uint32_t k = 0; k < m.sources._length; ++k) {
@@ -289,7 +319,7 @@ std::vector<DdsDetections> DdsSubscriber::take_detections() {
 
 std::vector<DdsLikelihoodMap> DdsSubscriber::take_likelihood() {
   return take_all<LikelihoodMsg, DdsLikelihoodMap>(
-      impl_->likelihood_reader.get(), [](const LikelihoodMsg& m) {
+      impl_->likelihood_reader.get(), [](const LikelihoodMsg& m, const dds_sample_info_t&) {
         DdsLikelihoodMap map;
         map.header = read_header(m.header);
         map.frame_index = m.frame_index;
@@ -301,18 +331,20 @@ std::vector<DdsLikelihoodMap> DdsSubscriber::take_likelihood() {
 }
 
 std::vector<DdsStatus> DdsSubscriber::take_status() {
-  return take_all<StatusMsg, DdsStatus>(impl_->status_reader.get(), [](const StatusMsg& m) {
-    DdsStatus s;
-    s.header = read_header(m.header);
-    s.state = m.state ? m.state : "";
-    s.frames_processed = m.frames_processed;
-    s.hops_dropped = m.hops_dropped;
-    s.xruns = m.xruns;
-    s.latency_p50_ms = m.latency_p50_ms;
-    s.latency_p99_ms = m.latency_p99_ms;
-    s.model = m.model ? m.model : "";
-    return s;
-  });
+  return take_all<StatusMsg, DdsStatus>(impl_->status_reader.get(),
+                                        [](const StatusMsg& m, const dds_sample_info_t&) {
+                                          DdsStatus s;
+                                          s.header = read_header(m.header);
+                                          s.state = m.state ? m.state : "";
+                                          s.frames_processed = m.frames_processed;
+                                          s.hops_dropped = m.hops_dropped;
+                                          s.xruns = m.xruns;
+                                          s.latency_p50_ms = m.latency_p50_ms;
+                                          s.latency_p99_ms = m.latency_p99_ms;
+                                          s.model = m.model ? m.model : "";
+                                          s.instance = m.instance ? m.instance : "";
+                                          return s;
+                                        });
 }
 
 }  // namespace earshot::io

@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <numbers>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -110,8 +112,53 @@ TEST(EarshotdDds, ALateSubscriberGetsTheLatestStatus) {
   EXPECT_EQ(status.front().state, "running");
   EXPECT_EQ(status.front().model, "srp-phat");
   EXPECT_EQ(status.front().header.frame_id, "earshot_array");
+  EXPECT_TRUE(std::regex_match(status.front().instance, std::regex(R"(earshotd@[^:]+:\d+)")))
+      << status.front().instance;
   const testing::CliRun run = daemon.wait(std::chrono::seconds(60));
   EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
+// The instance a daemon announced on its start-up line ("..., DDS as earshotd@host:pid").
+std::string announced_instance(const testing::BackgroundProgram& daemon) {
+  std::smatch m;
+  const std::string err = daemon.err();
+  return std::regex_search(err, m, std::regex(R"(DDS as (earshotd@\S+:\d+))")) ? m[1].str() : "";
+}
+
+// Two earshotd on one domain and prefix (before: both published, neither said a word,
+// and a listener got their frames interleaved): each warns naming the other, and a
+// subscriber can tell their frames apart by publisher.
+TEST(EarshotdDds, TwoDaemonsOnOneTopicWarnNamingEachOther) {
+  testing::isolate_dds();
+  testing::TempDir dir;
+  const auto clip = testing::write_source_clip(dir, 48000 * 20, "long.wav");
+  io::DdsSubscriber listener(io::DdsSettings{});
+  testing::BackgroundProgram first(
+      EARSHOT_CLI, earshotd_arguments(dir, "--replay " + clip.string()), dir, "first");
+  testing::BackgroundProgram second(
+      EARSHOT_CLI, earshotd_arguments(dir, "--replay " + clip.string()), dir, "second");
+  std::set<std::string> publishers;
+  const std::string warning = "warning: another publisher on rt/earshot/detections: ";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline &&
+         (first.err().find(warning) == std::string::npos ||
+          second.err().find(warning) == std::string::npos || publishers.size() < 2)) {
+    listener.wait(DDS_MSECS(100));
+    for (const io::DdsDetections& frame : listener.take_detections()) {
+      publishers.insert(frame.publisher);
+    }
+  }
+  const std::string a = announced_instance(first), b = announced_instance(second);
+  ASSERT_FALSE(a.empty()) << first.err();
+  ASSERT_FALSE(b.empty()) << second.err();
+  EXPECT_NE(a, b);
+  EXPECT_THAT(first.err(), HasSubstr(warning + b));
+  EXPECT_THAT(second.err(), HasSubstr(warning + a));
+  EXPECT_EQ(publishers, (std::set<std::string>{a, b}));
+  first.signal(SIGTERM);
+  second.signal(SIGTERM);
+  EXPECT_EQ(first.wait(std::chrono::seconds(30)).exit_code, 0);
+  EXPECT_EQ(second.wait(std::chrono::seconds(30)).exit_code, 0);
 }
 
 TEST(EarshotdDds, ASubscriberThatNeverReadsDoesNotStallTheWorker) {

@@ -31,12 +31,15 @@ io::DdsDetections message(std::uint64_t frame_index, std::size_t sources) {
   return m;
 }
 
-// Publishes `messages` on the default topics once `listen` has matched, and waits until
-// they are acknowledged.
+// Publishes `messages` on the default topics as `instance` once `listen` (and as many
+// listeners as `listeners` in all) has matched, and waits until they are acknowledged.
 void publish_to(const testing::BackgroundProgram& listen,
-                const std::vector<io::DdsDetections>& messages) {
-  io::DdsPublisher publisher(io::DdsSettings{});
-  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)))
+                const std::vector<io::DdsDetections>& messages,
+                const std::string& instance = "test-publisher", std::uint32_t listeners = 1) {
+  io::DdsSettings settings;
+  settings.instance = instance;
+  io::DdsPublisher publisher(settings);
+  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), listeners, DDS_SECS(60)))
       << listen.err();
   for (const io::DdsDetections& m : messages) publisher.publish(m);
   dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
@@ -53,7 +56,7 @@ TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
 
   const std::regex frame_re(
-      R"re(^\{"frame_index": (\d+), "time": [0-9.]+, "stamp": \{"sec": (-?\d+), "nanosec": (\d+)\}, "frame_id": "([^"]*)", "latency_ms": -?[0-9.]+, "sources": \[(.*)\]\}$)re");
+      R"re(^\{"frame_index": (\d+), "time": [0-9.]+, "stamp": \{"sec": (-?\d+), "nanosec": (\d+)\}, "frame_id": "([^"]*)", "publisher": "test-publisher", "latency_ms": -?[0-9.]+, "sources": \[(.*)\]\}$)re");
   const std::regex source_re(
       R"(\{"azimuth": ([-0-9.e]+), "azimuth_deg": [-0-9.]+, "elevation": ([-0-9.e]+), "likelihood": ([-0-9.e]+), "track_id": (\d+)\})");
   std::istringstream lines(run.out);
@@ -84,6 +87,26 @@ TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
 }
 
 // Nothing published: a listener that times out waiting has failed, and says on what.
+// Two publishers on one topic: the listener warns once the second appears, and every line
+// names whose frame it is (JSON "publisher", a [name] at the end of text lines).
+TEST(ListenCli, FramesOfTwoPublishersAreToldApart) {
+  testing::isolate_dds();
+  testing::TempDir dir;
+  testing::BackgroundProgram json(EARSHOT_CLI, "listen --json --count 2 --timeout 60", dir, "json");
+  testing::BackgroundProgram text(EARSHOT_CLI, "listen --count 2 --timeout 60", dir, "text");
+  ASSERT_NO_FATAL_FAILURE(publish_to(json, {message(1, 1)}, "earshotd@alpha:1", 2));
+  ASSERT_NO_FATAL_FAILURE(publish_to(json, {message(2, 1)}, "earshotd@beta:2", 2));
+  const testing::CliRun run = json.wait(std::chrono::seconds(60));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("\"publisher\": \"earshotd@alpha:1\""));
+  EXPECT_THAT(run.out, HasSubstr("\"publisher\": \"earshotd@beta:2\""));
+  EXPECT_THAT(run.err, HasSubstr("warning: detections from 2 publishers on rt/earshot/detections, "
+                                 "now also earshotd@beta:2"));
+  const testing::CliRun lines = text.wait(std::chrono::seconds(60));
+  ASSERT_EQ(lines.exit_code, 0) << lines.err;
+  EXPECT_THAT(lines.out, HasSubstr("  [earshotd@beta:2]\n"));
+}
+
 TEST(ListenCli, TimingOutWithoutAFrameIsAnError) {
   testing::isolate_dds();
   testing::TempDir dir;

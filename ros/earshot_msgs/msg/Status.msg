@@ -10,3 +10,5 @@ float32 latency_p50_ms
 float32 latency_p99_ms
 # The method, and the model file when a network runs.
 string model
+# Which earshotd publishes ("earshotd@<host>:<pid>"): tells two instances apart.
+string instance

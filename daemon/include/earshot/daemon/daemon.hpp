@@ -64,6 +64,7 @@ class Daemon {
   void run_worker();
   void wait_for_subscriber();
   void on_output_failure();
+  void report_other_publishers();  // warns when another earshotd appears on our topic
   void publish_status(const std::string& state);
   void request_stop();
   void print_start_line() const;
@@ -72,7 +73,8 @@ class Daemon {
 
   DaemonConfig config_;
   RunOptions options_;
-  std::string model_;  // what runs, for the status topic: "tsnn FILE (int8)"
+  std::string instance_;  // "earshotd@host:pid"
+  std::string model_;     // what runs, for the status topic: "tsnn FILE (int8)"
   ArrayGeometry array_;
   FeatureConfig framing_;
   FramePipeline pipeline_;
@@ -91,7 +93,8 @@ class Daemon {
   std::atomic<bool> worker_stop_{false}, worker_done_{false}, worker_failed_{false};
   std::atomic<bool> publish_stop_{false};
   std::atomic<bool> input_failed_{false}, output_failed_{false};
-  bool output_failure_seen_ = false;  // supervise()'s own
+  bool output_failure_seen_ = false;           // supervise()'s own
+  std::vector<std::string> other_publishers_;  // as last reported
   std::thread publish_thread_, source_thread_, worker_thread_;
 };
 

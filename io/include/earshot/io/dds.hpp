@@ -62,6 +62,8 @@ class Qos {
   // service's history, not from `history`, so both are set.
   Qos& transient_local(int depth);
   Qos& lifespan(dds_duration_t duration);
+  // Free-form bytes other participants see in discovery; nothing when empty.
+  Qos& user_data(const std::string& text);
 
   const dds_qos_t* get() const { return qos_; }
 

@@ -23,6 +23,9 @@ struct DdsSettings {
   std::string frame_id = "earshot_array";
   int depth = 4;  // history of the detections writer and of a reader's queue
   bool likelihood = false;
+  // Who publishes ("earshotd@robot:1234"): the user data of every writer, so that other
+  // participants can name it, and Status_.instance. Empty: none.
+  std::string instance;
 };
 
 // "rt/<prefix>/<name>", as ROS 2 maps the topic /<prefix>/<name>.
@@ -53,6 +56,9 @@ struct DdsDetections {
   DdsHeader header;
   std::uint64_t frame_index = 0;
   std::vector<DdsSource> sources;
+  // Received only: the writer's instance (its user data), or its GUID when it has none;
+  // tells the streams of two publishers apart.
+  std::string publisher;
 };
 
 struct DdsLikelihoodMap {
@@ -72,6 +78,7 @@ struct DdsStatus {
   float latency_p50_ms = 0;
   float latency_p99_ms = 0;
   std::string model;
+  std::string instance;  // DdsSettings::instance of the publisher
 };
 
 DdsHeader header_at(double time_s, const std::string& frame_id);
@@ -95,6 +102,10 @@ class DdsPublisher {
   // Gives matched readers up to `timeout_s` to acknowledge the last detections and
   // status, before the participant goes away.
   void flush(double timeout_s) const;
+
+  // The other writers of the detections topic that discovery knows now (another earshotd
+  // on the same domain and prefix), by their instance; empty when this is the only one.
+  std::vector<std::string> other_publishers();
 
   dds_entity_t detections_writer() const;
   dds_entity_t status_writer() const;
