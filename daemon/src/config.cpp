@@ -230,6 +230,7 @@ void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
       } else {
         throw ConfigError(where + "key '" + full_name(*key) + "': expected a number");
       }
+      config.given_at[full_name(*key)] = file + ":" + std::to_string(value.source().begin.line);
     }
   }
 }
@@ -248,6 +249,7 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
     const Key& key = keys()[k];
     const std::string& text = *values_[k];
     const std::string where = "--" + full_name(key) + ": ";
+    config.given_at[full_name(key)] = "--" + full_name(key);
     if (is_text(key.field)) {
       set_text(key, text, config, where);
       continue;
@@ -277,22 +279,54 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
   }
 }
 
+namespace {
+
+// "'FILE':LINE: key 'k'" or "--k: key 'k'" (or "key 'k'" for a default), as the messages
+// of load_config_file start.
+std::string key_where(const DaemonConfig& config, const std::string& key) {
+  const auto it = config.given_at.find(key);
+  return (it == config.given_at.end() ? "" : it->second + ": ") + "key '" + key + "'";
+}
+
+}  // namespace
+
 void validate(const DaemonConfig& config) {
   if (4096 % config.period_frames != 0) {
-    throw ConfigError("key 'capture.period_frames': " + std::to_string(config.period_frames) +
+    throw ConfigError(key_where(config, "capture.period_frames") + ": " +
+                      std::to_string(config.period_frames) +
                       " does not divide the 4096-sample hop (use 256, 512, 1024, 2048 or 4096)");
   }
   if ((config.ring_hops & (config.ring_hops - 1)) != 0) {
-    throw ConfigError("key 'capture.ring_hops': " + std::to_string(config.ring_hops) +
-                      " is not a power of two");
+    throw ConfigError(key_where(config, "capture.ring_hops") + ": " +
+                      std::to_string(config.ring_hops) + " is not a power of two");
   }
   if (!io::is_valid_topic_prefix(config.topic_prefix)) {
-    throw ConfigError("key 'output.topic_prefix': '" + config.topic_prefix + "' " +
-                      io::kTopicPrefixRule);
+    throw ConfigError(key_where(config, "output.topic_prefix") + ": '" + config.topic_prefix +
+                      "' " + io::kTopicPrefixRule);
   }
   if (config.method == "gevd-music" && config.noise.empty()) {
-    throw ConfigError("key 'localization.noise': gevd-music needs a noise-only recording");
+    throw ConfigError(key_where(config, "localization.method") +
+                      ": gevd-music needs a noise-only recording: set key 'localization.noise'");
   }
+}
+
+std::vector<std::string> ignored_settings(const DaemonConfig& config) {
+  std::vector<std::string> warnings;
+  const auto given = [&](const char* key) { return config.given_at.count(key) > 0; };
+  const std::string method = "method '" + config.method + "'";
+  if (given("localization.noise") && config.method != "gevd-music") {
+    warnings.push_back(key_where(config, "localization.noise") + " is ignored: " + method +
+                       " uses no noise recording (only gevd-music does)");
+  }
+  if (!io::is_network_method(config.method)) {
+    for (const char* key : {"localization.model", "localization.precision"}) {
+      if (given(key)) {
+        warnings.push_back(key_where(config, key) + " is ignored: " + method +
+                           " is not a network (tsnn, cnn, mlp)");
+      }
+    }
+  }
+  return warnings;
 }
 
 }  // namespace earshot::daemon

@@ -46,6 +46,9 @@ daemon::DaemonConfig load_configuration(const Arguments& args,
   }  // else: built-in defaults
   overrides.apply(config);
   daemon::validate(config);
+  for (const std::string& warning : daemon::ignored_settings(config)) {
+    std::fprintf(stderr, "earshotd: warning: %s\n", warning.c_str());
+  }
   return config;
 }
 

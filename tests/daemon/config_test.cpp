@@ -71,14 +71,17 @@ TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {
   EXPECT_THAT(error_of("device = 'hw:0'\n"), HasSubstr("'device' is not a [section]"));
   EXPECT_THAT(error_of("[capture]\nperiod_frames = 10\n"),
               HasSubstr("d.toml':2: key 'capture.period_frames': 10 out of range [64, 4096]"));
-  EXPECT_THAT(error_of("[capture]\nperiod_frames = 1000\n"),
-              HasSubstr("key 'capture.period_frames': 1000 does not divide the 4096-sample hop"));
+  // Cross-key checks come after the whole file is read, and still name the file and line.
+  EXPECT_THAT(error_of("[capture]\ndevice = 'x'\nperiod_frames = 1000\n"),
+              HasSubstr("d.toml':3: key 'capture.period_frames': 1000 does not divide the "
+                        "4096-sample hop"));
   EXPECT_THAT(error_of("[capture]\nperiod_frames = 'many'\n"),
               HasSubstr("key 'capture.period_frames': expected a number"));
   EXPECT_THAT(error_of("[capture]\nperiod_frames = 1024.5\n"), HasSubstr("expected an integer"));
-  EXPECT_THAT(error_of("[capture]\nring_hops = 6\n"), HasSubstr("is not a power of two"));
+  EXPECT_THAT(error_of("[capture]\nring_hops = 6\n"),
+              HasSubstr("d.toml':2: key 'capture.ring_hops': 6 is not a power of two"));
   EXPECT_THAT(error_of("[output]\ntopic_prefix = '/robot/'\n"),
-              HasSubstr("key 'output.topic_prefix': '/robot/' is not a ROS 2 name"));
+              HasSubstr("d.toml':2: key 'output.topic_prefix': '/robot/' is not a ROS 2 name"));
   EXPECT_EQ(error_of("[output]\ntopic_prefix = 'pepper/ssl'\n"), "(no error)");
   EXPECT_THAT(error_of("[realtime]\nlock_memory = 1\n"),
               HasSubstr("key 'realtime.lock_memory': expected true or false"));
@@ -89,7 +92,8 @@ TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {
   EXPECT_THAT(error_of("[localization]\nmethod = 'magic'\n"),
               HasSubstr("key 'localization.method': method 'magic', expected one of srp-phat"));
   EXPECT_THAT(error_of("[localization]\nmethod = 'gevd-music'\n"),
-              HasSubstr("key 'localization.noise': gevd-music needs a noise-only recording"));
+              HasSubstr("d.toml':2: key 'localization.method': gevd-music needs a noise-only "
+                        "recording: set key 'localization.noise'"));
   EXPECT_THAT(error_of("[capture\n"), HasSubstr("d.toml':1: "));
   EXPECT_EQ(error_of("[localization]\nthreshold = 0\n"), "(no error)");  // an integer for a float
   // The value as given, not as it comes back through a double (it was -2^63).
@@ -99,6 +103,37 @@ TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {
               HasSubstr("key 'capture.ring_hops': -9223372036854775808 out of range"));
   EXPECT_THAT(error_of("[localization]\nthreshold = nan\n"),
               HasSubstr("key 'localization.threshold': nan out of range"));
+}
+
+// Keys the chosen method does not use are warned about, naming where they were set
+// (before, `--localization.noise MISSING` was silently ignored by SRP-PHAT).
+TEST(DaemonConfig, KeysTheMethodIgnoresAreWarnedAbout) {
+  testing::TempDir dir;
+  testing::write_text(
+      dir / "d.toml",
+      "[localization]\nmethod = 'srp-phat'\nmodel = 'x.eshm'\nprecision = 'float'\n");
+  DaemonConfig config;
+  load_config_file(dir / "d.toml", config);
+  CLI::App app;
+  ConfigOverrides overrides;
+  overrides.add_to(app);
+  const char* argv[] = {"earshotd", "--localization.noise", "MISSING.wav"};
+  app.parse(3, argv);
+  overrides.apply(config);
+  validate(config);
+  const std::vector<std::string> warnings = ignored_settings(config);
+  ASSERT_EQ(warnings.size(), 3u);
+  EXPECT_EQ(warnings[0],
+            "--localization.noise: key 'localization.noise' is ignored: method 'srp-phat' uses "
+            "no noise recording (only gevd-music does)");
+  EXPECT_THAT(warnings[1], HasSubstr("d.toml':3: key 'localization.model' is ignored: method "
+                                     "'srp-phat' is not a network"));
+  EXPECT_THAT(warnings[2], HasSubstr("d.toml':4: key 'localization.precision' is ignored"));
+  // The same keys with a method that uses them: no warning.
+  config.method = "gevd-music";
+  EXPECT_EQ(ignored_settings(config).size(), 2u);  // model, precision: still not a network
+  config.method = "tsnn";
+  EXPECT_EQ(ignored_settings(config).size(), 1u);  // noise only
 }
 
 TEST(DaemonConfig, ADirectoryIsNotAConfigurationFile) {

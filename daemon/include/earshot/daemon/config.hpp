@@ -6,6 +6,7 @@
 // values are parsed into their enums here, once.
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -53,6 +54,10 @@ struct DaemonConfig {
   int capture_cpu = -1;
   int worker_cpu = -1;
 
+  // Where each key given was set: "'FILE':LINE" or "--section.key", for the messages of
+  // checks that come later (validate(), ignored_settings()); absent: the default.
+  std::map<std::string, std::string> given_at;
+
   // The kernels to run: `isa`, or the best this CPU runs (or $EARSHOT_ISA) for auto.
   Isa kernels() const { return isa ? *isa : default_isa(); }
 };
@@ -79,7 +84,12 @@ class ConfigOverrides {
   std::vector<std::optional<std::string>> values_;  // one per config_keys() entry
 };
 
-// Cross-field checks (e.g. period_frames divides the hop); throws ConfigError.
+// Cross-field checks (e.g. period_frames divides the hop); throws ConfigError naming the
+// key and where it was set.
 void validate(const DaemonConfig& config);
+
+// Keys given that the chosen method does not use (a noise recording for SRP-PHAT, a model
+// for a baseline), one warning each, naming where they were set.
+std::vector<std::string> ignored_settings(const DaemonConfig& config);
 
 }  // namespace earshot::daemon
