@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -74,6 +75,24 @@ ArrayGeometry::ArrayGeometry(std::string name, std::vector<Microphone> microphon
   for (std::size_t i = 0; i < microphones_.size(); ++i) {
     for (std::size_t j = i + 1; j < microphones_.size(); ++j) pairs_.push_back({i, j});
   }
+  // A robot's array spans centimetres: metres beyond this are millimetres written as
+  // metres (or worse), and every delay computed from them would be meaningless.
+  for (const MicPair& pair : pairs_) {
+    const double d = distance(pair.i, pair.j);
+    if (d > kMaxPlausibleApertureM) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "microphones %zu and %zu are %.3g m apart, more than %.0f m: positions are "
+                    "in metres (were they written in millimetres?)",
+                    pair.i, pair.j, d, kMaxPlausibleApertureM);
+      throw std::invalid_argument("array '" + name_ + "': " + text);
+    }
+  }
+}
+
+double ArrayGeometry::distance(std::size_t i, std::size_t j) const {
+  const Vec3 d = microphones_[i].position - microphones_[j].position;
+  return std::sqrt(dot(d, d));
 }
 
 ArrayGeometry ArrayGeometry::pepper() {

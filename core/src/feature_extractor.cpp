@@ -1,5 +1,6 @@
 #include "earshot/core/feature_extractor.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,27 @@ const FeatureConfig& validated(const FeatureConfig& config) {
   return config;
 }
 
+// The cross-correlations cover delays of +-max_delay samples: a pair farther apart than
+// that can put its peak outside, and the features would hold noise where the source is.
+const ArrayGeometry& fitting_the_delay_window(const ArrayGeometry& array,
+                                              const FeatureConfig& config) {
+  constexpr double kSpeedOfSound = 343.0;  // m/s, as the simulator and the baselines
+  for (const MicPair& pair : array.pairs()) {
+    const double metres = array.distance(pair.i, pair.j);
+    const double samples = metres / kSpeedOfSound * config.sample_rate_hz;
+    if (samples > config.max_delay) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "microphones %zu and %zu are %.3f m apart, a delay of up to %.1f samples at "
+                    "%d Hz; the features cover +-%d samples (%.3f m at %.0f m/s)",
+                    pair.i, pair.j, metres, samples, config.sample_rate_hz, config.max_delay,
+                    config.max_delay * kSpeedOfSound / config.sample_rate_hz, kSpeedOfSound);
+      throw std::invalid_argument("array '" + array.name() + "': " + text);
+    }
+  }
+  return array;
+}
+
 }  // namespace
 
 FeatureExtractor::FeatureExtractor(const ArrayGeometry& array, const FeatureConfig& config,
@@ -23,7 +45,7 @@ FeatureExtractor::FeatureExtractor(const ArrayGeometry& array, const FeatureConf
       kind_(kind),
       kernels_(&kernels),
       channels_(array.size()),
-      pairs_(array.pairs()),
+      pairs_(fitting_the_delay_window(array, config_).pairs()),
       stft_(config_.window, channels_),
       p_re_(config_.spectrum_bins()),
       p_im_(config_.spectrum_bins()) {

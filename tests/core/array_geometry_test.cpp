@@ -1,10 +1,13 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "earshot/core/array_geometry.hpp"
+#include "earshot/core/feature_extractor.hpp"
 
 namespace earshot {
 namespace {
@@ -69,6 +72,42 @@ TEST(ArrayGeometry, RejectsBadArrays) {
   EXPECT_THROW(ArrayGeometry("look", {{{0, 0, 0}, Vec3{2, 0, 0}}, {{1, 0, 0}, {}}}),
                std::invalid_argument);
   EXPECT_THROW(ArrayGeometry("nan", {{{NAN, 0, 0}, {}}, {{1, 0, 0}, {}}}), std::invalid_argument);
+}
+
+// Pepper's positions written in millimetres as if metres: 69 m apart is no robot's array.
+// Refused with the numbers (it was used as it was, every delay meaningless).
+TEST(ArrayGeometry, RejectsAnApertureNoRobotHas) {
+  std::vector<Microphone> millimetres;
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  for (const Microphone& mic : pepper.microphones()) {
+    const Vec3& p = mic.position;
+    millimetres.push_back({{p.x * 1000.0, p.y * 1000.0, p.z * 1000.0}, mic.look});
+  }
+  try {
+    (void)ArrayGeometry("mm", millimetres);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("array 'mm': microphones 0 and 1 are "));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(" m apart, more than 2 m: positions are in metres"));
+  }
+  EXPECT_NO_THROW(ArrayGeometry("2m", {{{0, 0, 0}, {}}, {{1.99, 0, 0}, {}}}));
+}
+
+// The features' delay window (+-25 samples at 48 kHz: 0.179 m at 343 m/s) must hold every
+// pair's largest delay: 0.30 m is 42 samples, refused with the numbers; 0.17 m fits.
+TEST(ArrayGeometry, TheFeaturesRefuseAnArrayWiderThanTheirDelayWindow) {
+  const ArrayGeometry wide("wide", {{{0, 0, 0}, {}}, {{0.30, 0, 0}, {}}});
+  try {
+    FeatureExtractor extractor(wide, FeatureConfig{}, FeatureKind::gccfb);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "array 'wide': microphones 0 and 1 are 0.300 m apart, a delay of up to 42.0 "
+                 "samples at 48000 Hz; the features cover +-25 samples (0.179 m at 343 m/s)");
+  }
+  const ArrayGeometry fits("fits", {{{0, 0, 0}, {}}, {{0.17, 0, 0}, {}}});
+  EXPECT_NO_THROW(FeatureExtractor(fits, FeatureConfig{}, FeatureKind::gcc_phat));
+  EXPECT_NO_THROW(FeatureExtractor(ArrayGeometry::pepper(), FeatureConfig{}, FeatureKind::gccfb));
 }
 
 }  // namespace

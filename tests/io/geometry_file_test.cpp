@@ -104,6 +104,11 @@ TEST(GeometryFile, ErrorsNameTheKeyAndTheExpectation) {
   EXPECT_THAT(error_of("[[microphones]]\nposition = [0, 0, 0]\n"),
               HasSubstr("1 microphone(s), expected at least 2"));
   EXPECT_THAT(error_of("[[microphones]\n"), HasSubstr("array.toml':1: "));
+  // Millimetres written where metres belong: refused, naming the file and the distance.
+  EXPECT_THAT(error_of("[[microphones]]\nposition = [0, 0, 0]\n"
+                       "[[microphones]]\nposition = [69, 0, 0]\n"),
+              HasSubstr("array.toml': array 'array': microphones 0 and 1 are 69 m apart, more "
+                        "than 2 m"));
 }
 
 TEST(GeometryFile, ResolvesBuiltInNameOrPath) {

@@ -43,12 +43,15 @@ struct MicPair {
   std::size_t j = 0;
 };
 
+// No array on a robot head or body is wider (Pepper's: 0.15 m).
+inline constexpr double kMaxPlausibleApertureM = 2.0;
+
 class ArrayGeometry {
  public:
   // Throws std::invalid_argument for fewer than two microphones, non-finite
   // coordinates, coincident microphones, a look vector that is not unit length, or a
   // noise source of an unknown kind, at a non-finite place or with a jitter outside
-  // [0, 0.05] m.
+  // [0, 0.05] m, and for two microphones more than kMaxPlausibleApertureM apart.
   ArrayGeometry(std::string name, std::vector<Microphone> microphones,
                 std::vector<NoiseSource> noise_sources = {});
 
@@ -66,6 +69,8 @@ class ArrayGeometry {
 
   // All pairs i < j in lexicographic order: (0,1), (0,2), (0,3), (1,2), (1,3), (2,3).
   const std::vector<MicPair>& pairs() const { return pairs_; }
+  // Metres between microphones i and j.
+  double distance(std::size_t i, std::size_t j) const;
 
   // Far-field time difference of arrival of `pair`, in seconds, for a source in the
   // unit direction `toward_source` (seen from the array): t_j - t_i.
