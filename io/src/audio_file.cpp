@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <regex>
@@ -109,6 +110,16 @@ std::size_t AudioFileReader::read(std::span<float> interleaved) {
     if (!std::isfinite(interleaved[n])) {
       throw FileError(quoted(path_) + ": non-finite sample at frame " +
                       std::to_string(position_ + n / channels) + ", expected finite values");
+    }
+    if (std::abs(interleaved[n]) > kMaxSampleMagnitude) {
+      // Finite but absurd (a float file of 1e30s): every covariance would overflow and
+      // every method would drop or garble every frame without a word.
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    ": sample %g at frame %zu, beyond +-%g (full scale is +-1): not audio",
+                    static_cast<double>(interleaved[n]), position_ + n / channels,
+                    static_cast<double>(kMaxSampleMagnitude));
+      throw FileError(quoted(path_) + text);
     }
   }
   position_ += wanted;

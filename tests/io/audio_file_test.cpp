@@ -177,6 +177,24 @@ TEST(AudioFileErrors, NonFiniteSamples) {
   EXPECT_THAT(error_of(path), HasSubstr("non-finite sample at frame 7"));
 }
 
+// Huge but finite samples (they made MUSIC drop every frame without a word) are no audio.
+TEST(AudioFileErrors, AbsurdlyLargeSamples) {
+  testing::TempDir dir;
+  const auto path = dir / "huge.wav";
+  SF_INFO info{};
+  info.samplerate = 48000;
+  info.channels = 4;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
+  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
+  ASSERT_NE(f, nullptr);
+  std::vector<float> samples(400, 2.0f);  // over full scale, still audio
+  samples[9 * 4 + 1] = 1e30f;
+  sf_writef_float(f, samples.data(), 100);
+  sf_close(f);
+  EXPECT_THAT(error_of(path),
+              HasSubstr("huge.wav': sample 1e+30 at frame 9, beyond +-1000 (full scale is +-1)"));
+}
+
 // Streaming: read in blocks of an odd size, the file gives the same samples as read whole,
 // and the reader stops at the header's frame count.
 TEST(AudioFileReader, ReadsInBlocksWhatReadingWholeGives) {

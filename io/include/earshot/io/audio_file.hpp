@@ -12,6 +12,9 @@
 
 namespace earshot::io {
 
+// A float file's samples may exceed full scale (1.0) but not by this much (60 dB).
+inline constexpr float kMaxSampleMagnitude = 1000.0f;
+
 struct AudioRequirements {
   int sample_rate_hz = 48000;  // 0: any rate
   int channels = 4;
@@ -45,7 +48,7 @@ class AudioFileReader {
   // Fills `interleaved` (a whole number of frames) with the next frames and returns how
   // many; fewer only at the end of the file, 0 after it. Throws FileError naming the file
   // and the frame when the file ends before its header said, fails to decode, or holds a
-  // non-finite sample.
+  // non-finite sample or one beyond kMaxSampleMagnitude.
   std::size_t read(std::span<float> interleaved);
 
  private:
