@@ -12,6 +12,18 @@ option(EARSHOT_BUILD_DAEMON "Build earshotd" ON)
 option(EARSHOT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(EARSHOT_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(EARSHOT_STATIC_RUNTIME "Link libstdc++ and libgcc statically (older robot systems)" OFF)
+option(EARSHOT_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+set(EARSHOT_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, for example address,undefined (empty: none)")
+if(EARSHOT_SANITIZE)
+  # Everything, the generated DDS code and the test helpers included; a report aborts.
+  # GCC 12's -Wmaybe-uninitialized misfires on instrumented code (inside libstdc++'s
+  # <regex>, for one): the sanitizers themselves check what that warning guesses at.
+  add_compile_options(-fsanitize=${EARSHOT_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  add_link_options(-fsanitize=${EARSHOT_SANITIZE})
+endif()
 
 if((EARSHOT_BUILD_TOOLS OR EARSHOT_BUILD_DAEMON) AND NOT EARSHOT_BUILD_IO)
   message(FATAL_ERROR "EARSHOT_BUILD_TOOLS and EARSHOT_BUILD_DAEMON need EARSHOT_BUILD_IO")
@@ -79,4 +91,7 @@ endif()
 if(EARSHOT_BUILD_TESTS OR EARSHOT_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(EARSHOT_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

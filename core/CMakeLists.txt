@@ -36,6 +36,15 @@ target_include_directories(earshot_core PUBLIC
 target_link_libraries(earshot_core PUBLIC PkgConfig::FFTW3F Eigen3::Eigen)
 target_compile_features(earshot_core PUBLIC cxx_std_20)
 earshot_target_defaults(earshot_core)
+if(EARSHOT_SANITIZE MATCHES "undefined")
+  # Eigen 3.4's SSE complex packets broadcast a std::complex<float> (4-byte aligned) with
+  # an 8-byte _mm_load_sd: undefined behaviour by the letter, harmless on x86, and inside
+  # Eigen's own solvers (PartialPivLU, SelfAdjointEigenSolver), where no caller can avoid
+  # it. Only those files skip UBSan's alignment check; every other check stays on.
+  set_source_files_properties(src/spatial_covariance.cpp src/mvdr_localizer.cpp
+                              src/music_localizers.cpp
+                              PROPERTIES COMPILE_OPTIONS -fno-sanitize=alignment)
+endif()
 
 # SIMD kernels (docs/PERFORMANCE.md): one file per kernel family and instruction set, each
 # with its own flags; x86 builds carry all three and choose at run time (core/src/isa.cpp),

@@ -6,12 +6,15 @@
 #   2. the Pepper build (32-bit x86, Silvermont, toolchains/pepper-atom.cmake) under
 #      qemu-i386, plus the no-AVX and GLIBC checks of its binaries;
 #   3. the aarch64 build (toolchains/aarch64-linux-gnu.cmake) under qemu-aarch64;
-#   4. the lock-free and threaded code under ThreadSanitizer (host).
-# Set EARSHOT_TEST_TARGETS="host pepper aarch64 tsan" (any subset) to run fewer.
+#   4. the lock-free and threaded code under ThreadSanitizer (host);
+#   5. the whole host suite under AddressSanitizer and UndefinedBehaviorSanitizer (the
+#      binaries the tests start are instrumented too; any report fails the test);
+#   6. every parser of untrusted input under libFuzzer, 30 s each (scripts/fuzz.sh).
+# Set EARSHOT_TEST_TARGETS="host pepper aarch64 tsan asan fuzz" (any subset) to run fewer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64 tsan}
+targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64 tsan asan fuzz}
 jobs=$(nproc)
 scripts/install-deps.sh test
 
@@ -88,7 +91,26 @@ for target in $targets; do
       export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp"
       run_ctest tsan build/tsan -L threads || status=1
       ;;
-    *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan)" >&2; exit 2 ;;
+    asan)
+      # Leaks, out-of-bounds, use-after-free and undefined behaviour: every report is fatal.
+      configure_and_build build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DEARSHOT_BUILD_BENCHMARKS=OFF -DEARSHOT_SANITIZE=address,undefined
+      export ASAN_OPTIONS="detect_leaks=1 abort_on_error=0 strict_string_checks=1"
+      export UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1"
+      run_ctest asan build/asan || status=1
+      ;;
+    fuzz)
+      if scripts/fuzz.sh; then
+        passed=$((passed + 1))
+        summary+=("fuzz: 7 targets without a finding")
+      else
+        failed=$((failed + 1))
+        summary+=("fuzz: FAILED (findings under build/fuzz/findings/)")
+        status=1
+      fi
+      ;;
+    *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan, asan, fuzz)" >&2
+       exit 2 ;;
   esac
 done
 

@@ -3,9 +3,11 @@
 #include "earshot/io/atomic_file.hpp"
 
 #include <bit>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <regex>
@@ -102,21 +104,40 @@ NpyArray read_npy(const std::filesystem::path& path) {
   NpyArray array;
   const std::string dims = m[1];
   const std::regex number(R"(\d+)");
+  // The shape is checked against the file before anything is allocated: a header may
+  // claim any size (a product that overflows, terabytes the file does not hold).
+  std::size_t count = 1;
   for (auto it = std::sregex_iterator(dims.begin(), dims.end(), number);
        it != std::sregex_iterator(); ++it) {
-    const unsigned long long dim = std::stoull(it->str());
-    if (dim > std::numeric_limits<std::size_t>::max() / sizeof(float)) {
-      throw FileError(quoted(path) + ": dimension " + it->str() + " is too large");
+    const std::string text = it->str();
+    std::size_t dim = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), dim);
+    if (ec != std::errc() || end != text.data() + text.size() ||
+        (dim != 0 && count > std::numeric_limits<std::size_t>::max() / sizeof(float) / dim)) {
+      throw FileError(quoted(path) + ": shape (" + dims + ") is too large");
     }
-    array.shape.push_back(static_cast<std::size_t>(dim));
+    count *= dim;
+    array.shape.push_back(dim);
   }
-  array.values.resize(element_count(array.shape));
-  in.read(reinterpret_cast<char*>(array.values.data()),
-          static_cast<std::streamsize>(array.values.size() * sizeof(float)));
-  if (static_cast<std::size_t>(in.gcount()) != array.values.size() * sizeof(float)) {
-    throw FileError(quoted(path) + ": truncated: shape needs " +
-                    std::to_string(array.values.size() * sizeof(float)) + " data bytes, found " +
-                    std::to_string(in.gcount()));
+  const std::size_t data_bytes = count * sizeof(float);
+  std::error_code size_error;
+  const auto file_bytes = std::filesystem::file_size(path, size_error);
+  const auto data_start = static_cast<std::uintmax_t>(kMagicSize + 4 + header_size);
+  const std::uintmax_t present =
+      size_error || file_bytes < data_start ? 0 : file_bytes - data_start;
+  if (present < data_bytes) {
+    throw FileError(quoted(path) + ": truncated: shape needs " + std::to_string(data_bytes) +
+                    " data bytes, found " + std::to_string(present));
+  }
+  if (present > data_bytes) {
+    throw FileError(quoted(path) + ": " + std::to_string(present - data_bytes) +
+                    " bytes after the data the shape (" + dims + ") describes, expected none");
+  }
+  array.values.resize(count);
+  in.read(reinterpret_cast<char*>(array.values.data()), static_cast<std::streamsize>(data_bytes));
+  if (static_cast<std::size_t>(in.gcount()) != data_bytes) {
+    throw FileError(quoted(path) + ": truncated: shape needs " + std::to_string(data_bytes) +
+                    " data bytes, found " + std::to_string(in.gcount()));
   }
   return array;
 }

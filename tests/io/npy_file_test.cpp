@@ -85,6 +85,37 @@ TEST(Npy, RejectsTruncatedAndForeignFiles) {
   EXPECT_THAT(error_of(dir / "missing.npy"), HasSubstr("missing.npy': no such file"));
 }
 
+// A float32 .npy of the given shape text and `data_bytes` bytes of data.
+std::filesystem::path npy_claiming(const testing::TempDir& dir, const std::string& name,
+                                   const std::string& shape, std::size_t data_bytes) {
+  const auto path = dir / name;
+  std::ofstream out(path, std::ios::binary);
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + shape + "), }";
+  header.resize(117, ' ');
+  header.push_back('\n');
+  out.write("\x93NUMPY\x01\x00\x76\x00", 10);
+  out << header << std::string(data_bytes, '\0');
+  return path;
+}
+
+// Headers that lie about the size (found by reading read_npy with the fuzzer's eyes):
+// before, a shape whose product overflowed gave a short array that claimed the shape, a
+// dimension of 25 digits threw std::out_of_range, and a claimed terabyte was allocated
+// before the file was found short. Now each is refused before any allocation.
+TEST(Npy, RejectsShapesTheFileDoesNotHold) {
+  testing::TempDir dir;
+  EXPECT_THAT(error_of(npy_claiming(dir, "wrap.npy", "4294967296, 4294967296, 4", 64)),
+              HasSubstr("shape (4294967296, 4294967296, 4) is too large"));
+  EXPECT_THAT(error_of(npy_claiming(dir, "digits.npy", "1234567890123456789012345,", 4)),
+              HasSubstr("is too large"));
+  EXPECT_THAT(error_of(npy_claiming(dir, "tera.npy", "262144, 1048576", 16)),
+              HasSubstr("truncated: shape needs 1099511627776 data bytes, found 16"));
+  EXPECT_THAT(error_of(npy_claiming(dir, "long.npy", "2, 2", 20)),
+              HasSubstr("4 bytes after the data the shape (2, 2) describes, expected none"));
+  EXPECT_EQ(read_npy(npy_claiming(dir, "fits.npy", "2, 2", 16)).values.size(), 4u);
+  EXPECT_EQ(read_npy(npy_claiming(dir, "empty.npy", "0, 5", 0)).values.size(), 0u);
+}
+
 TEST(Npy, FailedWriteLeavesNothingBehind) {
   testing::TempDir dir;
   const std::vector<std::size_t> shape{1};
