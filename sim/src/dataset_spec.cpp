@@ -69,7 +69,18 @@ class SpecReader {
     s.size_max = vec3("room", "size_max", s.size_max);
     for (int a = 0; a < 3; ++a) {
       if (s.size_min[a] > s.size_max[a]) {
-        fail("room.size_min", "larger than room.size_max", *root["room"]["size_min"].node());
+        // Either may be the default (found by fuzzing: a lone size_max dereferenced the
+        // absent size_min): name the one given, or both.
+        const toml::node* given_min = root["room"]["size_min"].node();
+        const toml::node* given_max = root["room"]["size_max"].node();
+        const std::string values = " (" + std::to_string(s.size_min[a]) + " > " +
+                                   std::to_string(s.size_max[a]) + " m in dimension " +
+                                   std::to_string(a) + ")";
+        if (given_min != nullptr) {
+          fail("room.size_min", "larger than room.size_max" + values, *given_min);
+        }
+        fail("room.size_max", "smaller than the default room.size_min" + values,
+             given_max != nullptr ? *given_max : root);
       }
     }
     s.rt60 = range("room", "rt60", s.rt60, 0.05, 3.0);

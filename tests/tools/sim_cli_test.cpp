@@ -211,6 +211,11 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
       {tiny_spec(1, "distance = [2.5, 3.0]\n"), "key 'sources.distance'"},
       {tiny_spec(1, "", "size_min = [3.5, 3.5, 1.0]\nsize_max = [4.5, 4.0, 3.0]\n"),
        "key 'array.height'"},
+      // Found by the fuzzer: a size_max below the default size_min, size_min not given.
+      {tiny_spec(1, "", "size_max = [4.5, 4.0, 1.5]\n"),
+       "key 'room.size_max': smaller than the default room.size_min"},
+      {tiny_spec(1, "", "size_min = [3.5, 3.5, 2.6]\nsize_max = [4.5, 3.0, 3.0]\n"),
+       "key 'room.size_min': larger than room.size_max (3.500000 > 3.000000 m in dimension 1)"},
       {tiny_spec(1, "elevation = [30.0, 10.0]\n"),
        "key 'sources.elevation': min is larger than max"},
       {tiny_spec(1).replace(tiny_spec(1).find("vctk_p287_004.flac"), 18, "no_such_file.flac"),
