@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of tests/fuzz with clang (AddressSanitizer and
+# UndefinedBehaviorSanitizer on, every library instrumented for coverage) and runs each
+# for EARSHOT_FUZZ_SECONDS (default 30) from its committed seeds. Any crash, leak,
+# sanitizer report, timeout or unexpected exception fails the run; the input that caused
+# it is kept under build/fuzz/findings/<target>/ and named on stderr. Inputs that once
+# crashed a target live in tests/fuzz/regressions/<target>/ and are run first.
+#   scripts/fuzz.sh [target ...]     (default: all seven)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds=${EARSHOT_FUZZ_SECONDS:-30}
+all="model_file npy_file geometry_file evaluation_files audio_file config dataset_spec"
+targets=${*:-$all}
+build=build/fuzz
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DEARSHOT_SANITIZE=address,undefined,fuzzer-no-link -DEARSHOT_BUILD_FUZZERS=ON \
+  -DEARSHOT_BUILD_TESTS=OFF -DEARSHOT_BUILD_BENCHMARKS=OFF >/dev/null
+fuzzers=()
+for target in $targets; do fuzzers+=("${target}_fuzzer"); done
+cmake --build "$build" -j "$(nproc)" --target "${fuzzers[@]}"
+
+export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+status=0
+for target in $targets; do
+  seeds=tests/fuzz/corpus/$target
+  [ -d "$seeds" ] || { echo "fuzz: no seed corpus $seeds" >&2; exit 2; }
+  # The run's corpus grows in a scratch copy; the committed seeds stay as they are.
+  work=$build/corpus/$target findings=$build/findings/$target
+  rm -rf "$work" "$findings"
+  mkdir -p "$work" "$findings"
+  cp "$seeds"/* "$work"/
+  # Every input that once crashed a target is run again first (tests/fuzz/regressions/).
+  regressions=tests/fuzz/regressions/$target
+  if [ -d "$regressions" ] && ! "$build/tests/fuzz/${target}_fuzzer" "$regressions"/* \
+      >"$build/$target-regressions.log" 2>&1; then
+    status=1
+    tail -n 40 "$build/$target-regressions.log" >&2
+    echo "fuzz $target: a regression input of $regressions fails again" >&2
+    continue
+  fi
+  echo "=== fuzz $target: ${seconds} s"
+  if ! "$build/tests/fuzz/${target}_fuzzer" "$work" -max_total_time="$seconds" -timeout=10 \
+      -rss_limit_mb=2048 -max_len=131072 -artifact_prefix="$findings/" -print_final_stats=1 \
+      >"$build/$target.log" 2>&1; then
+    status=1
+    tail -n 40 "$build/$target.log" >&2
+    echo "fuzz $target: FAILED; the input is in $findings/:" >&2
+    ls "$findings" >&2
+  else
+    grep -E "stat::number_of_executed_units|cov:" "$build/$target.log" | tail -n 2
+  fi
+done
+exit $status
