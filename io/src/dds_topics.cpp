@@ -1,5 +1,6 @@
 #include "earshot/io/dds_topics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -221,7 +222,7 @@ struct DdsSubscriber::Impl {
   const std::string& publisher_of(dds_instance_handle_t writer) {
     auto it = publishers.find(writer);
     if (it != publishers.end()) return it->second;
-    std::string name = "unknown writer";
+    std::string name = "a writer gone before it was named";
     if (dds_builtintopic_endpoint_t* endpoint =
             dds_get_matched_publication_data(detections_reader.get(), writer)) {
       name = user_data_text(endpoint->qos);
@@ -274,6 +275,13 @@ dds_entity_t DdsSubscriber::detections_reader() const { return impl_->detections
 
 void DdsSubscriber::wait(std::int64_t timeout_ns) {
   dds_waitset_wait(impl_->waitset.get(), nullptr, 0, timeout_ns);
+  // Names are looked up while the writers are matched: a writer that sends a last frame
+  // and goes could not be asked after its sample is taken.
+  dds_instance_handle_t writers[16];
+  const dds_return_t n = dds_get_matched_publications(impl_->detections_reader.get(), writers, 16);
+  for (dds_return_t k = 0; k < std::min<dds_return_t>(n, 16); ++k) {
+    (void)impl_->publisher_of(writers[k]);
+  }
 }
 
 namespace {

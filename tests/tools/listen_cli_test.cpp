@@ -5,8 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <regex>
 #include <sstream>
+#include <utility>
 
 #include "earshot/io/dds_topics.hpp"
 #include "support/dds_isolation.hpp"
@@ -31,15 +33,15 @@ io::DdsDetections message(std::uint64_t frame_index, std::size_t sources) {
   return m;
 }
 
-// Publishes `messages` on the default topics as `instance` once `listen` (and as many
-// listeners as `listeners` in all) has matched, and waits until they are acknowledged.
+// Publishes `messages` on the default topics as `instance` once `listen` has matched, and
+// waits until they are acknowledged.
 void publish_to(const testing::BackgroundProgram& listen,
                 const std::vector<io::DdsDetections>& messages,
-                const std::string& instance = "test-publisher", std::uint32_t listeners = 1) {
+                const std::string& instance = "test-publisher") {
   io::DdsSettings settings;
   settings.instance = instance;
   io::DdsPublisher publisher(settings);
-  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), listeners, DDS_SECS(60)))
+  ASSERT_TRUE(io::dds::wait_for_readers(publisher.detections_writer(), 1, DDS_SECS(60)))
       << listen.err();
   for (const io::DdsDetections& m : messages) publisher.publish(m);
   dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
@@ -94,8 +96,18 @@ TEST(ListenCli, FramesOfTwoPublishersAreToldApart) {
   testing::TempDir dir;
   testing::BackgroundProgram json(EARSHOT_CLI, "listen --json --count 2 --timeout 60", dir, "json");
   testing::BackgroundProgram text(EARSHOT_CLI, "listen --count 2 --timeout 60", dir, "text");
-  ASSERT_NO_FATAL_FAILURE(publish_to(json, {message(1, 1)}, "earshotd@alpha:1", 2));
-  ASSERT_NO_FATAL_FAILURE(publish_to(json, {message(2, 1)}, "earshotd@beta:2", 2));
+  // Both publishers stay up until the listeners are done, as two daemons would.
+  std::vector<std::unique_ptr<io::DdsPublisher>> publishers;
+  for (const auto& [instance, frame] :
+       {std::pair<std::string, std::uint64_t>{"earshotd@alpha:1", 1}, {"earshotd@beta:2", 2}}) {
+    io::DdsSettings settings;
+    settings.instance = instance;
+    publishers.push_back(std::make_unique<io::DdsPublisher>(settings));
+    ASSERT_TRUE(io::dds::wait_for_readers(publishers.back()->detections_writer(), 2, DDS_SECS(60)))
+        << json.err();
+    publishers.back()->publish(message(frame, 1));
+    dds_wait_for_acks(publishers.back()->detections_writer(), DDS_SECS(10));
+  }
   const testing::CliRun run = json.wait(std::chrono::seconds(60));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.out, HasSubstr("\"publisher\": \"earshotd@alpha:1\""));
