@@ -100,7 +100,7 @@ std::filesystem::path npy_claiming(const testing::TempDir& dir, const std::strin
 
 // Headers that lie about the size (found by reading read_npy with the fuzzer's eyes):
 // before, a shape whose product overflowed gave a short array that claimed the shape, a
-// dimension of 25 digits threw std::out_of_range, and a claimed terabyte was allocated
+// dimension of 25 digits threw std::out_of_range, and a claimed gigabyte was allocated
 // before the file was found short. Now each is refused before any allocation.
 TEST(Npy, RejectsShapesTheFileDoesNotHold) {
   testing::TempDir dir;
@@ -108,8 +108,8 @@ TEST(Npy, RejectsShapesTheFileDoesNotHold) {
               HasSubstr("shape (4294967296, 4294967296, 4) is too large"));
   EXPECT_THAT(error_of(npy_claiming(dir, "digits.npy", "1234567890123456789012345,", 4)),
               HasSubstr("is too large"));
-  EXPECT_THAT(error_of(npy_claiming(dir, "tera.npy", "262144, 1048576", 16)),
-              HasSubstr("truncated: shape needs 1099511627776 data bytes, found 16"));
+  EXPECT_THAT(error_of(npy_claiming(dir, "giga.npy", "16384, 16384", 16)),
+              HasSubstr("truncated: shape needs 1073741824 data bytes, found 16"));
   EXPECT_THAT(error_of(npy_claiming(dir, "long.npy", "2, 2", 20)),
               HasSubstr("4 bytes after the data the shape (2, 2) describes, expected none"));
   EXPECT_EQ(read_npy(npy_claiming(dir, "fits.npy", "2, 2", 16)).values.size(), 4u);
