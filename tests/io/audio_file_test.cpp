@@ -161,19 +161,26 @@ TEST(AudioFileErrors, UnreadablePaths) {
   EXPECT_THAT(error_of(text), HasSubstr("cannot read as audio"));
 }
 
-TEST(AudioFileErrors, NonFiniteSamples) {
-  testing::TempDir dir;
-  const auto path = dir / "nan.wav";
+// A 4-channel 48 kHz float WAV of `samples` as they are (NaN and huge values included:
+// libsndfile's float writer does not check).
+void write_float_wav(const std::filesystem::path& path, const std::vector<float>& samples) {
   SF_INFO info{};
   info.samplerate = 48000;
   info.channels = 4;
   info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
   SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
-  ASSERT_NE(f, nullptr);
+  ASSERT_NE(f, nullptr) << sf_strerror(nullptr);
+  const auto frames = static_cast<sf_count_t>(samples.size() / 4);
+  ASSERT_EQ(sf_writef_float(f, samples.data(), frames), frames);
+  sf_close(f);
+}
+
+TEST(AudioFileErrors, NonFiniteSamples) {
+  testing::TempDir dir;
+  const auto path = dir / "nan.wav";
   std::vector<float> samples(400, 0.1f);
   samples[7 * 4 + 2] = NAN;
-  sf_writef_float(f, samples.data(), 100);
-  sf_close(f);
+  write_float_wav(path, samples);
   EXPECT_THAT(error_of(path), HasSubstr("non-finite sample at frame 7"));
 }
 
@@ -181,16 +188,9 @@ TEST(AudioFileErrors, NonFiniteSamples) {
 TEST(AudioFileErrors, AbsurdlyLargeSamples) {
   testing::TempDir dir;
   const auto path = dir / "huge.wav";
-  SF_INFO info{};
-  info.samplerate = 48000;
-  info.channels = 4;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
-  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
-  ASSERT_NE(f, nullptr);
   std::vector<float> samples(400, 2.0f);  // over full scale, still audio
   samples[9 * 4 + 1] = 1e30f;
-  sf_writef_float(f, samples.data(), 100);
-  sf_close(f);
+  write_float_wav(path, samples);
   EXPECT_THAT(error_of(path),
               HasSubstr("huge.wav': sample 1e+30 at frame 9, beyond +-1000 (full scale is +-1)"));
 }
@@ -219,16 +219,9 @@ TEST(AudioFileReader, ReadsInBlocksWhatReadingWholeGives) {
 TEST(AudioFileReader, FindsANonFiniteSampleWhenItGetsThere) {
   testing::TempDir dir;
   const auto path = dir / "late-nan.wav";
-  SF_INFO info{};
-  info.samplerate = 48000;
-  info.channels = 4;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
-  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
-  ASSERT_NE(f, nullptr);
   std::vector<float> samples(20000 * 4, 0.1f);
   samples[15000 * 4 + 1] = INFINITY;
-  ASSERT_EQ(sf_writef_float(f, samples.data(), 20000), 20000);
-  sf_close(f);
+  write_float_wav(path, samples);
   AudioFileReader reader(path, AudioRequirements{});
   std::vector<float> block(10000 * 4);
   EXPECT_EQ(reader.read(block), 10000u);
