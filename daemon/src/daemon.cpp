@@ -296,6 +296,8 @@ int Daemon::stop() {
   publish_stop_.store(true);
   queue_->wake();
   publish_thread_.join();  // every queued frame is out
+  // The last lines may have failed after supervise() saw the worker end: still reported.
+  if (jsonl_.failed() && !output_failure_seen_) on_output_failure();
   notifier_.status(status_line(stats()));
   if (dds_) {
     publish_status("stopped");
