@@ -128,6 +128,7 @@ if(EARSHOT_BUILD_TESTS)
       daemon/earshotd_test.cpp
       daemon/earshotd_dds_test.cpp
       daemon/earshotd_outputs_test.cpp
+      daemon/notify_socket.cpp
       daemon/source_clip.cpp)
     target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)
     target_compile_definitions(earshot_daemon_tests PRIVATE

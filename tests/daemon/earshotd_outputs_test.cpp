@@ -7,7 +7,6 @@
 #include <sndfile.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/notify_socket.hpp"
 #include "daemon/source_clip.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "support/dds_isolation.hpp"
@@ -116,14 +116,8 @@ TEST(EarshotdOutputs, AStopSignalDuringStartUpStopsCleanlyWithItsStatistics) {
   testing::TempDir dir;
   const auto clip = testing::write_source_clip(dir);
   const auto socket_path = dir / "notify.sock";
-  const int sock = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  ASSERT_GE(sock, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
-  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
-  timeval timeout{0, 100'000};
-  ::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  const int sock = testing::bind_notify_socket(socket_path, 100);
+  ASSERT_GE(sock, 0) << socket_path;
   const std::string arguments =
       with_config(dir, "--replay " + clip.string() + " --pace fast --wait-for-subscriber 60");
   const pid_t child = ::fork();

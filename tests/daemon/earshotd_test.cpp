@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/notify_socket.hpp"
 #include "daemon/source_clip.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/io/audio_file.hpp"
@@ -244,14 +244,8 @@ TEST(Earshotd, NotifiesSystemdReadyStatusWatchdogStopping) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);
   const auto socket_path = dir / "notify.sock";
-  const int sock = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  ASSERT_GE(sock, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
-  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
-  timeval timeout{0, 200'000};
-  ::setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  const int sock = testing::bind_notify_socket(socket_path, 200);
+  ASSERT_GE(sock, 0) << socket_path;
   testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
 
   const pid_t child = ::fork();
