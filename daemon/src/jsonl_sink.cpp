@@ -1,14 +1,14 @@
 #include "earshot/daemon/jsonl_sink.hpp"
 
-#include <cerrno>
 #include <cinttypes>
-#include <cstring>
+#include <utility>
+
+#include "earshot/io/standard_streams.hpp"
 
 namespace earshot::daemon {
 
 void JsonlSink::publish(const FrameResult& frame, double time_s) {
   if (failed()) return;
-  errno = 0;
   std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, \"sources\": [",
                frame.frame_index, time_s);
   for (std::size_t k = 0; k < frame.count; ++k) {
@@ -22,13 +22,12 @@ void JsonlSink::publish(const FrameResult& frame, double time_s) {
     std::fprintf(out_, ", \"gate\": \"dead channel\", \"channel\": %zu", frame.gate.channel);
   }
   std::fprintf(out_, "}\n");
-  const bool flushed = std::fflush(out_) == 0;
-  const int error = errno;
-  if (flushed && !std::ferror(out_)) {
+  std::string why = io::flush_failure(out_);
+  if (why.empty()) {
     lines_.fetch_add(1);
     return;
   }
-  failure_ = error != 0 ? std::strerror(error) : "a write failed";
+  failure_ = std::move(why);
   failed_.store(true, std::memory_order_release);
 }
 

@@ -27,13 +27,17 @@ std::string reopen_closed_standard_streams() {
   return closed;
 }
 
-void check_standard_output() {
+std::string flush_failure(std::FILE* stream) {
   errno = 0;
-  const bool flushed = std::fflush(stdout) == 0;
+  const bool flushed = std::fflush(stream) == 0;
   const int error = errno;
-  if (flushed && !std::ferror(stdout)) return;
-  const std::string why = !flushed && error != 0 ? std::strerror(error) : "a write failed";
-  throw FileError("standard output: " + why + "; the output is incomplete");
+  if (flushed && !std::ferror(stream)) return {};
+  return !flushed && error != 0 ? std::strerror(error) : "a write failed";
+}
+
+void check_standard_output() {
+  const std::string why = flush_failure(stdout);
+  if (!why.empty()) throw FileError("standard output: " + why + "; the output is incomplete");
 }
 
 }  // namespace earshot::io

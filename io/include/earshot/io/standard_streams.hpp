@@ -4,6 +4,7 @@
 // DDS's UDP socket, say) and write its output there; and a write to stdout that fails
 // (a full disk, a closed pipe) is silent unless someone asks.
 
+#include <cstdio>
 #include <string>
 
 namespace earshot::io {
@@ -12,6 +13,10 @@ namespace earshot::io {
 // else opens a file. Returns the names of those that were closed ("standard output"), to
 // warn about; empty when all three were open.
 std::string reopen_closed_standard_streams();
+
+// Flushes `stream`; "" when that and every earlier write to it succeeded, else why not
+// ("No space left on device", "Broken pipe", or "a write failed" when the reason is gone).
+std::string flush_failure(std::FILE* stream);
 
 // Flushes stdout and throws FileError("standard output: ...") naming the error (no space
 // left, broken pipe) when that or any earlier write to it failed.
