@@ -39,6 +39,19 @@ run_ctest() {  # name build_dir [ctest args...]
   return $status
 }
 
+run_check() {  # name command...: a check that is one verdict, not a ctest suite
+  local name=$1
+  shift
+  if "$@"; then
+    passed=$((passed + 1))
+    summary+=("$name: passed")
+  else
+    failed=$((failed + 1))
+    summary+=("$name: FAILED")
+    return 1
+  fi
+}
+
 configure_and_build() {  # build_dir [cmake args...]
   local dir=$1
   shift
@@ -53,14 +66,7 @@ for target in $targets; do
   case "$target" in
     host)
       # The code's format first: a cheap check that needs no build.
-      if scripts/check-format.sh; then
-        passed=$((passed + 1))
-        summary+=("format: passed")
-      else
-        failed=$((failed + 1))
-        summary+=("format: FAILED")
-        status=1
-      fi
+      run_check format scripts/check-format.sh || status=1
       configure_and_build build/host
       run_ctest host build/host || status=1
       # The benchmarks must run; their times are for docs/PERFORMANCE.md, not a verdict.
@@ -100,14 +106,8 @@ for target in $targets; do
       run_ctest asan build/asan || status=1
       ;;
     fuzz)
-      if scripts/fuzz.sh; then
-        passed=$((passed + 1))
-        summary+=("fuzz: 7 targets without a finding")
-      else
-        failed=$((failed + 1))
-        summary+=("fuzz: FAILED (findings under build/fuzz/findings/)")
-        status=1
-      fi
+      # Findings, if any, are under build/fuzz/findings/.
+      run_check fuzz scripts/fuzz.sh || status=1
       ;;
     *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan, asan, fuzz)" >&2
        exit 2 ;;
