@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <charconv>
 #include <cmath>
+#include <utility>
 #include <variant>
 
 #include "earshot/io/dds_topics.hpp"
@@ -312,15 +313,22 @@ void validate(const DaemonConfig& config) {
 
 std::vector<std::string> ignored_settings(const DaemonConfig& config) {
   std::vector<std::string> warnings;
-  const auto given = [&](const char* key) { return config.given_at.count(key) > 0; };
+  // A key counts when it was given a value other than its default: the shipped
+  // configuration file spells out every default, and must not warn about itself.
+  const auto given = [&](const char* key, bool is_default) {
+    return config.given_at.count(key) > 0 && !is_default;
+  };
   const std::string method = "method '" + config.method + "'";
-  if (given("localization.noise") && config.method != "gevd-music") {
+  if (given("localization.noise", config.noise.empty()) && config.method != "gevd-music") {
     warnings.push_back(key_where(config, "localization.noise") + " is ignored: " + method +
                        " uses no noise recording (only gevd-music does)");
   }
   if (!io::is_network_method(config.method)) {
-    for (const char* key : {"localization.model", "localization.precision"}) {
-      if (given(key)) {
+    const std::pair<const char*, bool> keys[] = {
+        {"localization.model", config.model.empty()},
+        {"localization.precision", config.precision == Precision::int8}};
+    for (const auto& [key, is_default] : keys) {
+      if (given(key, is_default)) {
         warnings.push_back(key_where(config, key) + " is ignored: " + method +
                            " is not a network (tsnn, cnn, mlp)");
       }

@@ -136,6 +136,17 @@ TEST(DaemonConfig, KeysTheMethodIgnoresAreWarnedAbout) {
   EXPECT_EQ(ignored_settings(config).size(), 1u);  // noise only
 }
 
+TEST(DaemonConfig, TheShippedConfigurationWarnsAboutNothing) {
+  // systemd/earshotd.toml spells out every default (noise = "", precision = "int8"):
+  // a default is not a setting the method ignores, whichever method is chosen.
+  for (const char* method : {"tsnn", "srp-phat", "gevd-music"}) {
+    DaemonConfig config;
+    load_config_file(EARSHOT_SOURCE_DIR "/systemd/earshotd.toml", config);
+    config.method = method;
+    EXPECT_EQ(ignored_settings(config), std::vector<std::string>{}) << method;
+  }
+}
+
 TEST(DaemonConfig, ADirectoryIsNotAConfigurationFile) {
   testing::TempDir dir;
   DaemonConfig config;
