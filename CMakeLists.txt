@@ -45,6 +45,15 @@ find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 # The version header, shared by the earshot command line and earshotd.
 configure_file(tools/version.hpp.in ${PROJECT_BINARY_DIR}/generated/earshot/version.hpp @ONLY)
+# ... and its git revision, looked up at every build (cmake/WriteRevision.cmake). A
+# build outside a git checkout can name it: -DEARSHOT_REVISION=...
+set(EARSHOT_REVISION "" CACHE STRING "Revision for --version (empty: ask git at build time)")
+add_custom_target(earshot_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUTPUT=${PROJECT_BINARY_DIR}/generated/earshot/revision.hpp
+          -DREVISION=${EARSHOT_REVISION} -P ${PROJECT_SOURCE_DIR}/cmake/WriteRevision.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/earshot/revision.hpp
+  COMMENT "Looking up the git revision for --version" VERBATIM)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 # Eigen is header-only and architecture-independent (/usr/include/eigen3).
 find_package(Eigen3 3.3 QUIET NO_MODULE)

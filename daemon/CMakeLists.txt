@@ -14,6 +14,7 @@ target_include_directories(earshot_daemon PRIVATE ${PROJECT_BINARY_DIR}/generate
 target_link_libraries(earshot_daemon
   PUBLIC earshot::core earshot::io CLI11::CLI11
   PRIVATE tomlplusplus::tomlplusplus)
+add_dependencies(earshot_daemon earshot_revision)
 earshot_target_defaults(earshot_daemon)
 
 add_executable(earshotd src/main.cpp)

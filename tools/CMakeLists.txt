@@ -14,5 +14,6 @@ add_executable(earshot
 target_include_directories(earshot PRIVATE ${PROJECT_BINARY_DIR}/generated
                                            ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(earshot PRIVATE earshot::core earshot::io earshot::sim CLI11::CLI11)
+add_dependencies(earshot earshot_revision)
 earshot_target_defaults(earshot)
 install(TARGETS earshot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

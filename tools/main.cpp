@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
                  closed.c_str());
   }
   CLI::App app{"earshot: detect and localize simultaneous speakers from a microphone array"};
-  app.set_version_flag("--version", std::string("earshot ") + earshot::kVersion);
+  app.set_version_flag("--version", earshot::version_line("earshot"));
   app.require_subcommand(1);
   earshot::tools::add_features_command(app);
   earshot::tools::add_localize_command(app);

@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
   daemon::block_stop_signals();
   CLI::App app{"earshotd: real-time speaker detection and localization daemon"};
-  app.set_version_flag("--version", std::string("earshotd ") + earshot::kVersion);
+  app.set_version_flag("--version", earshot::version_line("earshotd"));
   Arguments args;
   daemon::ConfigOverrides overrides;
   app.add_option("--config", args.config,

@@ -393,6 +393,13 @@ TEST(Earshotd, SystemdAcceptsTheUnit) {
   EXPECT_EQ(run.out + run.err, "");
 }
 
+TEST(Earshotd, VersionNamesTheProjectVersionAndGitRevision) {
+  testing::TempDir dir;
+  const CliRun run = testing::run_program(EARSHOT_CLI, "--version", dir);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  testing::expect_version_line(run.out, "earshotd");
+}
+
 TEST(Earshotd, RefusesBadConfigurationCleanly) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);

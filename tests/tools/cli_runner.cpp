@@ -4,8 +4,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -123,6 +127,26 @@ CliRun BackgroundProgram::wait(std::chrono::milliseconds timeout) {
 
 CliRun run_cli(const std::string& arguments, const TempDir& scratch) {
   return run_program(EARSHOT_CLI, arguments, scratch);
+}
+
+void expect_version_line(const std::string& output, const std::string& program) {
+  std::smatch m;
+  const std::string cmake = slurp(std::filesystem::path(EARSHOT_SOURCE_DIR) / "CMakeLists.txt");
+  ASSERT_TRUE(std::regex_search(cmake, m, std::regex(R"(project\(earshot\s+VERSION ([0-9.]+))")));
+  const std::string version = m[1];
+  std::string head;
+  const std::string git =
+      "git -C '" + std::string(EARSHOT_SOURCE_DIR) + "' rev-parse --short=12 HEAD 2>/dev/null";
+  if (FILE* pipe = popen(git.c_str(), "r")) {
+    char buffer[64] = {};
+    if (std::fgets(buffer, sizeof buffer, pipe) != nullptr) head = buffer;
+    if (pclose(pipe) != 0) head.clear();
+    if (!head.empty() && head.back() == '\n') head.pop_back();
+  }
+  const std::string revision = head.empty() ? "unknown" : head + "(-dirty)?";
+  EXPECT_TRUE(std::regex_match(
+      output, std::regex(program + " " + version + R"( \(git )" + revision + R"(\)\n)")))
+      << "'" << output << "', expected version " << version << ", revision " << revision;
 }
 
 }  // namespace earshot::testing

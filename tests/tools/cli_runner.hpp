@@ -35,6 +35,11 @@ CliRun run_cli(const std::string& arguments, const TempDir& scratch);
 
 std::string slurp(const std::filesystem::path& path);
 
+// Checks a --version output against the project, independently of the generated
+// header: "<program> <project() VERSION of CMakeLists.txt> (git <HEAD, as git
+// rev-parse gives it>[-dirty])\n", or "(git unknown)" where the source is no checkout.
+void expect_version_line(const std::string& output, const std::string& program);
+
 // A program running in the background (through the emulator when there is one), its
 // stdout and stderr going to <scratch>/<name>.out and .err. Killed if still running
 // when destroyed.

@@ -105,7 +105,7 @@ TEST(FeaturesCli, HelpAndVersion) {
   testing::TempDir dir;
   CliRun run = run_cli("--version", dir);
   EXPECT_EQ(run.exit_code, 0);
-  EXPECT_THAT(run.out, HasSubstr("earshot 0."));
+  testing::expect_version_line(run.out, "earshot");
   run = run_cli("--help", dir);
   EXPECT_EQ(run.exit_code, 0);
   EXPECT_THAT(run.out, HasSubstr("features"));
