@@ -14,10 +14,7 @@ all="model_file npy_file geometry_file evaluation_files audio_file config datase
 targets=${*:-$all}
 build=build/fuzz
 
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DEARSHOT_SANITIZE=address,undefined,fuzzer-no-link -DEARSHOT_BUILD_FUZZERS=ON \
-  -DEARSHOT_BUILD_TESTS=OFF -DEARSHOT_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --preset fuzz >/dev/null  # CMakePresets.json: clang, the sanitizers, build/fuzz
 fuzzers=()
 for target in $targets; do fuzzers+=("${target}_fuzzer"); done
 cmake --build "$build" -j "$(nproc)" --target "${fuzzers[@]}"

@@ -7,9 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/install-deps.sh run
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DEARSHOT_BUILD_TESTS=OFF -DEARSHOT_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build/release
+cmake --preset release >/dev/null  # CMakePresets.json: build/release, no tests
+cmake --build --preset release
 
 # systemd/earshotd.toml holds the built-in defaults (the pepper array, the shipped
 # TSNN-GCCFB of models/); naming it keeps a machine's /etc/earshot out of the demo.

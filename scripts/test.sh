@@ -22,12 +22,12 @@ passed=0
 failed=0
 summary=()
 
-run_ctest() {  # name build_dir [ctest args...]
-  local name=$1 dir=$2 log="$2/ctest.log" status=0
-  shift 2
-  # qemu can hang forever on a bad binary: a hard limit per test.
-  (cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 300 "$@") 2>&1 | tee "$log" ||
-    status=1
+# Builds and tests go through CMakePresets.json: the same settings a user gets from
+# `cmake --preset NAME`; the test presets carry the per-test time limit (qemu can hang
+# forever on a bad binary), the sanitizers' options and the TSan label.
+run_ctest() {  # preset: build/<preset>
+  local name=$1 log="build/$1/ctest.log" status=0
+  ctest --preset "$name" -j "$jobs" 2>&1 | tee "$log" || status=1
   local total fails
   total=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\2/p' "$log")
   fails=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of \([0-9]*\).*/\1/p' "$log")
@@ -52,12 +52,9 @@ run_check() {  # name command...: a check that is one verdict, not a ctest suite
   fi
 }
 
-configure_and_build() {  # build_dir [cmake args...]
-  local dir=$1
-  shift
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEARSHOT_WERROR=ON "$@" \
-    >/dev/null
-  cmake --build "$dir" -j "$jobs"
+configure_and_build() {  # preset: build/<preset>
+  cmake --preset "$1" >/dev/null
+  cmake --build --preset "$1" -j "$jobs"
 }
 
 status=0
@@ -67,8 +64,8 @@ for target in $targets; do
     host)
       # The code's format first: a cheap check that needs no build.
       run_check format scripts/check-format.sh || status=1
-      configure_and_build build/host
-      run_ctest host build/host || status=1
+      configure_and_build host
+      run_ctest host || status=1
       # The benchmarks must run; their times are for docs/PERFORMANCE.md, not a verdict.
       build/host/tests/earshot_features_bench --benchmark_min_time=0.05 || status=1
       build/host/tests/earshot_baselines_bench --benchmark_min_time=0.05 || status=1
@@ -76,34 +73,27 @@ for target in $targets; do
       build/host/tests/earshot_peak_bench --benchmark_min_time=0.05 || status=1
       ;;
     pepper)
-      configure_and_build build/pepper -DCMAKE_TOOLCHAIN_FILE=toolchains/pepper-atom.cmake \
-        -DEARSHOT_BUILD_BENCHMARKS=OFF
-      run_ctest pepper build/pepper || status=1
+      configure_and_build pepper
+      run_ctest pepper || status=1
       scripts/check-pepper-binaries.sh --self-test || status=1
       scripts/check-pepper-binaries.sh build/pepper || status=1
       ;;
     aarch64)
-      configure_and_build build/aarch64 -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake \
-        -DEARSHOT_BUILD_BENCHMARKS=OFF
-      run_ctest aarch64 build/aarch64 || status=1
+      configure_and_build aarch64
+      run_ctest aarch64 || status=1
       ;;
     tsan)
       # The ring and the daemon's threads (earshotd itself is built with TSan here).
-      configure_and_build build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEARSHOT_BUILD_TOOLS=OFF \
-        -DEARSHOT_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
-        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread"
+      configure_and_build tsan
       # Cyclone's libddsc is not instrumented: its own lock-free internals look like races
-      # to TSan (tests/tsan.supp); our code around it is still checked.
-      export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp"
-      run_ctest tsan build/tsan -L threads || status=1
+      # to TSan (tests/tsan.supp, named in the tsan test preset); our code is still checked.
+      run_ctest tsan || status=1
       ;;
     asan)
       # Leaks, out-of-bounds, use-after-free and undefined behaviour: every report is fatal.
-      configure_and_build build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DEARSHOT_BUILD_BENCHMARKS=OFF -DEARSHOT_SANITIZE=address,undefined
-      export ASAN_OPTIONS="detect_leaks=1 abort_on_error=0 strict_string_checks=1"
-      export UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1"
-      run_ctest asan build/asan || status=1
+      # Every report is fatal (ASAN_OPTIONS and UBSAN_OPTIONS in the asan test preset).
+      configure_and_build asan
+      run_ctest asan || status=1
       ;;
     fuzz)
       # Findings, if any, are under build/fuzz/findings/.
