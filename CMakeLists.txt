@@ -63,6 +63,9 @@ if(NOT TARGET Eigen3::Eigen)
   target_include_directories(Eigen3::Eigen INTERFACE ${EIGEN3_INCLUDE_DIR})
 endif()
 
+# What the packages install (scripts/package.sh) is the "runtime" component; headers,
+# the static library and the CMake package are "development".
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 add_subdirectory(core)
 if(EARSHOT_BUILD_IO)
   pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
@@ -104,3 +107,18 @@ endif()
 if(EARSHOT_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
+
+# The CMake package: find_package(earshot CONFIG REQUIRED) and earshot::core for a
+# downstream C++ project (a ROS 2 node embedding the localizer, say).
+include(CMakePackageConfigHelpers)
+set(EARSHOT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/earshot)
+install(EXPORT earshotTargets NAMESPACE earshot:: DESTINATION ${EARSHOT_CMAKE_DIR}
+        COMPONENT development)
+configure_package_config_file(cmake/earshotConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/earshotConfig.cmake INSTALL_DESTINATION ${EARSHOT_CMAKE_DIR})
+# 0.x: a minor version may break the interface.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/earshotConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/earshotConfig.cmake
+              ${PROJECT_BINARY_DIR}/earshotConfigVersion.cmake
+        DESTINATION ${EARSHOT_CMAKE_DIR} COMPONENT development)

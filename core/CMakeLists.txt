@@ -36,6 +36,11 @@ target_include_directories(earshot_core PUBLIC
 target_link_libraries(earshot_core PUBLIC PkgConfig::FFTW3F Eigen3::Eigen)
 target_compile_features(earshot_core PUBLIC cxx_std_20)
 earshot_target_defaults(earshot_core)
+set_target_properties(earshot_core PROPERTIES EXPORT_NAME core)
+install(TARGETS earshot_core EXPORT earshotTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)
 if(EARSHOT_SANITIZE MATCHES "undefined")
   # Eigen 3.4's SSE complex packets broadcast a std::complex<float> (4-byte aligned) with
   # an 8-byte _mm_load_sd: undefined behaviour by the letter, harmless on x86, and inside

@@ -34,8 +34,11 @@ configure_file(${PROJECT_SOURCE_DIR}/systemd/earshotd.service.in
                ${PROJECT_BINARY_DIR}/systemd/earshotd-build.service.in @ONLY)
 file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/systemd/earshotd-build.service
      INPUT ${PROJECT_BINARY_DIR}/systemd/earshotd-build.service.in)
+# Debian 12 packages keep units in /lib/systemd/system (the packages set this).
+set(EARSHOT_SYSTEMD_UNIT_DIR ${CMAKE_INSTALL_PREFIX}/lib/systemd/system CACHE PATH
+    "Where the systemd unit is installed")
 install(FILES ${PROJECT_BINARY_DIR}/systemd/earshotd.service
-        DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
+        DESTINATION ${EARSHOT_SYSTEMD_UNIT_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshot.sysusers
         DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME earshot.conf)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshotd.toml

@@ -150,6 +150,16 @@ if(EARSHOT_BUILD_TESTS)
     set_tests_properties(DaemonLinks.NoSimulatorInEarshotd PROPERTIES LABELS earshotd)
   endif()
 
+  if(NOT CMAKE_CROSSCOMPILING AND NOT EARSHOT_SANITIZE)
+    # The installed CMake package, used by a project of its own (a cross or instrumented
+    # earshot::core cannot link into a plain host program).
+    add_test(NAME CMakePackage.AConsumerProjectFindsAndLinksEarshotCore
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.sh ${PROJECT_BINARY_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
+    set_tests_properties(CMakePackage.AConsumerProjectFindsAndLinksEarshotCore
+                         PROPERTIES LABELS package TIMEOUT 300)
+  endif()
+
   if(EARSHOT_BUILD_TOOLS)
     earshot_add_program_suite(earshot_cli_tests earshot ""
       tools/features_cli_test.cpp
