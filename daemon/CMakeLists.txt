@@ -43,4 +43,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshot.sysusers
         DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME earshot.conf)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshotd.toml
         DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/earshot)
-install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/NOTICE
+        DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The bundled sample: a replay to try the installed daemon on (README, the package checks).
+install(FILES ${PROJECT_SOURCE_DIR}/data/samples/pepper_one_speaker.wav
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/earshot/samples)

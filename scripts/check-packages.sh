@@ -1,0 +1,199 @@
+#!/usr/bin/env bash
+# Checks what scripts/package.sh wrote into build/packages/, as a user would meet it:
+#
+#   bundle      the Pepper bundle unpacked into an otherwise empty root (no libc: only
+#               the bundle, /dev, a static busybox for the launcher's shell and a static
+#               qemu-i386), earshotd --replay of the bundled sample there, detections checked
+#   deb-amd64   the .deb installed with apt (resolving its Depends) into a fresh minimal
+#               Debian 12 root (debootstrap), the packaged earshotd replaying the packaged
+#               sample, systemd-analyze verify of the installed unit, the user and the
+#               enablement checked, then a purge that must leave nothing of the package
+#               but the file the administrator added
+#   deb-i386    the same for the i386 and arm64 packages: multiarch in the same kind of
+#   deb-arm64   root, the packaged binaries run under qemu-user
+#   deploy      scripts/deploy.sh end to end against an sshd started on the loopback
+#               (tests/packaging/deploy_test.sh)
+#
+#   scripts/check-packages.sh [stage ...]   (default: bundle deb-amd64 deploy)
+# Needs root (chroot, mounts). The minimal root is made once, in build/package-check/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+stages=${*:-bundle deb-amd64 deploy}
+packages=build/packages
+work=build/package-check
+python=/usr/bin/python3
+version=$(sed -n 's/^ *VERSION \([0-9.]*\)$/\1/p' CMakeLists.txt | head -1)
+deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
+mirror=${EARSHOT_DEBIAN_MIRROR:-http://deb.debian.org/debian}
+[ "$(id -u)" -eq 0 ] || { echo "check-packages: needs root (chroot)" >&2; exit 1; }
+mkdir -p "$work"
+loopback_dds='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo"/>
+</Interfaces><AllowMulticast>false</AllowMulticast></General></Domain></CycloneDDS>'
+
+fail() { echo "check-packages: FAILED: $*" >&2; exit 1; }
+need() { [ -e "$1" ] || fail "$1 is missing (run scripts/package.sh first)"; }
+
+mounted=()
+cleanup() {
+  local i
+  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount -l "${mounted[$i]}" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+
+mount_dev() {  # root: /dev (and /proc) from the host
+  mkdir -p "$1/dev" "$1/proc"
+  mount --bind /dev "$1/dev" && mounted+=("$1/dev")
+  mount -t proc proc "$1/proc" && mounted+=("$1/proc")
+}
+unmount_all() {
+  cleanup
+  mounted=()
+}
+
+check_bundle() {
+  local bundle="$packages/earshot-pepper-$version.tar.gz" root="$work/empty-root"
+  need "$bundle"
+  echo "=== bundle: $bundle in an empty root"
+  rm -rf "$root"
+  mkdir -p "$root/bin" "$root/dev"
+  tar -xzf "$bundle" -C "$root"
+  local top="/earshot-pepper-$version"
+  # The launcher is a shell script; busybox (static) provides the shell and its tools.
+  cp /bin/busybox "$root/bin/busybox"
+  for tool in sh readlink dirname; do ln -s busybox "$root/bin/$tool"; done
+  cp /usr/bin/qemu-i386-static "$root/qemu-i386"
+  mknod -m 666 "$root/dev/null" c 1 3
+  mknod -m 444 "$root/dev/urandom" c 1 9
+  # Nothing of a C library may be in the root outside the bundle.
+  local stray
+  stray=$(find "$root" -name 'libc.so*' -o -name 'ld-linux*' | grep -v "^$root$top/lib/" || true)
+  [ -z "$stray" ] || fail "a C library outside the bundle: $stray"
+  # DDS on the loopback without multicast: qemu-user lacks IP_MULTICAST_IF (a robot,
+  # running natively, has it).
+  CYCLONEDDS_URI=$loopback_dds chroot "$root" /bin/sh -c "EARSHOT_BUNDLE_EMULATOR=/qemu-i386 $top/bin/earshotd \
+      --config $top/etc/earshotd.toml --replay $top/share/earshot/samples/pepper_one_speaker.wav \
+      --pace fast" >"$work/bundle.jsonl" 2>"$work/bundle.err" ||
+    { cat "$work/bundle.err" >&2; fail "earshotd of the bundle failed in the empty root"; }
+  grep -q "earshotd $version" "$work/bundle.err" || { cat "$work/bundle.err" >&2; fail "no start line"; }
+  "$python" tests/packaging/check_detections.py "$work/bundle.jsonl" "bundle in an empty root"
+  # Nothing is needed from outside the bundle: every library any bundled ELF file names
+  # is in lib/ (so no GLIBC symbol version is asked of the robot's own libc).
+  local elf needed missing=()
+  for elf in "$root$top"/libexec/* "$root$top"/lib/*; do
+    for needed in $(i686-linux-gnu-readelf -d "$elf" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+      [ -e "$root$top/lib/$needed" ] || missing+=("${elf##*/} needs $needed")
+    done
+  done
+  [ ${#missing[@]} -eq 0 ] || fail "libraries missing from the bundle: ${missing[*]}"
+  # The newest GLIBC version the bundled libc provides to the binaries.
+  local newest
+  newest=$(i686-linux-gnu-objdump -T "$root$top/libexec/earshotd" "$root$top/libexec/earshot" |
+           grep -o 'GLIBC_[0-9.]*' | sort -Vu | tail -1)
+  echo "bundle: newest GLIBC symbol the binaries use: $newest (from the bundled libc)"
+}
+
+# A minimal Debian 12 root, made once (debootstrap takes minutes) and copied per check.
+base_root() {
+  local base="$work/bookworm-minbase"
+  if [ ! -e "$base/.complete" ]; then
+    echo "=== debootstrap: a minimal Debian 12 root in $base (once)"
+    rm -rf "$base"
+    debootstrap --variant=minbase bookworm "$base" "$mirror" >"$work/debootstrap.log" 2>&1 ||
+      { tail -20 "$work/debootstrap.log" >&2; fail "debootstrap (see $work/debootstrap.log)"; }
+    touch "$base/.complete"
+  fi
+  echo "$base"
+}
+
+list_files() {  # root: every path in it, but the mounts, caches and logs
+  (cd "$1" && find . -xdev \( -path ./proc -o -path ./dev -o -path ./var/cache -o \
+     -path ./var/lib/apt/lists -o -path ./var/log \) -prune -o -print | sort)
+}
+
+check_deb() {  # arch
+  local arch=$1 deb="earshot_${deb_version}_$1.deb" root="$work/root-$1"
+  need "$packages/$deb"
+  local base
+  base=$(base_root)
+  echo "=== deb-$arch: $deb into a fresh Debian 12 root"
+  rm -rf "$root"
+  cp -a "$base" "$root"
+  cp /etc/resolv.conf "$root/etc/resolv.conf"
+  mount_dev "$root"
+  local run=()
+  if [ "$arch" != amd64 ]; then
+    # The foreign architecture's libraries come from Debian as multiarch packages; its
+    # binaries run under the static qemu (no binfmt_misc needed).
+    local qemu=qemu-i386-static
+    [ "$arch" = arm64 ] && qemu=qemu-aarch64-static
+    cp "/usr/bin/$qemu" "$root/usr/bin/$qemu"
+    chroot "$root" dpkg --add-architecture "$arch"
+    run=("/usr/bin/$qemu")
+  fi
+  chroot "$root" apt-get update -qq >/dev/null
+  cp "$packages/$deb" "$root/tmp/$deb"
+  DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get install -y -qq --no-install-recommends \
+    "/tmp/$deb" >"$work/apt-$arch.log" 2>&1 ||
+    { tail -20 "$work/apt-$arch.log" >&2; fail "apt-get install $deb"; }
+  rm "$root/tmp/$deb"
+
+  CYCLONEDDS_URI=$loopback_dds chroot "$root" "${run[@]}" /usr/sbin/earshotd --config /etc/earshot/earshotd.toml \
+    --replay /usr/share/earshot/samples/pepper_one_speaker.wav --pace fast \
+    >"$work/deb-$arch.jsonl" 2>"$work/deb-$arch.err" ||
+    { cat "$work/deb-$arch.err" >&2; fail "the packaged earshotd ($arch) failed"; }
+  "$python" tests/packaging/check_detections.py "$work/deb-$arch.jsonl" "packaged earshotd ($arch)"
+  grep -q "models/tsnn-gccfb.eshm (int8)" "$work/deb-$arch.err" ||
+    fail "the packaged earshotd did not use the packaged model: $(head -3 "$work/deb-$arch.err")"
+  chroot "$root" "${run[@]}" /usr/bin/earshot --version | grep -q "^earshot $version " ||
+    fail "earshot --version"
+  chroot "$root" systemd-analyze verify /lib/systemd/system/earshotd.service ||
+    fail "systemd-analyze verify of the installed unit"
+  chroot "$root" getent passwd earshot >/dev/null || fail "no earshot user after install"
+  chroot "$root" id -nG earshot | grep -qw audio || fail "the earshot user is not in group audio"
+  [ -L "$root/etc/systemd/system/multi-user.target.wants/earshotd.service" ] ||
+    fail "earshotd.service is not enabled after install"
+  echo "deb-$arch: installed, replayed, unit verified, user and enablement in place"
+
+  # An administrator's own file beside the conffile must survive the purge; nothing else.
+  echo "CYCLONEDDS_URI=file:///etc/earshot/cyclone.xml" >"$root/etc/earshot/earshotd.env"
+  local installed="$work/files-installed-$arch.txt" purged="$work/files-purged-$arch.txt"
+  list_files "$root" >"$installed"
+  DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get purge -y -qq "earshot:$arch" \
+    >>"$work/apt-$arch.log" 2>&1 || fail "apt-get purge earshot"
+  list_files "$root" >"$purged"
+  [ "$(chroot "$root" dpkg-query -W -f='${db:Status-Status}' "earshot:$arch" 2>/dev/null || true)" \
+    != installed ] || fail "earshot still installed after purge"
+  # The purge made nothing new ...
+  local new
+  new=$(comm -13 "$installed" "$purged")
+  [ -z "$new" ] || fail "the purge created: $(echo "$new" | head -5 | tr '\n' ' ')"
+  # ... and removed every file the package holds; a folder stays only if another package
+  # owns it too (/usr/bin, /lib/systemd/system, ...).
+  local path left=()
+  while read -r path; do
+    [ -e "$root/$path" ] || [ -L "$root/$path" ] || continue
+    [ "$path" = etc/earshot ] && continue  # holds the administrator's file: checked below
+    [ -d "$root/$path" ] && chroot "$root" dpkg -S "/$path" >/dev/null 2>&1 && continue
+    left+=("$path")
+  done < <(dpkg-deb -c "$packages/$deb" | awk '{print $6}' | sed 's|^\./||; s|/$||' | grep .)
+  [ ${#left[@]} -eq 0 ] || fail "left after purge: ${left[*]}"
+  # ... and whatever its maintainer scripts made (enablement links, helper state).
+  local traces
+  traces=$(grep -i earshot "$purged" | grep -vx './etc/earshot\|./etc/earshot/earshotd.env' || true)
+  [ -z "$traces" ] || fail "left after purge: $(echo "$traces" | tr '\n' ' ')"
+  [ "$(ls -A "$root/etc/earshot")" = earshotd.env ] ||
+    fail "/etc/earshot after purge holds $(ls -A "$root/etc/earshot" | tr '\n' ' ')(expected earshotd.env only)"
+  echo "deb-$arch: purged; only the administrator's earshotd.env was left (and the earshot user)"
+  unmount_all
+}
+
+for stage in $stages; do
+  case "$stage" in
+    bundle) check_bundle ;;
+    deb-amd64 | deb-i386 | deb-arm64) check_deb "${stage#deb-}" ;;
+    deploy) tests/packaging/deploy_test.sh ;;
+    *) fail "unknown stage '$stage' (expected bundle, deb-amd64, deb-i386, deb-arm64, deploy)" ;;
+  esac
+done
+echo "check-packages: passed ($stages)"

@@ -1,0 +1,203 @@
+#!/usr/bin/env bash
+# Builds earshot's release packages into build/packages/:
+#   earshot_<version>_amd64.deb, _arm64.deb, _i386.deb (i386: the Pepper toolchain, no AVX)
+#   earshot-pepper-<version>.tar.gz  the self-contained i686 bundle (its own libc and
+#                                    dynamic loader: runs on any i686 Linux, whatever its glibc)
+#   earshot-amd64-<version>.tar.gz, earshot-arm64-<version>.tar.gz  the same for those machines
+# Each architecture is built with its CMake preset (package-amd64, -i386, -arm64: Release,
+# installed under /usr), installed into a staging folder, checked with lintian (no error
+# may remain) and summarized in build/packages/packages.txt (size, Depends).
+#
+#   scripts/package.sh [amd64] [i386] [arm64]     (default: all three)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+archs=${*:-amd64 i386 arm64}
+out=build/packages
+jobs=$(nproc)
+mkdir -p "$out"
+
+fail() { echo "package: $*" >&2; exit 1; }
+
+# One version, two places that must agree: CMakeLists.txt's project() and the top of
+# packaging/debian/changelog (upstream version, then the Debian revision).
+project_version=$(sed -n 's/^ *VERSION \([0-9.]*\)$/\1/p' CMakeLists.txt | head -1)
+deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
+[ -n "$project_version" ] || fail "CMakeLists.txt: no project VERSION found"
+[ "${deb_version%-*}" = "$project_version" ] ||
+  fail "packaging/debian/changelog: version $deb_version does not start with the project's" \
+       "$project_version (CMakeLists.txt); add a changelog entry"
+
+triple_of() {
+  case "$1" in
+    amd64) echo x86_64-linux-gnu ;;
+    i386) echo i686-linux-gnu ;;
+    arm64) echo aarch64-linux-gnu ;;
+    *) fail "unknown architecture '$1' (expected amd64, i386 or arm64)" ;;
+  esac
+}
+multiarch_of() {
+  case "$1" in
+    amd64) echo x86_64-linux-gnu ;;
+    i386) echo i386-linux-gnu ;;
+    arm64) echo aarch64-linux-gnu ;;
+  esac
+}
+loader_of() {
+  case "$1" in
+    amd64) echo ld-linux-x86-64.so.2 ;;
+    i386) echo ld-linux.so.2 ;;
+    arm64) echo ld-linux-aarch64.so.1 ;;
+  esac
+}
+# The revision --version reports (cmake/WriteRevision.cmake), for the bundle's VERSION.
+revision() {
+  local head
+  head=$(git rev-parse --short=12 HEAD 2>/dev/null) || { echo unknown; return; }
+  git update-index -q --refresh >/dev/null 2>&1 || true
+  git diff-index --quiet HEAD -- 2>/dev/null || head="$head-dirty"
+  echo "$head"
+}
+bundle_name_of() {
+  case "$1" in
+    i386) echo "earshot-pepper-$project_version" ;;
+    *) echo "earshot-$1-$project_version" ;;
+  esac
+}
+
+# Builds and installs one architecture into $out/stage-<arch> (the /usr tree).
+stage_tree() {  # arch
+  local arch=$1 stage="$out/stage-$1" build="build/package-$1"
+  echo "=== $arch: build ($build)"
+  cmake --preset "package-$arch" >/dev/null
+  cmake --build --preset "package-$arch" -j "$jobs"
+  rm -rf "$stage"
+  DESTDIR="$PWD/$stage" cmake --install "$build" --component runtime >/dev/null
+  # Release binaries without their symbol tables (lintian: unstripped-binary-or-object).
+  local strip=strip
+  [ "$arch" = amd64 ] || strip="$(triple_of "$arch")-strip"
+  "$strip" --strip-unneeded --remove-section=.comment --remove-section=.note \
+    "$stage/usr/bin/earshot" "$stage/usr/sbin/earshotd"
+}
+
+# The Depends: of the binaries' shared libraries, from the libraries' own symbols files
+# (dpkg-shlibdeps, for the target architecture), plus systemd for the unit and its user.
+shlib_depends() {  # arch stage
+  local arch=$1 stage=$2 scratch
+  scratch=$(mktemp -d)
+  mkdir -p "$scratch/debian"
+  printf 'Source: earshot\n\nPackage: earshot\nArchitecture: any\n' >"$scratch/debian/control"
+  local depends
+  depends=$(cd "$scratch" && DEB_HOST_ARCH=$arch dpkg-shlibdeps -O \
+              "$OLDPWD/$stage/usr/bin/earshot" "$OLDPWD/$stage/usr/sbin/earshotd" |
+            sed -n 's/^shlibs:Depends=//p')
+  rm -rf "$scratch"
+  [ -n "$depends" ] || fail "$arch: dpkg-shlibdeps found no dependencies"
+  echo "$depends, systemd"
+}
+
+build_deb() {  # arch
+  local arch=$1 stage="$out/stage-$1"
+  local deb="$out/earshot_${deb_version}_$arch.deb"
+  echo "=== $arch: $deb"
+  local doc="$stage/usr/share/doc/earshot"
+  install -m 644 packaging/debian/copyright "$doc/copyright"
+  gzip -9n <packaging/debian/changelog >"$doc/changelog.Debian.gz"
+  chmod 644 "$doc/changelog.Debian.gz"
+  # The administrator edits /etc/earshot/earshotd.toml: dpkg keeps their changes.
+  mkdir -p "$stage/DEBIAN"
+  echo /etc/earshot/earshotd.toml >"$stage/DEBIAN/conffiles"
+  install -m 755 packaging/debian/postinst packaging/debian/prerm packaging/debian/postrm \
+    "$stage/DEBIAN/"
+  local depends size
+  depends=$(shlib_depends "$arch" "$stage")
+  size=$(du -sk --exclude=DEBIAN "$stage" | cut -f1)
+  sed -e "s/@VERSION@/$deb_version/" -e "s/@ARCH@/$arch/" -e "s/@INSTALLED_SIZE@/$size/" \
+      -e "s/@DEPENDS@/$depends/" packaging/debian/control.in >"$stage/DEBIAN/control"
+  (cd "$stage" && find . -path ./DEBIAN -prune -o -type f -printf '%P\n' | sort |
+     xargs md5sum >DEBIAN/md5sums)
+  chmod 644 "$stage/DEBIAN/control" "$stage/DEBIAN/conffiles" "$stage/DEBIAN/md5sums"
+  find "$stage" -type d -exec chmod 755 {} +
+  dpkg-deb --root-owner-group -Zxz --build "$stage" "$deb" >/dev/null
+  # No error may remain; warnings are shown and recorded.
+  lintian --fail-on error --tag-display-limit 0 "$deb" | tee "$out/lintian-$arch.txt" ||
+    fail "$deb: lintian reports errors (see $out/lintian-$arch.txt)"
+  printf '%s: %s KiB (installed %s KiB)\n  Depends: %s\n' "$(basename "$deb")" \
+    "$(( ($(stat -c %s "$deb") + 1023) / 1024 ))" "$size" "$depends" >>"$out/packages.txt"
+}
+
+# Every shared library an ELF file needs, by path in the target's multiarch folders,
+# recursively (readelf, so that it works for any architecture without running anything).
+library_closure() {  # arch file...
+  local arch=$1
+  shift
+  local multiarch readelf
+  multiarch=$(multiarch_of "$arch")
+  readelf="$(triple_of "$arch")-readelf"
+  command -v "$readelf" >/dev/null || readelf=readelf
+  local -A seen=()
+  local queue=("$@") found=()
+  while [ ${#queue[@]} -gt 0 ]; do
+    local file=${queue[0]}
+    queue=("${queue[@]:1}")
+    local needed
+    for needed in $("$readelf" -d "$file" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+      [ -z "${seen[$needed]:-}" ] || continue
+      seen[$needed]=1
+      local path=""
+      for dir in /lib/$multiarch /usr/lib/$multiarch; do
+        if [ -e "$dir/$needed" ]; then path=$(readlink -f "$dir/$needed"); break; fi
+      done
+      [ -n "$path" ] || fail "$arch: $file needs $needed, not found under /lib/$multiarch"
+      found+=("$needed=$path")
+      queue+=("$path")
+    done
+  done
+  printf '%s\n' "${found[@]}"
+}
+
+# A self-contained tree: the binaries run through the bundled dynamic loader with the
+# bundled libraries, so nothing of the target's own libc is used.
+build_bundle() {  # arch
+  local arch=$1 stage="$out/stage-$1" name
+  name=$(bundle_name_of "$arch")
+  local root="$out/bundle-$arch/$name"
+  echo "=== $arch: $out/$name.tar.gz"
+  rm -rf "$out/bundle-$arch"
+  mkdir -p "$root"/{bin,libexec,lib,etc,share/earshot,systemd}
+  cp "$stage/usr/sbin/earshotd" "$stage/usr/bin/earshot" "$root/libexec/"
+  local entry
+  while IFS= read -r entry; do
+    cp "${entry#*=}" "$root/lib/${entry%%=*}"
+  done < <(library_closure "$arch" "$root/libexec/earshotd" "$root/libexec/earshot")
+  local loader
+  loader=$(loader_of "$arch")
+  cp "$(readlink -f "/lib/$(multiarch_of "$arch")/$loader")" "$root/lib/$loader"
+  chmod 755 "$root/lib/$loader"
+  for program in earshotd earshot; do
+    sed -e "s/@PROGRAM@/$program/g" -e "s/@LOADER@/$loader/g" packaging/bundle/launcher.in \
+      >"$root/bin/$program"
+    chmod 755 "$root/bin/$program"
+  done
+  cp -r "$stage/usr/share/earshot/models" "$stage/usr/share/earshot/samples" "$root/share/earshot/"
+  cp "$stage/etc/earshot/earshotd.toml" "$root/etc/"
+  install -m 755 packaging/bundle/earshotd-service packaging/bundle/install.sh "$root/"
+  cp packaging/bundle/earshotd.service.in "$root/systemd/"
+  cp packaging/bundle/README.md LICENSE NOTICE "$root/"
+  echo "$arch" >"$root/ARCH"
+  echo "$project_version (git $(revision))" >"$root/VERSION"
+  tar -C "$out/bundle-$arch" --owner=0 --group=0 --numeric-owner -czf "$out/$name.tar.gz" "$name"
+  printf '%s.tar.gz: %s KiB (%s libraries bundled, loader %s)\n' "$name" \
+    "$(( ($(stat -c %s "$out/$name.tar.gz") + 1023) / 1024 ))" "$(ls "$root/lib" | wc -l)" \
+    "$loader" >>"$out/packages.txt"
+}
+
+: >"$out/packages.txt"
+for arch in $archs; do
+  triple_of "$arch" >/dev/null
+  stage_tree "$arch"
+  build_deb "$arch"
+  build_bundle "$arch"
+done
+echo
+cat "$out/packages.txt"
