@@ -1,8 +1,8 @@
 // Uses the installed earshot::core as a downstream project would: GCC-PHAT of white
 // noise whose channels are delayed by known whole samples must peak, for every pair,
 // at the difference of the two delays. Exit 0 only then.
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "earshot/core/array_geometry.hpp"
@@ -25,7 +25,8 @@ int main() {
   for (std::size_t t = 0; t < config.window; ++t) {
     for (std::size_t c = 0; c < channels; ++c) {
       // x_c[t] = s[t - delay_c], 8 samples into the noise so no index goes below 0.
-      window[t * channels + c] = source[static_cast<std::size_t>(static_cast<int>(t) + 8 - delays[c])];
+      window[t * channels + c] =
+          source[static_cast<std::size_t>(static_cast<int>(t) + 8 - delays[c])];
     }
   }
   std::vector<float> gcc(extractor.output_size());
