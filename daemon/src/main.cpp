@@ -3,6 +3,8 @@
 // JSON lines on stdout) from a publish thread, with systemd notification. This file
 // reads the command line and the configuration; daemon::Daemon does the rest.
 
+#include <sys/prctl.h>
+
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -76,6 +78,9 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGPIPE, SIG_IGN);
   daemon::block_stop_signals();
+  // The process is "earshotd" to ps, pidof and systemd even when started through a
+  // dynamic loader, as the self-contained bundle does (the kernel names it ld-linux).
+  static_cast<void>(::prctl(PR_SET_NAME, "earshotd", 0, 0, 0));  // best effort: a name only
   CLI::App app{"earshotd: real-time speaker detection and localization daemon"};
   app.set_version_flag("--version", earshot::version_line("earshotd"));
   Arguments args;
