@@ -45,6 +45,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/earshotd.toml
         DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/earshot)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/NOTICE
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/packaging/man/earshotd.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
 # The bundled sample: a replay to try the installed daemon on (README, the package checks).
 install(FILES ${PROJECT_SOURCE_DIR}/data/samples/pepper_one_speaker.wav
         DESTINATION ${CMAKE_INSTALL_DATADIR}/earshot/samples)

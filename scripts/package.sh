@@ -103,6 +103,7 @@ build_deb() {  # arch
   local doc="$stage/usr/share/doc/earshot"
   install -m 644 packaging/debian/copyright "$doc/copyright"
   gzip -9n <packaging/debian/changelog >"$doc/changelog.Debian.gz"
+  find "$stage/usr/share/man" -type f -name '*.[1-8]' -exec gzip -9nf {} +
   chmod 644 "$doc/changelog.Debian.gz"
   # The administrator edits /etc/earshot/earshotd.toml: dpkg keeps their changes.
   mkdir -p "$stage/DEBIAN"
@@ -156,6 +157,18 @@ library_closure() {  # arch file...
   printf '%s\n' "${found[@]}"
 }
 
+# Each bundled library travels with its Debian package's copyright file.
+bundle_licence() {  # root library_path
+  local package
+  # dpkg knows a file by the path its package ships (/lib/..., where /lib is /usr/lib).
+  package=$( (dpkg -S "$2" 2>/dev/null || dpkg -S "${2#/usr}" 2>/dev/null) | head -1 |
+            cut -d: -f1) ||
+    fail "$2: no Debian package owns it (its licence cannot be bundled)"
+  [ -n "$package" ] && [ -r "/usr/share/doc/$package/copyright" ] ||
+    fail "$2: no copyright file for its package '${package:-?}'"
+  cp "/usr/share/doc/$package/copyright" "$1/licences/$package.copyright"
+}
+
 # A self-contained tree: the binaries run through the bundled dynamic loader with the
 # bundled libraries, so nothing of the target's own libc is used.
 build_bundle() {  # arch
@@ -166,13 +179,14 @@ build_bundle() {  # arch
   rm -rf "$out/bundle-$arch"
   mkdir -p "$root"/{bin,libexec,lib,etc,share/earshot,systemd}
   cp "$stage/usr/sbin/earshotd" "$stage/usr/bin/earshot" "$root/libexec/"
-  local entry
+  local entry loader
+  loader=$(loader_of "$arch")
+  mkdir -p "$root/licences"
   while IFS= read -r entry; do
     cp "${entry#*=}" "$root/lib/${entry%%=*}"
-  done < <(library_closure "$arch" "$root/libexec/earshotd" "$root/libexec/earshot")
-  local loader
-  loader=$(loader_of "$arch")
-  cp "$(readlink -f "/lib/$(multiarch_of "$arch")/$loader")" "$root/lib/$loader"
+    bundle_licence "$root" "${entry#*=}"
+  done < <(library_closure "$arch" "$root/libexec/earshotd" "$root/libexec/earshot"
+           echo "$loader=$(readlink -f "/lib/$(multiarch_of "$arch")/$loader")")
   chmod 755 "$root/lib/$loader"
   for program in earshotd earshot; do
     sed -e "s/@PROGRAM@/$program/g" -e "s/@LOADER@/$loader/g" packaging/bundle/launcher.in \

@@ -17,3 +17,4 @@ target_link_libraries(earshot PRIVATE earshot::core earshot::io earshot::sim CLI
 add_dependencies(earshot earshot_revision)
 earshot_target_defaults(earshot)
 install(TARGETS earshot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/packaging/man/earshot.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -56,7 +56,7 @@ elif [ -x "$prefix/earshotd-service" ]; then
 fi
 
 # Everything but the configuration is the bundle's: replaced as a whole.
-for item in bin lib libexec share systemd earshotd-service install.sh README.md LICENSE \
+for item in bin lib libexec licences share systemd earshotd-service install.sh README.md LICENSE \
             NOTICE ARCH VERSION; do
   rm -rf "$prefix/$item.new"
   cp -R "$here/$item" "$prefix/$item.new"
