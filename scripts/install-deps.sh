@@ -44,6 +44,10 @@ test_packages=(
   libfftw3-dev:arm64 libsndfile1-dev:arm64 libsystemd-dev:arm64 libasound2-dev:arm64
   libgtest-dev:arm64 libgmock-dev:arm64 cyclonedds-dev:arm64
   libsamplerate0-dev:arm64
+  lintian                                     # the .deb checks (scripts/package.sh)
+  debootstrap                                 # fresh Debian 12 roots (scripts/check-packages.sh)
+  qemu-user-static busybox-static             # the Pepper bundle in an empty root
+  openssh-server openssh-client               # scripts/deploy.sh against a loopback sshd
 )
 
 case "$mode" in

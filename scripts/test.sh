@@ -9,12 +9,17 @@
 #   4. the lock-free and threaded code under ThreadSanitizer (host);
 #   5. the whole host suite under AddressSanitizer and UndefinedBehaviorSanitizer (the
 #      binaries the tests start are instrumented too; any report fails the test);
-#   6. every parser of untrusted input under libFuzzer, 30 s each (scripts/fuzz.sh).
-# Set EARSHOT_TEST_TARGETS="host pepper aarch64 tsan asan fuzz" (any subset) to run fewer.
+#   6. every parser of untrusted input under libFuzzer, 30 s each (scripts/fuzz.sh);
+#   7. the release packages (scripts/package.sh: the amd64, i386 and arm64 .debs and the
+#      bundles), each .deb installed, run and purged in a fresh Debian 12 root, the Pepper
+#      bundle run in an empty root, and scripts/deploy.sh against a loopback sshd
+#      (scripts/check-packages.sh; root only).
+# Set EARSHOT_TEST_TARGETS="host pepper aarch64 tsan asan fuzz packages" (any subset) to
+# run fewer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64 tsan asan fuzz}
+targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64 tsan asan fuzz packages}
 jobs=$(nproc)
 scripts/install-deps.sh test
 
@@ -99,7 +104,13 @@ for target in $targets; do
       # Findings, if any, are under build/fuzz/findings/.
       run_check fuzz scripts/fuzz.sh || status=1
       ;;
-    *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan, asan, fuzz)" >&2
+    packages)
+      run_check packages-build scripts/package.sh || status=1
+      run_check packages-install \
+        scripts/check-packages.sh bundle deb-amd64 deb-i386 deb-arm64 deploy || status=1
+      ;;
+    *) echo "unknown target '$target' (expected host, pepper, aarch64, tsan, asan, fuzz," \
+         "packages)" >&2
        exit 2 ;;
   esac
 done
