@@ -7,8 +7,9 @@
 #   deb-amd64   the .deb installed with apt (resolving its Depends) into a fresh minimal
 #               Debian 12 root (debootstrap), the packaged earshotd replaying the packaged
 #               sample, systemd-analyze verify of the installed unit, the user and the
-#               enablement checked, then a purge that must leave nothing of the package
-#               but the file the administrator added
+#               enablement checked; then a removal, which must keep the configuration
+#               the administrator edited, and a purge, which must leave nothing of the
+#               package but the file the administrator added
 #   deb-i386    the same for the i386 and arm64 packages: multiarch in the same kind of
 #   deb-arm64   root, the packaged binaries run under qemu-user
 #   deploy      scripts/deploy.sh end to end against an sshd started on the loopback
@@ -155,8 +156,16 @@ check_deb() {  # arch
     fail "earshotd.service is not enabled after install"
   echo "deb-$arch: installed, replayed, unit verified, user and enablement in place"
 
-  # An administrator's own file beside the conffile must survive the purge; nothing else.
+  # The administrator edits the conffile and adds a file of their own. A removal keeps
+  # both (and takes the programs); the purge that follows keeps only their own file.
   echo "CYCLONEDDS_URI=file:///etc/earshot/cyclone.xml" >"$root/etc/earshot/earshotd.env"
+  echo "# edited by the administrator" >>"$root/etc/earshot/earshotd.toml"
+  DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get remove -y -qq "earshot:$arch" \
+    >>"$work/apt-$arch.log" 2>&1 || fail "apt-get remove earshot"
+  [ ! -e "$root/usr/sbin/earshotd" ] || fail "earshotd still there after removal"
+  tail -1 "$root/etc/earshot/earshotd.toml" | grep -q "edited by the administrator" ||
+    fail "the removal lost the administrator's earshotd.toml"
+  echo "deb-$arch: removed; the edited earshotd.toml and earshotd.env were kept"
   local installed="$work/files-installed-$arch.txt" purged="$work/files-purged-$arch.txt"
   list_files "$root" >"$installed"
   DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get purge -y -qq "earshot:$arch" \
