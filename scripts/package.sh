@@ -28,27 +28,16 @@ deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
   fail "packaging/debian/changelog: version $deb_version does not start with the project's" \
        "$project_version (CMakeLists.txt); add a changelog entry"
 
-triple_of() {
+# Per architecture: the cross tools' prefix, Debian's multiarch folder, the dynamic loader.
+arch_field() {  # arch triple|multiarch|loader
+  local triple multiarch loader
   case "$1" in
-    amd64) echo x86_64-linux-gnu ;;
-    i386) echo i686-linux-gnu ;;
-    arm64) echo aarch64-linux-gnu ;;
+    amd64) triple=x86_64-linux-gnu multiarch=x86_64-linux-gnu loader=ld-linux-x86-64.so.2 ;;
+    i386) triple=i686-linux-gnu multiarch=i386-linux-gnu loader=ld-linux.so.2 ;;
+    arm64) triple=aarch64-linux-gnu multiarch=aarch64-linux-gnu loader=ld-linux-aarch64.so.1 ;;
     *) fail "unknown architecture '$1' (expected amd64, i386 or arm64)" ;;
   esac
-}
-multiarch_of() {
-  case "$1" in
-    amd64) echo x86_64-linux-gnu ;;
-    i386) echo i386-linux-gnu ;;
-    arm64) echo aarch64-linux-gnu ;;
-  esac
-}
-loader_of() {
-  case "$1" in
-    amd64) echo ld-linux-x86-64.so.2 ;;
-    i386) echo ld-linux.so.2 ;;
-    arm64) echo ld-linux-aarch64.so.1 ;;
-  esac
+  echo "${!2}"
 }
 # The revision --version reports (cmake/WriteRevision.cmake), for the bundle's VERSION.
 revision() {
@@ -75,7 +64,7 @@ stage_tree() {  # arch
   DESTDIR="$PWD/$stage" cmake --install "$build" --component runtime >/dev/null
   # Release binaries without their symbol tables (lintian: unstripped-binary-or-object).
   local strip=strip
-  [ "$arch" = amd64 ] || strip="$(triple_of "$arch")-strip"
+  [ "$arch" = amd64 ] || strip="$(arch_field "$arch" triple)-strip"
   "$strip" --strip-unneeded --remove-section=.comment --remove-section=.note \
     "$stage/usr/bin/earshot" "$stage/usr/sbin/earshotd"
 }
@@ -133,8 +122,8 @@ library_closure() {  # arch file...
   local arch=$1
   shift
   local multiarch readelf
-  multiarch=$(multiarch_of "$arch")
-  readelf="$(triple_of "$arch")-readelf"
+  multiarch=$(arch_field "$arch" multiarch)
+  readelf="$(arch_field "$arch" triple)-readelf"
   command -v "$readelf" >/dev/null || readelf=readelf
   local -A seen=()
   local queue=("$@") found=()
@@ -180,13 +169,13 @@ build_bundle() {  # arch
   mkdir -p "$root"/{bin,libexec,lib,etc,share/earshot,systemd}
   cp "$stage/usr/sbin/earshotd" "$stage/usr/bin/earshot" "$root/libexec/"
   local entry loader
-  loader=$(loader_of "$arch")
+  loader=$(arch_field "$arch" loader)
   mkdir -p "$root/licences"
   while IFS= read -r entry; do
     cp "${entry#*=}" "$root/lib/${entry%%=*}"
     bundle_licence "$root" "${entry#*=}"
   done < <(library_closure "$arch" "$root/libexec/earshotd" "$root/libexec/earshot"
-           echo "$loader=$(readlink -f "/lib/$(multiarch_of "$arch")/$loader")")
+           echo "$loader=$(readlink -f "/lib/$(arch_field "$arch" multiarch)/$loader")")
   chmod 755 "$root/lib/$loader"
   for program in earshotd earshot; do
     sed -e "s/@PROGRAM@/$program/g" -e "s/@LOADER@/$loader/g" packaging/bundle/launcher.in \
@@ -208,7 +197,7 @@ build_bundle() {  # arch
 
 : >"$out/packages.txt"
 for arch in $archs; do
-  triple_of "$arch" >/dev/null
+  arch_field "$arch" triple >/dev/null
   stage_tree "$arch"
   build_deb "$arch"
   build_bundle "$arch"
