@@ -87,6 +87,12 @@ check_bundle() {
     done
   done
   [ ${#missing[@]} -eq 0 ] || fail "libraries missing from the bundle: ${missing[*]}"
+  # The bundle's unit, as install.sh writes it for a robot with systemd, passes
+  # systemd's own check (with the bundle where it was unpacked as the prefix).
+  local unit="$work/earshotd-bundle.service"
+  sed -e "s|@PREFIX@|$PWD/$root$top|g" -e "s|@USER@|root|g" \
+    "$root$top/systemd/earshotd.service.in" >"$unit"
+  systemd-analyze verify "$unit" || fail "systemd-analyze verify of the bundle's unit"
   # The newest GLIBC version the bundled libc provides to the binaries.
   local newest
   newest=$(i686-linux-gnu-objdump -T "$root$top/libexec/earshotd" "$root$top/libexec/earshot" |
