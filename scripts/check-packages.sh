@@ -10,8 +10,9 @@
 #               enablement checked; then a removal, which must keep the configuration
 #               the administrator edited, and a purge, which must leave nothing of the
 #               package but the file the administrator added
-#   deb-i386    the same for the i386 and arm64 packages: multiarch in the same kind of
-#   deb-arm64   root, the packaged binaries run under qemu-user
+#   deb-i386    the same for the i386 and arm64 packages, each in a root of its own
+#   deb-arm64   architecture (debootstrap --foreign, everything in it, apt and the
+#               maintainer scripts included, run under qemu-user through binfmt_misc)
 #   deploy      scripts/deploy.sh end to end against an sshd started on the loopback
 #               (tests/packaging/deploy_test.sh)
 #
@@ -36,20 +37,25 @@ fail() { echo "check-packages: FAILED: $*" >&2; exit 1; }
 need() { [ -e "$1" ] || fail "$1 is missing (run scripts/package.sh first)"; }
 
 mounted=()
-cleanup() {
+registered=()  # binfmt_misc entries this script made (register_qemu)
+unmount_all() {
   local i
   for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount -l "${mounted[$i]}" 2>/dev/null || true; done
+  mounted=()
+}
+cleanup() {
+  unmount_all
+  local entry
+  for entry in "${registered[@]}"; do echo -1 >"$entry" 2>/dev/null || true; done
 }
 trap cleanup EXIT
 
 mount_dev() {  # root: /dev (and /proc) from the host
   mkdir -p "$1/dev" "$1/proc"
-  mount --bind /dev "$1/dev" && mounted+=("$1/dev")
-  mount -t proc proc "$1/proc" && mounted+=("$1/proc")
-}
-unmount_all() {
-  cleanup
-  mounted=()
+  mount --bind /dev "$1/dev" || fail "cannot bind-mount /dev into $1"
+  mounted+=("$1/dev")
+  mount -t proc proc "$1/proc" || fail "cannot mount /proc in $1"
+  mounted+=("$1/proc")
 }
 
 check_bundle() {
@@ -100,14 +106,45 @@ check_bundle() {
   echo "bundle: newest GLIBC symbol the binaries use: $newest (from the bundled libc)"
 }
 
-# A minimal Debian 12 root, made once (debootstrap takes minutes) and copied per check.
-base_root() {
-  local base="$work/bookworm-minbase"
+# The kernel runs a foreign architecture's binaries through the static qemu-user
+# (binfmt_misc; F: the interpreter is opened now, so it works inside a chroot too).
+# What this registers is unregistered on exit.
+register_qemu() {  # arch
+  local name magic mask
+  case "$1" in
+    # ELF headers: 32-bit little-endian, machine 3 (i386) / 64-bit, machine 183 (aarch64).
+    i386) name=qemu-i386
+          magic='\x7fELF\x01\x01\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x02\x00\x03\x00'
+          mask='\xff\xff\xff\xff\xff\xfe\xfe\x00\xff\xff\xff\xff\xff\xff\xff\xff\xfe\xff\xff\xff' ;;
+    arm64) name=qemu-aarch64
+           magic='\x7fELF\x02\x01\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x02\x00\xb7\x00'
+           mask='\xff\xff\xff\xff\xff\xff\xff\x00\xff\xff\xff\xff\xff\xff\xff\xff\xfe\xff\xff\xff' ;;
+  esac
+  local binfmt=/proc/sys/fs/binfmt_misc
+  mountpoint -q "$binfmt" || mount -t binfmt_misc binfmt_misc "$binfmt" ||
+    fail "cannot mount binfmt_misc (foreign roots need it)"
+  [ -e "$binfmt/$name" ] && return 0  # registered already (by the system or a previous stage)
+  printf '%s' ":$name:M::$magic:$mask:/usr/bin/$name-static:F" >"$binfmt/register" ||
+    fail "cannot register $name with binfmt_misc"
+  registered+=("$binfmt/$name")
+}
+
+# A minimal Debian 12 root of the architecture, made once (debootstrap takes minutes; a
+# foreign one configures itself under qemu) and copied for each check.
+base_root() {  # arch
+  local arch=$1 base="$work/bookworm-minbase-$1"
   if [ ! -e "$base/.complete" ]; then
-    echo "=== debootstrap: a minimal Debian 12 root in $base (once)"
+    echo "=== debootstrap: a minimal Debian 12 $arch root in $base (once)" >&2
     rm -rf "$base"
-    debootstrap --variant=minbase bookworm "$base" "$mirror" >"$work/debootstrap.log" 2>&1 ||
-      { tail -20 "$work/debootstrap.log" >&2; fail "debootstrap (see $work/debootstrap.log)"; }
+    local log="$work/debootstrap-$arch.log"
+    if [ "$arch" = amd64 ]; then
+      debootstrap --variant=minbase bookworm "$base" "$mirror" >"$log" 2>&1 ||
+        { tail -20 "$log" >&2; fail "debootstrap (see $log)"; }
+    else
+      { debootstrap --arch="$arch" --foreign --variant=minbase bookworm "$base" "$mirror" &&
+        chroot "$base" /debootstrap/debootstrap --second-stage; } >"$log" 2>&1 ||
+        { tail -20 "$log" >&2; fail "debootstrap of a foreign $arch root (see $log)"; }
+    fi
     touch "$base/.complete"
   fi
   echo "$base"
@@ -121,23 +158,15 @@ list_files() {  # root: every path in it, but the mounts, caches and logs
 check_deb() {  # arch
   local arch=$1 deb="earshot_${deb_version}_$1.deb" root="$work/root-$1"
   need "$packages/$deb"
+  [ "$arch" = amd64 ] || register_qemu "$arch"
   local base
-  base=$(base_root)
-  echo "=== deb-$arch: $deb into a fresh Debian 12 root"
+  base=$(base_root "$arch")
+  echo "=== deb-$arch: $deb into a fresh Debian 12 $arch root"
   rm -rf "$root"
   cp -a "$base" "$root"
   cp /etc/resolv.conf "$root/etc/resolv.conf"
   mount_dev "$root"
-  local run=()
-  if [ "$arch" != amd64 ]; then
-    # The foreign architecture's libraries come from Debian as multiarch packages; its
-    # binaries run under the static qemu (no binfmt_misc needed).
-    local qemu=qemu-i386-static
-    [ "$arch" = arm64 ] && qemu=qemu-aarch64-static
-    cp "/usr/bin/$qemu" "$root/usr/bin/$qemu"
-    chroot "$root" dpkg --add-architecture "$arch"
-    run=("/usr/bin/$qemu")
-  fi
+  [ "$(chroot "$root" dpkg --print-architecture)" = "$arch" ] || fail "the root is not $arch"
   chroot "$root" apt-get update -qq >/dev/null
   cp "$packages/$deb" "$root/tmp/$deb"
   DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get install -y -qq --no-install-recommends \
@@ -145,14 +174,14 @@ check_deb() {  # arch
     { tail -20 "$work/apt-$arch.log" >&2; fail "apt-get install $deb"; }
   rm "$root/tmp/$deb"
 
-  CYCLONEDDS_URI=$loopback_dds chroot "$root" "${run[@]}" /usr/sbin/earshotd --config /etc/earshot/earshotd.toml \
+  CYCLONEDDS_URI=$loopback_dds chroot "$root" /usr/sbin/earshotd --config /etc/earshot/earshotd.toml \
     --replay /usr/share/earshot/samples/pepper_one_speaker.wav --pace fast \
     >"$work/deb-$arch.jsonl" 2>"$work/deb-$arch.err" ||
     { cat "$work/deb-$arch.err" >&2; fail "the packaged earshotd ($arch) failed"; }
   "$python" tests/packaging/check_detections.py "$work/deb-$arch.jsonl" "packaged earshotd ($arch)"
   grep -q "models/tsnn-gccfb.eshm (int8)" "$work/deb-$arch.err" ||
     fail "the packaged earshotd did not use the packaged model: $(head -3 "$work/deb-$arch.err")"
-  chroot "$root" "${run[@]}" /usr/bin/earshot --version | grep -q "^earshot $version " ||
+  chroot "$root" /usr/bin/earshot --version | grep -q "^earshot $version " ||
     fail "earshot --version"
   chroot "$root" systemd-analyze verify /lib/systemd/system/earshotd.service ||
     fail "systemd-analyze verify of the installed unit"
