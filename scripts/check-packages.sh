@@ -123,7 +123,12 @@ register_qemu() {  # arch
   local binfmt=/proc/sys/fs/binfmt_misc
   mountpoint -q "$binfmt" || mount -t binfmt_misc binfmt_misc "$binfmt" ||
     fail "cannot mount binfmt_misc (foreign roots need it)"
-  [ -e "$binfmt/$name" ] && return 0  # registered already (by the system or a previous stage)
+  if [ -e "$binfmt/$name" ]; then  # registered already, by the system or an earlier stage
+    grep -q '^flags:.*F' "$binfmt/$name" ||
+      fail "$binfmt/$name is registered without the F flag: its interpreter cannot be found" \
+           "inside a chroot (echo -1 > $binfmt/$name, then run this again)"
+    return 0
+  fi
   printf '%s' ":$name:M::$magic:$mask:/usr/bin/$name-static:F" >"$binfmt/register" ||
     fail "cannot register $name with binfmt_misc"
   registered+=("$binfmt/$name")
