@@ -63,6 +63,7 @@ if(EARSHOT_BUILD_TESTS)
       core/reference_features_test.cpp
       io/evaluation_files_test.cpp
       io/spsc_ring_test.cpp
+      io/replay_source_test.cpp
       io/wake_signal_test.cpp
       io/capture_loop_test.cpp
       io/alsa_capture_test.cpp
@@ -80,7 +81,7 @@ if(EARSHOT_BUILD_TESTS)
                                                    PkgConfig::SNDFILE GTest::gtest_main)
     earshot_target_defaults(earshot_io_tests)
     earshot_discover(earshot_io_tests io
-                     "SpscRing*:WakeSignal*:AudioRing*:CaptureLoop*:AlsaCapture*")
+                     "SpscRing*:WakeSignal*:AudioRing*:CaptureLoop*:AlsaCapture*:ReplaySource.Repeats*")
 
     # Its own binary: it replaces the global operator new to count allocations (core
     # behaviour, but it loads the shipped models through io).
@@ -128,9 +129,13 @@ if(EARSHOT_BUILD_TESTS)
       daemon/earshotd_test.cpp
       daemon/earshotd_dds_test.cpp
       daemon/earshotd_outputs_test.cpp
+      daemon/soak_test.cpp
       daemon/notify_socket.cpp
       daemon/source_clip.cpp)
     target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)
+    if(EARSHOT_SANITIZE)
+      target_compile_definitions(earshot_daemon_tests PRIVATE EARSHOT_SANITIZED)  # soak skipped
+    endif()
     target_compile_definitions(earshot_daemon_tests PRIVATE
       EARSHOTD_UNIT="${PROJECT_BINARY_DIR}/systemd/earshotd-build.service")
     if(EARSHOT_BUILD_TOOLS)

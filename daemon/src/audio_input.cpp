@@ -52,19 +52,24 @@ class LiveCapture final : public AudioInput {
 class FileReplay final : public AudioInput {
  public:
   FileReplay(std::string path, io::AudioFileReader file, std::size_t chunk_frames,
-             io::ReplayPace pace)
+             io::ReplayPace pace, std::uint64_t repeats)
       : path_(std::move(path)),
-        source_(std::move(file), chunk_frames, pace),
+        repeats_(repeats),
+        source_(std::move(file), chunk_frames, pace, repeats),
         offset_ns_(pace == io::ReplayPace::realtime ? monotonic_to_wall_clock_ns() : 0) {}
 
   void run(io::AudioRing& ring, const std::atomic<bool>& stop) override { source_.run(ring, stop); }
   bool live() const override { return false; }
-  std::string description() const override { return "replay of '" + path_ + "'"; }
+  std::string description() const override {
+    return "replay of '" + path_ + "'" +
+           (repeats_ > 1 ? " x" + std::to_string(repeats_) : std::string());
+  }
   std::string state() const override { return "running"; }
   std::int64_t wall_clock_offset_ns() const override { return offset_ns_; }
 
  private:
   std::string path_;
+  std::uint64_t repeats_;
   io::ReplaySource source_;
   std::int64_t offset_ns_;
 };
@@ -96,13 +101,14 @@ std::unique_ptr<AudioInput> open_capture(const DaemonConfig& config, unsigned ch
 
 std::unique_ptr<AudioInput> open_replay(const std::string& path, unsigned channels,
                                         unsigned rate_hz, std::size_t min_frames,
-                                        std::size_t chunk_frames, io::ReplayPace pace) {
+                                        std::size_t chunk_frames, io::ReplayPace pace,
+                                        std::uint64_t repeats) {
   io::AudioRequirements required;
   required.sample_rate_hz = static_cast<int>(rate_hz);
   required.channels = static_cast<int>(channels);
   required.min_frames = min_frames;
-  return std::make_unique<FileReplay>(path, io::AudioFileReader(path, required), chunk_frames,
-                                      pace);
+  return std::make_unique<FileReplay>(path, io::AudioFileReader(path, required), chunk_frames, pace,
+                                      repeats);
 }
 
 }  // namespace earshot::daemon

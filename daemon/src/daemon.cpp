@@ -127,9 +127,9 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   const auto period = static_cast<std::size_t>(config_.period_frames);
   // Opened last: a live device starts capturing as soon as it is open, and everything
   // before this point (DDS discovery included) would otherwise eat its buffer.
-  input_ =
-      replay ? open_replay(options_.replay, channels, rate, framing_.window, period, options_.pace)
-             : open_capture(config_, channels, rate);
+  input_ = replay ? open_replay(options_.replay, channels, rate, framing_.window, period,
+                                options_.pace, options_.repeat)
+                  : open_capture(config_, channels, rate);
   ring_.emplace(array_.size(), static_cast<std::size_t>(config_.ring_hops) * framing_.hop, period);
   // A fast replay waits instead of dropping, and never skips: its output is then complete
   // and the same on every run.

@@ -32,6 +32,7 @@ struct Arguments {
   std::string output = "jsonl";
   int test_frame_delay_us = 0;
   double wait_for_subscriber_s = 0;
+  std::uint64_t repeat = 1;
   std::uint64_t test_extra_work = 0;
 };
 
@@ -58,6 +59,7 @@ daemon::RunOptions run_options(const Arguments& args) {
   daemon::RunOptions options;
   options.replay = args.replay;
   options.pace = args.pace == "fast" ? io::ReplayPace::fast : io::ReplayPace::realtime;
+  options.repeat = args.repeat;
   options.jsonl = args.output == "jsonl";
   options.wait_for_subscriber_s = args.wait_for_subscriber_s;
   options.test_frame_delay_us = args.test_frame_delay_us;
@@ -87,7 +89,14 @@ int main(int argc, char** argv) {
   daemon::ConfigOverrides overrides;
   app.add_option("--config", args.config,
                  std::string("Configuration file (default ") + kDefaultConfig + " if present)");
-  app.add_option("--replay", args.replay, "Replay an audio file instead of live capture");
+  CLI::Option* replay =
+      app.add_option("--replay", args.replay, "Replay an audio file instead of live capture");
+  app.add_option("--repeat", args.repeat,
+                 "Replay: play the file this many times back to back, as one unbroken stream "
+                 "(a soak test of hours from a short recording)")
+      ->check(earshot::io::kPositiveCount)
+      ->needs(replay)
+      ->capture_default_str();
   app.add_option("--pace", args.pace, "Replay pacing")
       ->check(CLI::IsMember({"realtime", "fast"}))
       ->capture_default_str();

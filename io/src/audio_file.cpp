@@ -90,6 +90,14 @@ AudioFileReader::~AudioFileReader() = default;
 AudioFileReader::AudioFileReader(AudioFileReader&&) noexcept = default;
 AudioFileReader& AudioFileReader::operator=(AudioFileReader&&) noexcept = default;
 
+void AudioFileReader::rewind() {
+  if (sf_seek(file_->handle.get(), 0, SEEK_SET) != 0) {
+    throw FileError(quoted(path_) +
+                    ": cannot seek back to its start: " + sf_strerror(file_->handle.get()));
+  }
+  position_ = 0;
+}
+
 std::size_t AudioFileReader::read(std::span<float> interleaved) {
   const auto channels = static_cast<std::size_t>(channels_);
   const std::size_t wanted = std::min(interleaved.size() / channels, frames_ - position_);

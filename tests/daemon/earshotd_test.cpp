@@ -419,6 +419,11 @@ TEST(Earshotd, RefusesBadConfigurationCleanly) {
       {"--config " + dir.path().string() + " --replay " + clip.string(),
        "': is a directory, expected a TOML configuration file"},
       {"--replay " + clip.string() + " --wait-for-subscriber nan", "not a finite number"},
+      {"--repeat 3", "--repeat requires --replay"},
+      {"--replay " + clip.string() + " --repeat 0", "'0' is not a whole number of at least 1"},
+      {"--replay " + clip.string() + " --repeat 2.5", "'2.5' is not a whole number of at least 1"},
+      {"--replay " + clip.string() + " --repeat 99999999999999999999",
+       "'99999999999999999999' is out of range (at most 18446744073709551615)"},
   };
   for (const Case& c : cases) {
     const CliRun run = testing::run_program(EARSHOT_CLI, c.arguments, dir);

@@ -53,6 +53,8 @@ class BackgroundProgram {
 
   void signal(int number) const;
   bool running();
+  // The program's process (the shell execs it: the same pid).
+  pid_t pid() const { return pid_; }
   // Waits for the exit (killing the program after `timeout`: exit_code -1 then).
   CliRun wait(std::chrono::milliseconds timeout);
   std::string out() const { return slurp(out_); }

@@ -41,7 +41,8 @@ std::unique_ptr<AudioInput> open_capture(const DaemonConfig& config, unsigned ch
 // a chunk at a time while it plays, and run() throws io::FileError if it turns out corrupt.
 std::unique_ptr<AudioInput> open_replay(const std::string& path, unsigned channels,
                                         unsigned rate_hz, std::size_t min_frames,
-                                        std::size_t chunk_frames, io::ReplayPace pace);
+                                        std::size_t chunk_frames, io::ReplayPace pace,
+                                        std::uint64_t repeats = 1);
 
 // CLOCK_REALTIME minus CLOCK_MONOTONIC, now.
 std::int64_t monotonic_to_wall_clock_ns();

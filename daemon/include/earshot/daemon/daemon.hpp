@@ -37,6 +37,7 @@ namespace earshot::daemon {
 struct RunOptions {
   std::string replay;  // an audio file to replay; empty: live capture
   io::ReplayPace pace = io::ReplayPace::realtime;
+  std::uint64_t repeat = 1;          // replay: the file this many times, as one stream
   bool jsonl = true;                 // detections as JSON lines on stdout
   double wait_for_subscriber_s = 0;  // replay: wait this long for a DDS subscriber first
   int test_frame_delay_us = 0;       // test hooks (see WorkerOptions)

@@ -50,6 +50,9 @@ class AudioFileReader {
   // and the frame when the file ends before its header said, fails to decode, or holds a
   // non-finite sample or one beyond kMaxSampleMagnitude.
   std::size_t read(std::span<float> interleaved);
+  // Back to the first frame (a replay that repeats the file). Throws FileError naming
+  // the file when it cannot seek.
+  void rewind();
 
  private:
   struct File;

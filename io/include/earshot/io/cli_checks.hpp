@@ -3,9 +3,12 @@
 // programs link CLI11, the io library does not).
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <string>
+#include <system_error>
 
 namespace earshot::io {
 
@@ -19,5 +22,22 @@ inline const CLI::Validator kFinite(
       return whole && std::isfinite(value) ? std::string() : std::string("not a finite number");
     },
     "FINITE");
+
+// A whole number from 1 to 2^64 - 1 (a count), with a message that says which bound it
+// misses; CLI::PositiveNumber reports a floating-point range, and a value too large for
+// 64 bits would otherwise be clamped without a word.
+inline const CLI::Validator kPositiveCount(
+    [](const std::string& text) {
+      std::uint64_t value = 0;
+      const char* end = text.data() + text.size();
+      const auto [stop, error] = std::from_chars(text.data(), end, value);
+      if (error == std::errc::result_out_of_range) {
+        return "'" + text + "' is out of range (at most 18446744073709551615)";
+      }
+      const bool whole = !text.empty() && error == std::errc() && stop == end;
+      return whole && value >= 1 ? std::string()
+                                 : "'" + text + "' is not a whole number of at least 1";
+    },
+    "COUNT");
 
 }  // namespace earshot::io
