@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -242,6 +243,19 @@ TEST(EarshotdSoak, UnderCompetingLoadEveryHopIsCountedAndTheWatchdogBeats) {
   EXPECT_EQ(counts.frames + counts.hops_dropped, frames_of(kRepeats)) << err;
   EXPECT_EQ(counts.lost, 0) << err;
   EXPECT_EQ(counts.unpublished, 0) << err;
+  // Latency did not grow: the backlog stayed within the newest window, the hop being
+  // assembled and what arrived during the slowest frame (as in the slow-worker test), and
+  // the last frame published is the stream's last.
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(err, m, std::regex(R"(max backlog (\d+) frames.*, max ([0-9.]+) ms)")))
+      << err;
+  const double backlog = std::stod(m[1]), slowest_s = std::stod(m[2]) / 1e3;
+  EXPECT_LE(backlog, (3 + std::ceil(slowest_s * 48000.0 / 4096.0)) * 4096) << err;
+  const std::string out = testing::slurp(dir / "out.jsonl");
+  const auto last_line = out.rfind("{\"frame_index\": ");
+  ASSERT_NE(last_line, std::string::npos);
+  EXPECT_EQ(std::stol(out.substr(last_line + 16)), frames_of(kRepeats) - 1) << err;
   // The watchdog kept beating: never a gap of a whole interval, over the whole run.
   ASSERT_GE(beats.size(), 12u) << err;
   double widest = 0;
