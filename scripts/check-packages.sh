@@ -184,7 +184,7 @@ check_deb() {  # arch
     >"$work/deb-$arch.jsonl" 2>"$work/deb-$arch.err" ||
     { cat "$work/deb-$arch.err" >&2; fail "the packaged earshotd ($arch) failed"; }
   "$python" tests/packaging/check_detections.py "$work/deb-$arch.jsonl" "packaged earshotd ($arch)"
-  grep -q "models/tsnn-gccfb.eshm (int8)" "$work/deb-$arch.err" ||
+  grep -q "tsnn /usr/share/earshot/models/tsnn-gccfb.eshm (int8)" "$work/deb-$arch.err" ||
     fail "the packaged earshotd did not use the packaged model: $(head -3 "$work/deb-$arch.err")"
   chroot "$root" /usr/bin/earshot --version | grep -q "^earshot $version " ||
     fail "earshot --version"
