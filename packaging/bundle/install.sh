@@ -11,7 +11,7 @@
 #   --no-start     install only
 #
 # With systemd running and root, the service is /etc/systemd/system/earshotd.service;
-# otherwise (NAOqi's OpenRC, no root) it is PREFIX/earshotd-service.
+# otherwise (no systemd, as may be NAOqi OS 2.5, or no root) it is PREFIX/earshotd-service.
 set -eu
 fail() { echo "install.sh: $*" >&2; exit 1; }
 
