@@ -43,6 +43,26 @@ bool too_slow_here() {
 #endif
 }
 
+// The exit line's counters: "earshotd: N frames, H hops dropped, C chunks dropped, X xruns,
+// L frames lost, U frames not published; ...".
+struct ExitCounts {
+  long frames = -1, hops_dropped = -1, xruns = -1, lost = -1, unpublished = -1;
+};
+ExitCounts exit_counts(const std::string& err) {
+  const std::regex re(
+      R"(earshotd: (\d+) frames, (\d+) hops dropped, \d+ chunks dropped, (\d+) xruns, (\d+) frames lost, (\d+) frames not published)");
+  std::smatch m;
+  ExitCounts c;
+  if (std::regex_search(err, m, re)) {
+    c = {std::stol(m[1]), std::stol(m[2]), std::stol(m[3]), std::stol(m[4]), std::stol(m[5])};
+  }
+  return c;
+}
+
+// Frames of `repeats` passes of a 144,000-frame clip: windows of 8192 every 4096.
+long frames_of(long repeats) { return (repeats * 144000 - 8192) / 4096 + 1; }
+
+#ifdef EARSHOT_TOOL  // the subscriber is `earshot listen`
 // A process's footprint, from /proc.
 struct Footprint {
   double t_s = 0;  // since the start of the run
@@ -73,26 +93,6 @@ std::optional<Footprint> footprint_of(pid_t pid, double t_s) {
   return f;
 }
 
-// The exit line's counters: "earshotd: N frames, H hops dropped, C chunks dropped, X xruns,
-// L frames lost, U frames not published; ...".
-struct ExitCounts {
-  long frames = -1, hops_dropped = -1, xruns = -1, lost = -1, unpublished = -1;
-};
-ExitCounts exit_counts(const std::string& err) {
-  const std::regex re(
-      R"(earshotd: (\d+) frames, (\d+) hops dropped, \d+ chunks dropped, (\d+) xruns, (\d+) frames lost, (\d+) frames not published)");
-  std::smatch m;
-  ExitCounts c;
-  if (std::regex_search(err, m, re)) {
-    c = {std::stol(m[1]), std::stol(m[2]), std::stol(m[3]), std::stol(m[4]), std::stol(m[5])};
-  }
-  return c;
-}
-
-// Frames of `repeats` passes of a 144,000-frame clip: windows of 8192 every 4096.
-long frames_of(long repeats) { return (repeats * 144000 - 8192) / 4096 + 1; }
-
-#ifdef EARSHOT_TOOL  // the subscriber is `earshot listen`
 TEST(EarshotdSoak, AnHourOfAudioGrowsNoMemoryFilesOrThreadsAndLosesNoFrame) {
   if (too_slow_here()) GTEST_SKIP() << "an hour of audio: host build without sanitizers only";
   testing::isolate_dds();
