@@ -4,8 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh test
-cmake -S . -B build/host -G Ninja -DCMAKE_BUILD_TYPE=Release -DEARSHOT_WERROR=ON >/dev/null
-cmake --build build/host
+cmake --preset host >/dev/null  # CMakePresets.json: build/host, Release, as the gate's CI run
+cmake --build --preset host
 /usr/bin/python3 tests/latency/latency_gate.py update \
   --earshotd build/host/daemon/earshotd --earshot build/host/tools/earshot \
   --report build/host/latency-report.md
