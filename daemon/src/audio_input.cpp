@@ -54,7 +54,6 @@ class FileReplay final : public AudioInput {
   FileReplay(std::string path, io::AudioFileReader file, std::size_t chunk_frames,
              io::ReplayPace pace, std::uint64_t repeats)
       : path_(std::move(path)),
-        repeats_(repeats),
         source_(std::move(file), chunk_frames, pace, repeats),
         offset_ns_(pace == io::ReplayPace::realtime ? monotonic_to_wall_clock_ns() : 0) {}
 
@@ -62,14 +61,13 @@ class FileReplay final : public AudioInput {
   bool live() const override { return false; }
   std::string description() const override {
     return "replay of '" + path_ + "'" +
-           (repeats_ > 1 ? " x" + std::to_string(repeats_) : std::string());
+           (source_.repeats() > 1 ? " x" + std::to_string(source_.repeats()) : std::string());
   }
   std::string state() const override { return "running"; }
   std::int64_t wall_clock_offset_ns() const override { return offset_ns_; }
 
  private:
   std::string path_;
-  std::uint64_t repeats_;
   io::ReplaySource source_;
   std::int64_t offset_ns_;
 };

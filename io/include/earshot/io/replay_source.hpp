@@ -30,6 +30,7 @@ class ReplaySource {
   void run(AudioRing& ring, const std::atomic<bool>& stop);
 
   std::uint64_t chunks_written() const { return chunks_written_.load(); }
+  std::uint64_t repeats() const { return repeats_; }
 
  private:
   AudioFileReader file_;
