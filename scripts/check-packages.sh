@@ -25,8 +25,7 @@ stages=${*:-bundle deb-amd64 deploy}
 packages=build/packages
 work=build/package-check
 python=/usr/bin/python3
-version=$(sed -n 's/^ *VERSION \([0-9.]*\)$/\1/p' CMakeLists.txt | head -1)
-deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
+. packaging/version.sh  # version, deb_version
 mirror=${EARSHOT_DEBIAN_MIRROR:-http://deb.debian.org/debian}
 [ "$(id -u)" -eq 0 ] || { echo "check-packages: needs root (chroot)" >&2; exit 1; }
 mkdir -p "$work"

@@ -67,10 +67,9 @@ case "$machine" in
   *) fail "$target is a '$machine' machine: earshot is packaged for i686 (Pepper), x86_64 and aarch64" ;;
 esac
 
-version=$(sed -n 's/^ *VERSION \([0-9.]*\)$/\1/p' CMakeLists.txt | head -1)
+. packaging/version.sh  # version, deb_version
 if [ "$kind" = deb ]; then
   [ "$dpkg_arch" != none ] || fail "$target has no dpkg: deploy the bundle (--bundle) instead"
-  deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
   package=${package:-build/packages/earshot_${deb_version}_$dpkg_arch.deb}
   [ -r "$package" ] || fail "$package: not built (scripts/package.sh)"
   package_arch=$(dpkg-deb -f "$package" Architecture) || fail "$package: not a Debian package"

@@ -19,14 +19,7 @@ mkdir -p "$out"
 
 fail() { echo "package: $*" >&2; exit 1; }
 
-# One version, two places that must agree: CMakeLists.txt's project() and the top of
-# packaging/debian/changelog (upstream version, then the Debian revision).
-project_version=$(sed -n 's/^ *VERSION \([0-9.]*\)$/\1/p' CMakeLists.txt | head -1)
-deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
-[ -n "$project_version" ] || fail "CMakeLists.txt: no project VERSION found"
-[ "${deb_version%-*}" = "$project_version" ] ||
-  fail "packaging/debian/changelog: version $deb_version does not start with the project's" \
-       "$project_version (CMakeLists.txt); add a changelog entry"
+. packaging/version.sh  # version, deb_version (checked to agree)
 
 # Per architecture: the cross tools' prefix, Debian's multiarch folder, the dynamic loader.
 arch_field() {  # arch triple|multiarch|loader
@@ -39,18 +32,19 @@ arch_field() {  # arch triple|multiarch|loader
   esac
   echo "${!2}"
 }
-# The revision --version reports (cmake/WriteRevision.cmake), for the bundle's VERSION.
-revision() {
-  local head
-  head=$(git rev-parse --short=12 HEAD 2>/dev/null) || { echo unknown; return; }
-  git update-index -q --refresh >/dev/null 2>&1 || true
-  git diff-index --quiet HEAD -- 2>/dev/null || head="$head-dirty"
-  echo "$head"
+# The git revision the build's binaries report in --version, as the build wrote it
+# (cmake/WriteRevision.cmake), for the bundle's VERSION file.
+built_revision() {  # arch
+  local header="build/package-$1/generated/earshot/revision.hpp"
+  local revision
+  revision=$(sed -n 's/.*kRevision = "\(.*\)";/\1/p' "$header" 2>/dev/null)
+  [ -n "$revision" ] || fail "$header: no revision (was the build run?)"
+  echo "$revision"
 }
 bundle_name_of() {
   case "$1" in
-    i386) echo "earshot-pepper-$project_version" ;;
-    *) echo "earshot-$1-$project_version" ;;
+    i386) echo "earshot-pepper-$version" ;;
+    *) echo "earshot-$1-$version" ;;
   esac
 }
 
@@ -188,7 +182,7 @@ build_bundle() {  # arch
   cp packaging/bundle/earshotd.service.in "$root/systemd/"
   cp packaging/bundle/README.md LICENSE NOTICE "$root/"
   echo "$arch" >"$root/ARCH"
-  echo "$project_version (git $(revision))" >"$root/VERSION"
+  echo "$version (git $(built_revision "$arch"))" >"$root/VERSION"
   tar -C "$out/bundle-$arch" --owner=0 --group=0 --numeric-owner -czf "$out/$name.tar.gz" "$name"
   printf '%s.tar.gz: %s KiB (%s libraries bundled, loader %s)\n' "$name" \
     "$(( ($(stat -c %s "$out/$name.tar.gz") + 1023) / 1024 ))" "$(ls "$root/lib" | wc -l)" \

@@ -13,7 +13,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-version=$(sed -n 's/^ *VERSION \([0-9.]*\)$/\1/p' CMakeLists.txt | head -1)
+. packaging/version.sh  # version, deb_version
 for p in "build/packages/earshot-amd64-$version.tar.gz" "build/packages/earshot-pepper-$version.tar.gz" \
          build/packages/earshot_*_amd64.deb build/packages/earshot_*_i386.deb; do
   [ -r "$p" ] || { echo "deploy_test: $p missing (scripts/package.sh)" >&2; exit 1; }
@@ -78,7 +78,6 @@ echo "$out" | grep -q "install.sh --prefix" || fail "dry run does not show the i
 # ... and for a Debian robot: the .deb of its dpkg architecture, installed by apt. (Only
 # dry: a real run would install into this machine's own system; scripts/check-packages.sh
 # installs the same .deb with apt into a fresh root.)
-deb_version=$(dpkg-parsechangelog -l packaging/debian/changelog -S Version)
 out=$(deploy --deb --dry-run)
 echo "$out"
 echo "$out" | grep -q "earshot_${deb_version}_amd64.deb (amd64) to root@127.0.0.1 (x86_64)" || fail "deb dry run: $out"
