@@ -130,6 +130,7 @@ if(EARSHOT_BUILD_TESTS)
       daemon/earshotd_dds_test.cpp
       daemon/earshotd_outputs_test.cpp
       daemon/soak_test.cpp
+      daemon/exit_line.cpp
       daemon/notify_socket.cpp
       daemon/source_clip.cpp)
     target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)

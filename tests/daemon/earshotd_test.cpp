@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/exit_line.hpp"
 #include "daemon/notify_socket.hpp"
 #include "daemon/source_clip.hpp"
 #include "earshot/core/doa_coding.hpp"
@@ -210,31 +211,17 @@ TEST(Earshotd, ASlowWorkerDropsHopsAndKeepsLatencyBounded) {
   ASSERT_GE(frames.size(), 4u);
   EXPECT_LT(frames.size(), 20u);
   for (std::size_t k = 1; k < frames.size(); ++k) EXPECT_GT(frames[k].index, frames[k - 1].index);
-  // The summary line, e.g. "... 12 hops dropped, 0 chunks dropped, 0 xruns, 0 frames
-  // lost, 0 frames not published; max backlog 16384 frames; ... max 251.30 ms".
-  const auto number_before = [&](const std::string& label) {
-    const auto at = run.err.find(" " + label);
-    EXPECT_NE(at, std::string::npos) << label << " in " << run.err;
-    if (at == std::string::npos) return -1.0;
-    const auto start = run.err.rfind(' ', at - 1) + 1;
-    return std::stod(run.err.substr(start, at - start));
-  };
-  EXPECT_GT(number_before("hops dropped"), 5);
-  EXPECT_EQ(number_before("chunks dropped"), 0);  // the worker skipped; the ring never overflowed
-  EXPECT_EQ(number_before("xruns"), 0);
-  EXPECT_EQ(number_before("frames not published"), 0);
-  const auto backlog_at = run.err.find("max backlog ");
-  ASSERT_NE(backlog_at, std::string::npos) << run.err;
-  const double backlog = std::stod(run.err.substr(backlog_at + 12));
-  const auto slowest_at = run.err.find(", max ", backlog_at);
-  ASSERT_NE(slowest_at, std::string::npos) << run.err;
-  const double slowest_s = std::stod(run.err.substr(slowest_at + 6)) / 1e3;
-  // Skipping keeps the newest window (2 hops), the hop being assembled, and what arrives
-  // during the slowest frame (250 ms ~ 3 hops here, more under an emulator or TSan, so
-  // the bound uses the time the daemon measured): below the 16-hop ring a non-skipping
-  // worker would fill.
-  const double hops_during_slowest = std::ceil(slowest_s * 48000.0 / 4096.0);
-  EXPECT_LE(backlog, (3 + hops_during_slowest) * 4096) << run.err;
+  const testing::ExitLine summary = testing::parse_exit_line(run.err);
+  ASSERT_TRUE(summary.found) << run.err;
+  EXPECT_GT(summary.hops_dropped, 5);
+  EXPECT_EQ(summary.chunks_dropped, 0);  // the worker skipped; the ring never overflowed
+  EXPECT_EQ(summary.xruns, 0);
+  EXPECT_EQ(summary.frames_unpublished, 0);
+  // What arrives during the slowest frame is 250 ms ~ 3 hops here, more under an
+  // emulator or TSan, so the bound uses the time the daemon measured: below the 16-hop
+  // ring a non-skipping worker would fill.
+  const double backlog = summary.max_backlog_frames;
+  EXPECT_LE(backlog, testing::skipping_backlog_bound_frames(summary.slowest_frame_s)) << run.err;
   EXPECT_LT(backlog, 16 * 4096);
   // The last frame is close to the end of the clip: latency did not accumulate.
   EXPECT_GE(frames.back().index, 26u);

@@ -16,15 +16,14 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "daemon/exit_line.hpp"
 #include "daemon/notify_socket.hpp"
 #include "support/dds_isolation.hpp"
 #include "support/test_support.hpp"
@@ -41,22 +40,6 @@ bool too_slow_here() {
 #else
   return std::string(EARSHOT_EMULATOR).size() > 0;
 #endif
-}
-
-// The exit line's counters: "earshotd: N frames, H hops dropped, C chunks dropped, X xruns,
-// L frames lost, U frames not published; ...".
-struct ExitCounts {
-  long frames = -1, hops_dropped = -1, xruns = -1, lost = -1, unpublished = -1;
-};
-ExitCounts exit_counts(const std::string& err) {
-  const std::regex re(
-      R"(earshotd: (\d+) frames, (\d+) hops dropped, \d+ chunks dropped, (\d+) xruns, (\d+) frames lost, (\d+) frames not published)");
-  std::smatch m;
-  ExitCounts c;
-  if (std::regex_search(err, m, re)) {
-    c = {std::stol(m[1]), std::stol(m[2]), std::stol(m[3]), std::stol(m[4]), std::stol(m[5])};
-  }
-  return c;
 }
 
 // Frames of `repeats` passes of a 144,000-frame clip: windows of 8192 every 4096.
@@ -122,11 +105,12 @@ TEST(EarshotdSoak, AnHourOfAudioGrowsNoMemoryFilesOrThreadsAndLosesNoFrame) {
   const testing::CliRun run = daemon.wait(std::chrono::seconds(30));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.err, HasSubstr("x1200"));
-  const ExitCounts counts = exit_counts(run.err);
+  const testing::ExitLine counts = testing::parse_exit_line(run.err);
+  ASSERT_TRUE(counts.found) << run.err;
   EXPECT_EQ(counts.frames, frames) << run.err;
   EXPECT_EQ(counts.hops_dropped, 0);
-  EXPECT_EQ(counts.lost, 0);
-  EXPECT_EQ(counts.unpublished, 0);
+  EXPECT_EQ(counts.frames_lost, 0);
+  EXPECT_EQ(counts.frames_unpublished, 0);
   // One JSON line per frame, the last one the stream's last frame.
   std::ifstream out(dir / "earshotd.out");
   std::string line, last;
@@ -238,20 +222,17 @@ TEST(EarshotdSoak, UnderCompetingLoadEveryHopIsCountedAndTheWatchdogBeats) {
   }
   const std::string err = testing::slurp(dir / "err.txt");
   ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
-  const ExitCounts counts = exit_counts(err);
+  const testing::ExitLine counts = testing::parse_exit_line(err);
+  ASSERT_TRUE(counts.found) << err;
   // Every hop of the stream is accounted for: processed, or dropped and counted.
   EXPECT_EQ(counts.frames + counts.hops_dropped, frames_of(kRepeats)) << err;
-  EXPECT_EQ(counts.lost, 0) << err;
-  EXPECT_EQ(counts.unpublished, 0) << err;
-  // Latency did not grow: the backlog stayed within the newest window, the hop being
-  // assembled and what arrived during the slowest frame (as in the slow-worker test), and
-  // the last frame published is the stream's last.
-  std::smatch m;
-  ASSERT_TRUE(
-      std::regex_search(err, m, std::regex(R"(max backlog (\d+) frames.*, max ([0-9.]+) ms)")))
+  EXPECT_EQ(counts.frames_lost, 0) << err;
+  EXPECT_EQ(counts.frames_unpublished, 0) << err;
+  // Latency did not grow: the backlog stayed within what a skipping worker leaves (as in
+  // the slow-worker test), and the last frame published is the stream's last.
+  EXPECT_LE(counts.max_backlog_frames,
+            testing::skipping_backlog_bound_frames(counts.slowest_frame_s))
       << err;
-  const double backlog = std::stod(m[1]), slowest_s = std::stod(m[2]) / 1e3;
-  EXPECT_LE(backlog, (3 + std::ceil(slowest_s * 48000.0 / 4096.0)) * 4096) << err;
   const std::string out = testing::slurp(dir / "out.jsonl");
   const auto last_line = out.rfind("{\"frame_index\": ");
   ASSERT_NE(last_line, std::string::npos);
