@@ -18,6 +18,7 @@ jobs=$(nproc)
 mkdir -p "$out"
 
 fail() { echo "package: $*" >&2; exit 1; }
+size_kib() { echo $(( ($(stat -c %s "$1") + 1023) / 1024 )); }  # file size, KiB rounded up
 
 . packaging/version.sh  # version, deb_version (checked to agree)
 
@@ -107,7 +108,7 @@ build_deb() {  # arch
   lintian --fail-on error --tag-display-limit 0 "$deb" | tee "$out/lintian-$arch.txt" ||
     fail "$deb: lintian reports errors (see $out/lintian-$arch.txt)"
   printf '%s: %s KiB (installed %s KiB)\n  Depends: %s\n' "$(basename "$deb")" \
-    "$(( ($(stat -c %s "$deb") + 1023) / 1024 ))" "$size" "$depends" >>"$out/packages.txt"
+    "$(size_kib "$deb")" "$size" "$depends" >>"$out/packages.txt"
 }
 
 # Every shared library an ELF file needs, by path in the target's multiarch folders,
@@ -160,11 +161,10 @@ build_bundle() {  # arch
   local root="$out/bundle-$arch/$name"
   echo "=== $arch: $out/$name.tar.gz"
   rm -rf "$out/bundle-$arch"
-  mkdir -p "$root"/{bin,libexec,lib,etc,share/earshot,systemd}
+  mkdir -p "$root"/{bin,libexec,lib,licences,etc,share/earshot,systemd}
   cp "$stage/usr/sbin/earshotd" "$stage/usr/bin/earshot" "$root/libexec/"
   local entry loader
   loader=$(arch_field "$arch" loader)
-  mkdir -p "$root/licences"
   while IFS= read -r entry; do
     cp "${entry#*=}" "$root/lib/${entry%%=*}"
     bundle_licence "$root" "${entry#*=}"
@@ -185,7 +185,7 @@ build_bundle() {  # arch
   echo "$version (git $(built_revision "$arch"))" >"$root/VERSION"
   tar -C "$out/bundle-$arch" --owner=0 --group=0 --numeric-owner -czf "$out/$name.tar.gz" "$name"
   printf '%s.tar.gz: %s KiB (%s libraries bundled, loader %s)\n' "$name" \
-    "$(( ($(stat -c %s "$out/$name.tar.gz") + 1023) / 1024 ))" "$(ls "$root/lib" | wc -l)" \
+    "$(size_kib "$out/$name.tar.gz")" "$(ls "$root/lib" | wc -l)" \
     "$loader" >>"$out/packages.txt"
 }
 
