@@ -55,13 +55,7 @@ add_custom_target(earshot_revision
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/earshot/revision.hpp
   COMMENT "Looking up the git revision for --version" VERBATIM)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
-# Eigen is header-only and architecture-independent (/usr/include/eigen3).
-find_package(Eigen3 3.3 QUIET NO_MODULE)
-if(NOT TARGET Eigen3::Eigen)
-  find_path(EIGEN3_INCLUDE_DIR Eigen/Dense PATH_SUFFIXES eigen3 REQUIRED)
-  add_library(Eigen3::Eigen INTERFACE IMPORTED)
-  target_include_directories(Eigen3::Eigen INTERFACE ${EIGEN3_INCLUDE_DIR})
-endif()
+include(EarshotFindEigen)
 
 # What the packages install (scripts/package.sh) is the "runtime" component; headers,
 # the static library and the CMake package are "development".
@@ -121,4 +115,5 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/earshotConfigVersion.cmak
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/earshotConfig.cmake
               ${PROJECT_BINARY_DIR}/earshotConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/EarshotFindEigen.cmake
         DESTINATION ${EARSHOT_CMAKE_DIR} COMPONENT development)
