@@ -108,9 +108,11 @@ if(EARSHOT_BUILD_TESTS)
   # Suites that start a real binary (through the emulator when cross-compiling).
   string(REPLACE ";" " " emulator_command "${CMAKE_CROSSCOMPILING_EMULATOR}")
   # A suite that starts `binary`; its tests matching `threads` (see earshot_discover) are
-  # the threaded ones.
+  # the threaded ones. SERIAL: its tests load the machine (busy processes, a flood of
+  # DDS frames) and run alone, label `soak`, so that no other test's timing is theirs.
   function(earshot_add_program_suite target binary threads)
-    add_executable(${target} tools/cli_runner.cpp ${ARGN})
+    cmake_parse_arguments(PARSE_ARGV 3 suite "SERIAL" "" "")
+    add_executable(${target} tools/cli_runner.cpp ${suite_UNPARSED_ARGUMENTS})
     target_link_libraries(${target} PRIVATE earshot_test_support earshot::io PkgConfig::SNDFILE
                                             GTest::gtest_main)
     target_compile_definitions(${target} PRIVATE
@@ -118,7 +120,12 @@ if(EARSHOT_BUILD_TESTS)
       EARSHOT_EMULATOR="${emulator_command}")
     add_dependencies(${target} ${binary})
     earshot_target_defaults(${target})
-    earshot_discover(${target} ${binary} "${threads}")
+    if(suite_SERIAL)
+      gtest_discover_tests(${target} DISCOVERY_TIMEOUT ${discovery_timeout}
+                           PROPERTIES LABELS soak RUN_SERIAL TRUE)
+    else()
+      earshot_discover(${target} ${binary} "${threads}")
+    endif()
   endfunction()
 
   if(EARSHOT_BUILD_DAEMON)
@@ -129,20 +136,26 @@ if(EARSHOT_BUILD_TESTS)
       daemon/earshotd_test.cpp
       daemon/earshotd_dds_test.cpp
       daemon/earshotd_outputs_test.cpp
-      daemon/soak_test.cpp
       daemon/exit_line.cpp
       daemon/notify_socket.cpp
       daemon/source_clip.cpp)
     target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)
-    if(EARSHOT_SANITIZE)
-      target_compile_definitions(earshot_daemon_tests PRIVATE EARSHOT_SANITIZED)  # soak skipped
-    endif()
     target_compile_definitions(earshot_daemon_tests PRIVATE
       EARSHOTD_UNIT="${PROJECT_BINARY_DIR}/systemd/earshotd-build.service")
+    # The soak (tests/daemon/soak_test.cpp): an hour of audio, and real time under load.
+    earshot_add_program_suite(earshot_soak_tests earshotd "" SERIAL
+      daemon/soak_test.cpp
+      daemon/exit_line.cpp
+      daemon/notify_socket.cpp)
+    if(EARSHOT_SANITIZE)
+      target_compile_definitions(earshot_soak_tests PRIVATE EARSHOT_SANITIZED)  # skipped there
+    endif()
     if(EARSHOT_BUILD_TOOLS)
-      # The DDS end-to-end tests listen with `earshot listen`.
-      target_compile_definitions(earshot_daemon_tests PRIVATE EARSHOT_TOOL="$<TARGET_FILE:earshot>")
-      add_dependencies(earshot_daemon_tests earshot)
+      # The DDS end-to-end tests and the soak listen with `earshot listen`.
+      foreach(suite earshot_daemon_tests earshot_soak_tests)
+        target_compile_definitions(${suite} PRIVATE EARSHOT_TOOL="$<TARGET_FILE:earshot>")
+        add_dependencies(${suite} earshot)
+      endforeach()
     endif()
   endif()
 
