@@ -22,6 +22,7 @@ add_library(earshot_core
   src/baselines.cpp
   src/frame_pipeline.cpp
   src/signal_gate.cpp
+  src/channel_health.cpp
   src/latency_histogram.cpp
   src/stream_clock.cpp
   src/network_tensors.cpp

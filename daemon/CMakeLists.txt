@@ -4,6 +4,7 @@ add_library(earshot_daemon STATIC
   src/daemon.cpp
   src/stats.cpp
   src/worker.cpp
+  src/health_watch.cpp
   src/jsonl_sink.cpp
   src/audio_input.cpp
   src/publish_queue.cpp)

@@ -48,6 +48,7 @@ if(EARSHOT_BUILD_TESTS)
     core/baselines_test.cpp
     core/frame_pipeline_test.cpp
     core/signal_gate_test.cpp
+    core/channel_health_test.cpp
     core/stream_clock_test.cpp)
   target_link_libraries(earshot_core_tests PRIVATE earshot_test_support GTest::gtest_main)
   earshot_target_defaults(earshot_core_tests)
@@ -130,12 +131,13 @@ if(EARSHOT_BUILD_TESTS)
 
   if(EARSHOT_BUILD_DAEMON)
     earshot_add_program_suite(earshot_daemon_tests earshotd
-      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*:EarshotdOutputs.AStopSignal*"
+      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*:EarshotdOutputs.AStopSignal*:EarshotdHealth.AStuck*"
       daemon/config_test.cpp
       daemon/publish_queue_test.cpp
       daemon/earshotd_test.cpp
       daemon/earshotd_dds_test.cpp
       daemon/earshotd_outputs_test.cpp
+      daemon/earshotd_health_test.cpp
       daemon/exit_line.cpp
       daemon/notify_socket.cpp
       daemon/source_clip.cpp)

@@ -128,18 +128,21 @@ void print_status(const io::DdsStatus& s, const ListenOptions& options) {
     std::printf(
         "{\"status\": {\"time\": %.6f, \"state\": \"%s\", \"frames_processed\": %llu, "
         "\"hops_dropped\": %llu, \"xruns\": %llu, \"latency_p50_ms\": %.3f, "
-        "\"latency_p99_ms\": %.3f, \"model\": \"%s\", \"instance\": \"%s\"}}\n",
+        "\"latency_p99_ms\": %.3f, \"model\": \"%s\", \"instance\": \"%s\", \"health\": "
+        "\"%s\"}}\n",
         s.header.seconds(), s.state.c_str(), static_cast<unsigned long long>(s.frames_processed),
         static_cast<unsigned long long>(s.hops_dropped), static_cast<unsigned long long>(s.xruns),
         static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
-        json_escaped(s.model).c_str(), json_escaped(s.instance).c_str());
+        json_escaped(s.model).c_str(), json_escaped(s.instance).c_str(),
+        json_escaped(s.health).c_str());
   } else {
     std::printf(
-        "status %s: %llu frames, %llu hops dropped, %llu xruns, p50 %.2f ms, p99 %.2f ms (%s)\n",
+        "status %s: %llu frames, %llu hops dropped, %llu xruns, p50 %.2f ms, p99 %.2f ms, "
+        "health %s (%s)\n",
         s.state.c_str(), static_cast<unsigned long long>(s.frames_processed),
         static_cast<unsigned long long>(s.hops_dropped), static_cast<unsigned long long>(s.xruns),
         static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_p99_ms),
-        s.model.c_str());
+        s.health.c_str(), s.model.c_str());
   }
   io::check_standard_output();  // a listener whose output is gone stops, with the reason
 }

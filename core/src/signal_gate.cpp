@@ -26,20 +26,25 @@ GateResult gate_frame(std::span<const float> interleaved, std::size_t channels,
     throw std::invalid_argument("signal gate: a frame of " + std::to_string(interleaved.size()) +
                                 " samples is not whole samples of 1-64 channels");
   }
-  std::array<double, kMaxChannels> energy{};
+  std::array<double, kMaxChannels> energy{}, sum{};
   for (std::size_t k = 0; k < interleaved.size(); k += channels) {
     for (std::size_t c = 0; c < channels; ++c) {
       const double v = interleaved[k + c];
       energy[c] += v * v;
+      sum[c] += v;
     }
   }
+  // The level counts everything; the dead-channel test only what varies: a channel stuck
+  // at a constant (a DC-stuck converter) carries no sound either.
+  const double per_channel = static_cast<double>(interleaved.size() / channels);
   double total = 0, loudest = 0, quietest = std::numeric_limits<double>::infinity();
   GateResult result;
   for (std::size_t c = 0; c < channels; ++c) {
     total += energy[c];
-    loudest = std::max(loudest, energy[c]);
-    if (energy[c] < quietest) {
-      quietest = energy[c];
+    const double varying = std::max(0.0, energy[c] - sum[c] * sum[c] / per_channel);
+    loudest = std::max(loudest, varying);
+    if (varying < quietest) {
+      quietest = varying;
       result.channel = c;
     }
   }

@@ -42,6 +42,28 @@ std::string instance_name() {
   return std::string("earshotd@") + host + ":" + std::to_string(getpid());
 }
 
+// The channel-health checks judge by the signal gate's limits, over lags up to the
+// array's widest spacing.
+ChannelHealthOptions health_options(const DaemonConfig& config, const ArrayGeometry& array,
+                                    int sample_rate_hz) {
+  ChannelHealthOptions health;
+  health.channels = array.size();
+  health.sample_rate_hz = sample_rate_hz;
+  double widest_m = 0;
+  for (const MicPair& pair : array.pairs()) {
+    widest_m = std::max(widest_m, array.distance(pair.i, pair.j));
+  }
+  constexpr double kSpeedOfSound = 343.0;
+  health.max_lag_frames =
+      static_cast<std::size_t>(std::ceil(widest_m / kSpeedOfSound * sample_rate_hz)) + 1;
+  health.silent_level_dbfs = config.min_level_dbfs;
+  health.dead_channel_db = config.dead_channel_db;
+  health.clip_fraction = config.health_clip_fraction;
+  health.onset_seconds = config.health_onset_s;
+  health.release_seconds = config.health_release_s;
+  return health;
+}
+
 io::DdsSettings dds_settings(const DaemonConfig& config, const std::string& instance) {
   io::DdsSettings settings;
   settings.instance = instance;
@@ -142,6 +164,7 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   worker.wall_clock_offset_ns = input_->wall_clock_offset_ns();
   worker.extra_delay_per_frame = std::chrono::microseconds(options_.test_frame_delay_us);
   worker.extra_work_per_frame = options_.test_extra_work;
+  worker.health = &health_.emplace(health_options(config_, array_, framing_.sample_rate_hz));
   worker_.emplace(*ring_, pipeline_, *queue_, worker);
   // What start-up needed only (the model file read whole, its parsed tensors) goes back to
   // the system: the resident memory is then what the pipeline uses.
@@ -233,6 +256,7 @@ void Daemon::supervise() {
       request_stop();  // the worker drains what is queued, then ends
     }
     if (jsonl_.failed() && !output_failure_seen_) on_output_failure();
+    report_health();
     if (!source_stop_.load() && input_->state() != state_) publish_status(input_->state());
     if (source_stop_.load() && !stop_requested) stop_requested = Clock::now();
     // A device stuck in a read cannot see the stop request: after 2 s, stop the worker
@@ -274,6 +298,12 @@ void Daemon::report_other_publishers() {
   other_publishers_ = now;
 }
 
+void Daemon::report_health() {
+  health_->drain([](const HealthEvent& event) {
+    std::fprintf(stderr, "earshotd: %s\n", health_event_text(event).c_str());
+  });
+}
+
 void Daemon::on_output_failure() {
   output_failure_seen_ = true;
   const std::string what = "standard output: " + jsonl_.failure() + " after " +
@@ -298,6 +328,7 @@ int Daemon::stop() {
   publish_thread_.join();  // every queued frame is out
   // The last lines may have failed after supervise() saw the worker end: still reported.
   if (jsonl_.failed() && !output_failure_seen_) on_output_failure();
+  report_health();  // what the last blocks decided
   notifier_.status(status_line(stats()));
   if (dds_) {
     publish_status("stopped");
@@ -343,6 +374,8 @@ Stats Daemon::stats() const {
   s.latency_p99_ms = worker.latency_p99_us.load() / 1e3;
   s.latency_max_ms = worker.latency_max_us.load() / 1e3;
   s.capture_state = input_->state();
+  s.health = health_->describe();
+  s.health_events_lost = health_->events_lost();
   return s;
 }
 

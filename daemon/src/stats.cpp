@@ -31,7 +31,7 @@ std::string status_line(const Stats& s) {
                 "%llu, capture %s, latency p50 %.2f ms p99 %.2f ms",
                 ull(s.frames), ull(s.hops_dropped), ull(s.chunks_dropped), ull(s.xruns),
                 ull(s.lost_frames), s.capture_state.c_str(), s.latency_p50_ms, s.latency_p99_ms);
-  return text + gated_text(s);
+  return text + gated_text(s) + ", health " + s.health;
 }
 
 std::string summary_line(const Stats& s) {
@@ -43,7 +43,11 @@ std::string summary_line(const Stats& s) {
                 ull(s.frames), ull(s.hops_dropped), ull(s.chunks_dropped), ull(s.xruns),
                 ull(s.lost_frames), ull(s.frames_not_published), ull(s.max_backlog_frames),
                 s.latency_p50_ms, s.latency_p99_ms, s.latency_max_ms);
-  return text + gated_text(s);
+  std::string health = s.health == "ok" ? "" : "; health at the end: " + s.health;
+  if (s.health_events_lost > 0) {
+    health += "; " + std::to_string(s.health_events_lost) + " health changes not logged";
+  }
+  return text + gated_text(s) + health;
 }
 
 io::DdsStatus status_message(const Stats& stats, const std::string& state, const std::string& model,
@@ -57,6 +61,7 @@ io::DdsStatus status_message(const Stats& stats, const std::string& state, const
   status.latency_p50_ms = static_cast<float>(stats.latency_p50_ms);
   status.latency_p99_ms = static_cast<float>(stats.latency_p99_ms);
   status.model = model;
+  status.health = stats.health;
   return status;
 }
 

@@ -60,6 +60,7 @@ bool Worker::step() {
 
 void Worker::take(const io::ChunkStamp& stamp) {
   const std::span<const float> chunk(chunk_.data(), stamp.frames * channels_);
+  if (options_.health) options_.health->observe(chunk, stamp.first_frame);
   std::size_t used = 0;
   while (used < stamp.frames) {
     used += pipeline_.append(chunk.subspan(used * channels_), stamp.first_frame + used);

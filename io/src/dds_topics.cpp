@@ -206,6 +206,7 @@ void DdsPublisher::publish(const DdsStatus& status) {
   msg.latency_p99_ms = status.latency_p99_ms;
   msg.model = const_cast<char*>(status.model.c_str());
   msg.instance = const_cast<char*>(status.instance.c_str());
+  msg.health = const_cast<char*>(status.health.c_str());
   write_or_throw(impl_->status_writer.get(), &msg, "status");
 }
 
@@ -351,6 +352,7 @@ std::vector<DdsStatus> DdsSubscriber::take_status() {
                                           s.latency_p99_ms = m.latency_p99_ms;
                                           s.model = m.model ? m.model : "";
                                           s.instance = m.instance ? m.instance : "";
+                                          s.health = m.health ? m.health : "";
                                           return s;
                                         });
 }

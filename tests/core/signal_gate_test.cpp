@@ -1,6 +1,7 @@
 // The signal gate on hand-made frames: digital silence and near-silence are quiet, a
-// frame with one microphone dead (or far quieter than the rest) is a dead channel, real
-// levels pass; the levels it reports are the RMS in dBFS; both limits can be turned off.
+// frame with one microphone dead (far quieter than the rest, or stuck at a constant) is a
+// dead channel, real levels pass; the levels it reports are the RMS in dBFS; both limits can be
+// turned off.
 
 #include "earshot/core/signal_gate.hpp"
 
@@ -69,6 +70,19 @@ TEST(SignalGate, ADeadMicrophoneClosesItAndIsNamed) {
       gate_frame(noise_frame({dbfs(-30), dbfs(-30), dbfs(-75), dbfs(-30)}), kChannels, {});
   EXPECT_EQ(faint.verdict, GateVerdict::dead_channel);
   EXPECT_EQ(faint.channel, 2u);
+}
+
+TEST(SignalGate, AChannelStuckAtAConstantIsADeadChannel) {
+  // A converter stuck at +0.4 has far more energy than the -30 dBFS talkers, but no sound.
+  std::vector<float> frame = noise_frame(std::vector<double>(4, dbfs(-30)));
+  for (std::size_t k = 1; k < frame.size(); k += kChannels) frame[k] = 0.4f;
+  const GateResult r = gate_frame(frame, kChannels, {});
+  EXPECT_EQ(r.verdict, GateVerdict::dead_channel);
+  EXPECT_EQ(r.channel, 1u);
+  // A working channel with a DC offset is not: what varies is at the others' level.
+  std::vector<float> offset = noise_frame(std::vector<double>(4, dbfs(-30)));
+  for (std::size_t k = 1; k < offset.size(); k += kChannels) offset[k] += 0.4f;
+  EXPECT_EQ(gate_frame(offset, kChannels, {}).verdict, GateVerdict::open);
 }
 
 TEST(SignalGate, EachLimitCanBeTurnedOff) {

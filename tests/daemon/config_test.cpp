@@ -50,7 +50,10 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.isa, defaults.isa);
   EXPECT_EQ(config.min_level_dbfs, defaults.min_level_dbfs);
   EXPECT_EQ(config.dead_channel_db, defaults.dead_channel_db);
-  EXPECT_EQ(config_keys().size(), 25u);
+  EXPECT_EQ(config.health_onset_s, defaults.health_onset_s);
+  EXPECT_EQ(config.health_release_s, defaults.health_release_s);
+  EXPECT_EQ(config.health_clip_fraction, defaults.health_clip_fraction);
+  EXPECT_EQ(config_keys().size(), 28u);
 }
 
 TEST(DaemonConfig, PrecisionAndIsaAreChecked) {

@@ -43,6 +43,7 @@ STAGES = {
     "features": r"earshot::FeatureExtractor::compute\(",
     "network": r"Int8TsnnGccfb::forward\(",
     "decoding": r"earshot::decode_likelihood\(",
+    "health": r"earshot::daemon::HealthWatch::observe\(",
     "enqueue": r"earshot::daemon::PublishQueue::publish\(",
     "dds_write": r"earshot::io::DdsPublisher::publish\(earshot::FrameResult",
 }

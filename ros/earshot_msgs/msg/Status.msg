@@ -12,3 +12,7 @@ float32 latency_p99_ms
 string model
 # Which earshotd publishes ("earshotd@<host>:<pid>"): tells two instances apart.
 string instance
+# The microphones' health: "ok", "input silent", or the faulty channels, e.g.
+# "channel 2 dead, channel 3 clipping" (0-based, in the array geometry's order; faults:
+# dead, stuck, clipping, uncorrelated).
+string health

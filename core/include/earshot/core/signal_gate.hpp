@@ -20,9 +20,9 @@ struct SignalGateOptions {
   // (peaks at -50 dBFS) stay some 20 dB above it. kGateNeverDbfs or lower: never, not
   // even on digital silence.
   double min_level_dbfs = -85.0;
-  // A channel whose RMS is this many dB below the loudest channel's is a dead
-  // microphone: nobody is detected. Microphones a few centimetres apart differ by a few
-  // dB at most (directivity, distance). 0: never.
+  // A channel whose RMS about its mean is this many dB below the loudest channel's is a
+  // dead microphone (muted, unplugged, or stuck at a constant): nobody is detected. Microphones a
+  // few centimetres apart differ by a few dB at most (directivity, distance). 0: never.
   double dead_channel_db = 40.0;
 };
 

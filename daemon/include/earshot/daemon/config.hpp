@@ -40,6 +40,11 @@ struct DaemonConfig {
   // this far below the others, are not localized.
   double min_level_dbfs = -85.0;
   double dead_channel_db = 40.0;
+  // [health]: channel faults (core/channel_health.hpp) begin after onset_s, end after
+  // release_s; a channel clips when this fraction of its samples reach full scale.
+  double health_onset_s = 1.0;
+  double health_release_s = 2.0;
+  double health_clip_fraction = 1e-3;
   // [output]
   std::string frame_id = "earshot_array";
   std::string topic_prefix = "earshot";  // topics rt/<prefix>/detections, ...

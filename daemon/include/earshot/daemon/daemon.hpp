@@ -66,6 +66,7 @@ class Daemon {
   void wait_for_subscriber();
   void on_output_failure();
   void report_other_publishers();  // warns when another earshotd appears on our topic
+  void report_health();            // logs each channel fault as it begins and ends
   void publish_status(const std::string& state);
   void request_stop();
   void print_start_line() const;
@@ -86,6 +87,7 @@ class Daemon {
   std::unique_ptr<AudioInput> input_;
   std::optional<io::AudioRing> ring_;
   std::optional<PublishQueue> queue_;
+  std::optional<HealthWatch> health_;
   std::optional<Worker> worker_;
   io::SystemdNotifier notifier_;
   sigset_t signals_{};

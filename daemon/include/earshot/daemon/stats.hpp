@@ -24,6 +24,9 @@ struct Stats {
   double latency_p99_ms = 0;
   double latency_max_ms = 0;
   std::string capture_state;  // "running", "recovering", "device lost"
+  // The channels' health now (HealthWatch::describe): "ok", "channel 2 dead", ...
+  std::string health = "ok";
+  std::uint64_t health_events_lost = 0;  // fault changes the log had no room for
 };
 
 // "frames 12, hops dropped 0, ..., latency p50 0.49 ms p99 0.72 ms": systemd's STATUS=.

@@ -12,6 +12,7 @@
 
 #include "earshot/core/frame_pipeline.hpp"
 #include "earshot/core/latency_histogram.hpp"
+#include "earshot/daemon/health_watch.hpp"
 #include "earshot/io/audio_ring.hpp"
 
 namespace earshot::daemon {
@@ -29,6 +30,8 @@ struct WorkerOptions {
   std::size_t max_chunk_frames = 4096;
   // Added to the ring's stamps for the published times (AudioInput::wall_clock_offset_ns).
   std::int64_t wall_clock_offset_ns = 0;
+  // Measures every chunk's channel health (not owned); none: not measured.
+  HealthWatch* health = nullptr;
   // Test hooks: extra time slept on every frame, to make the worker fall behind; extra
   // instructions executed on every frame, to prove the latency gate catches a slowdown.
   std::chrono::microseconds extra_delay_per_frame{0};

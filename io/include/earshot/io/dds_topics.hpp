@@ -79,6 +79,8 @@ struct DdsStatus {
   float latency_p99_ms = 0;
   std::string model;
   std::string instance;  // DdsSettings::instance of the publisher
+  // The microphones' health: "ok", "input silent", "channel 2 dead, channel 3 clipping".
+  std::string health;
 };
 
 DdsHeader header_at(double time_s, const std::string& frame_id);
