@@ -4,7 +4,10 @@
 # for EARSHOT_FUZZ_SECONDS (default 30) from its committed seeds. Any crash, leak,
 # sanitizer report, timeout or unexpected exception fails the run; the input that caused
 # it is kept under build/fuzz/findings/<target>/ and named on stderr. Inputs that once
-# crashed a target live in tests/fuzz/regressions/<target>/ and are run first.
+# crashed a target live in tests/fuzz/regressions/<target>/ and are run first. Each
+# failure is also one line of build/fuzz/failures.txt (the sanitizer's verdict and the
+# input, base64 when small), which scripts/test.sh puts into its closing summary: CI
+# keeps only the end of the output.
 #   scripts/fuzz.sh [target ...]     (default: all seven)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +21,20 @@ cmake --preset fuzz >/dev/null  # CMakePresets.json: clang, the sanitizers, buil
 fuzzers=()
 for target in $targets; do fuzzers+=("${target}_fuzzer"); done
 cmake --build "$build" -j "$(nproc)" --target "${fuzzers[@]}"
+
+failures=$build/failures.txt
+rm -f "$failures"
+# One line for the summary: target, the first verdict line of the log, the input.
+record_failure() {  # target log input
+  local verdict input_text=""
+  verdict=$(grep -m1 -E "^SUMMARY: |ERROR: libFuzzer|^==[0-9]+==ERROR|runtime error|uncaught|Timeout|out-of-memory" "$2" ||
+            echo "no sanitizer verdict; see $2")
+  if [ -n "$3" ] && [ -f "$3" ]; then
+    input_text="; input $3 ($(stat -c %s "$3") bytes)"
+    [ "$(stat -c %s "$3")" -le 1024 ] && input_text+=", base64 $(base64 -w0 <"$3")"
+  fi
+  echo "fuzz $1: $verdict$input_text" >>"$failures"
+}
 
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
@@ -37,6 +54,7 @@ for target in $targets; do
     status=1
     tail -n 40 "$build/$target-regressions.log" >&2
     echo "fuzz $target: a regression input of $regressions fails again" >&2
+    record_failure "$target" "$build/$target-regressions.log" ""
     continue
   fi
   echo "=== fuzz $target: ${seconds} s"
@@ -47,6 +65,7 @@ for target in $targets; do
     tail -n 40 "$build/$target.log" >&2
     echo "fuzz $target: FAILED; the input is in $findings/:" >&2
     ls "$findings" >&2
+    record_failure "$target" "$build/$target.log" "$(find "$findings" -type f | head -n 1)"
   else
     grep -E "stat::number_of_executed_units|cov:" "$build/$target.log" | tail -n 2
   fi

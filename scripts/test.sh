@@ -95,14 +95,20 @@ for target in $targets; do
       run_ctest tsan || status=1
       ;;
     asan)
-      # Leaks, out-of-bounds, use-after-free and undefined behaviour: every report is fatal.
-      # Every report is fatal (ASAN_OPTIONS and UBSAN_OPTIONS in the asan test preset).
+      # Leaks, out-of-bounds, use-after-free and undefined behaviour: every report is fatal
+      # (ASAN_OPTIONS and UBSAN_OPTIONS in the asan test preset).
       configure_and_build asan
       run_ctest asan || status=1
       ;;
     fuzz)
       # Findings, if any, are under build/fuzz/findings/.
-      run_check fuzz scripts/fuzz.sh || status=1
+      if ! run_check fuzz scripts/fuzz.sh; then
+        status=1
+        # What failed, in the summary: CI keeps only the end of the output.
+        if [ -f build/fuzz/failures.txt ]; then
+          while IFS= read -r line; do summary+=("  $line"); done <build/fuzz/failures.txt
+        fi
+      fi
       ;;
     packages)
       run_check packages-build scripts/package.sh || status=1
