@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "earshot/io/cli_checks.hpp"
 #include "earshot/io/dds_topics.hpp"
 #include "earshot/io/standard_streams.hpp"
 
@@ -26,8 +27,8 @@ struct ListenOptions {
   bool json = false;
   bool bearing = false;
   bool status = false;
-  long long count = 0;   // stop after this many frames (0: never)
-  double timeout_s = 0;  // stop after this long without a frame (0: never)
+  std::uint64_t count = 0;  // stop after this many frames (0: never)
+  double timeout_s = 0;     // stop after this long without a frame (0: never)
 };
 
 std::atomic<bool> interrupted{false};
@@ -159,7 +160,7 @@ void run_listen(const ListenOptions& options) {
                  io::dds_topic_name(options.prefix, "detections").c_str(),
                  options.status ? " and status" : "");
   }
-  long long frames = 0;
+  std::uint64_t frames = 0;
   std::vector<std::string> publishers;  // of the detections, in order of appearance
   auto last_frame = std::chrono::steady_clock::now();
   while (!interrupted.load()) {
@@ -227,8 +228,7 @@ void add_listen_command(CLI::App& app) {
   cmd->add_flag("--bearing", options->bearing,
                 "Draw the azimuths on a strip, +180 degrees (left) to -180 (right), '^' ahead");
   cmd->add_flag("--status", options->status, "Also print the daemon's status messages");
-  cmd->add_option("--count", options->count, "Exit after this many frames")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--count", options->count, "Exit after this many frames")->check(io::kCount);
   cmd->add_option(
          "--timeout", options->timeout_s,
          "Exit after this many seconds without a frame: with an error when none arrived, or "

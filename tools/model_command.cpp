@@ -12,6 +12,7 @@
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/core/quantization.hpp"
 #include "earshot/core/quantized_networks.hpp"
+#include "earshot/io/cli_checks.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/model_file.hpp"
 #include "earshot/io/npy_file.hpp"
@@ -131,6 +132,7 @@ void add_model_command(CLI::App& app) {
                   "between the int8 and float likelihoods over all their frames");
   cmd->add_option("--max-frames", options->max_frames,
                   "With --int8-vs-float: at most this many frames, spread evenly (0: all)")
+      ->check(io::kCount)
       ->capture_default_str();
   cmd->callback([options] {
     if (const int code = run_model(*options); code != 0) throw CLI::RuntimeError(code);

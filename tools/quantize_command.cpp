@@ -13,6 +13,7 @@
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/core/quantization.hpp"
 #include "earshot/core/quantized_networks.hpp"
+#include "earshot/io/cli_checks.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/model_file.hpp"
 #include "progress_bar.hpp"
@@ -138,7 +139,7 @@ void add_quantize_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-frames", options->max_frames,
                   "Calibrate on at most this many frames, spread evenly over the set")
-      ->check(CLI::PositiveNumber)
+      ->check(io::kPositiveCount)
       ->capture_default_str();
   cmd->callback([options] { run_quantize(*options); });
 }

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "earshot/io/audio_file.hpp"
 #include "support/test_support.hpp"
@@ -114,6 +116,32 @@ TEST(QuantizeCli, BadInputIsNamed) {
       dir, "EARSHOT_ISA=avx3");
   EXPECT_NE(forced.exit_code, 0);
   EXPECT_THAT(forced.err, HasSubstr("EARSHOT_ISA: unknown instruction set 'avx3'"));
+}
+
+// Counts are whole numbers in range, said so with the value given (before: a value past
+// 64 bits was clamped to the largest without a word, and 2.5 frames taken as 2).
+TEST(QuantizeCli, CountsOutOfRangeOrNotWholeAreRefusedWithTheValue) {
+  testing::TempDir dir;
+  const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();
+  const std::string calibration = testing::test_data("ref_one_speaker.wav").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"quantize " + model + " --calibration " + calibration + " --out " +
+           (dir / "x.eshm").string() + " --max-frames 99999999999999999999",
+       "'99999999999999999999' is out of range (at most 18446744073709551615)"},
+      {"quantize " + model + " --calibration " + calibration + " --out " +
+           (dir / "x.eshm").string() + " --max-frames 0",
+       "'0' is not a whole number of at least 1"},
+      {"model " + model + " --int8-vs-float " + calibration + " --max-frames 2.5",
+       "'2.5' is not a whole number of at least 0"},
+      {"listen --count -3 --timeout 1", "'-3' is not a whole number of at least 0"},
+      {"listen --count 99999999999999999999 --timeout 1", "is out of range"},
+  };
+  for (const auto& [arguments, expected] : cases) {
+    const CliRun run = run_cli(arguments, dir);
+    EXPECT_NE(run.exit_code, 0) << arguments;
+    EXPECT_THAT(run.err, HasSubstr(expected)) << arguments;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.eshm"));
 }
 
 }  // namespace

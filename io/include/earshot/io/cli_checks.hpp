@@ -23,21 +23,26 @@ inline const CLI::Validator kFinite(
     },
     "FINITE");
 
-// A whole number from 1 to 2^64 - 1 (a count), with a message that says which bound it
-// misses; CLI::PositiveNumber reports a floating-point range, and a value too large for
+// A whole number from `least` to 2^64 - 1 (a count), with a message that says which bound
+// it misses; CLI::PositiveNumber reports a floating-point range, and a value too large for
 // 64 bits would otherwise be clamped without a word.
-inline const CLI::Validator kPositiveCount(
-    [](const std::string& text) {
-      std::uint64_t value = 0;
-      const char* end = text.data() + text.size();
-      const auto [stop, error] = std::from_chars(text.data(), end, value);
-      if (error == std::errc::result_out_of_range) {
-        return "'" + text + "' is out of range (at most 18446744073709551615)";
-      }
-      const bool whole = !text.empty() && error == std::errc() && stop == end;
-      return whole && value >= 1 ? std::string()
-                                 : "'" + text + "' is not a whole number of at least 1";
-    },
-    "COUNT");
+inline CLI::Validator count_at_least(std::uint64_t least) {
+  return CLI::Validator(
+      [least](const std::string& text) {
+        std::uint64_t value = 0;
+        const char* end = text.data() + text.size();
+        const auto [stop, error] = std::from_chars(text.data(), end, value);
+        if (error == std::errc::result_out_of_range) {
+          return "'" + text + "' is out of range (at most 18446744073709551615)";
+        }
+        const bool whole = !text.empty() && error == std::errc() && stop == end;
+        return whole && value >= least
+                   ? std::string()
+                   : "'" + text + "' is not a whole number of at least " + std::to_string(least);
+      },
+      "COUNT");
+}
+inline const CLI::Validator kPositiveCount = count_at_least(1);
+inline const CLI::Validator kCount = count_at_least(0);  // 0 has a meaning of its own
 
 }  // namespace earshot::io
