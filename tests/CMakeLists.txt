@@ -139,6 +139,7 @@ if(EARSHOT_BUILD_TESTS)
       daemon/earshotd_outputs_test.cpp
       daemon/earshotd_health_test.cpp
       daemon/exit_line.cpp
+      daemon/live_fifo.cpp
       daemon/notify_socket.cpp
       daemon/source_clip.cpp)
     target_link_libraries(earshot_daemon_tests PRIVATE earshot::daemon)

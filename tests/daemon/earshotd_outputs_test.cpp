@@ -11,16 +11,22 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <numbers>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "daemon/live_fifo.hpp"
 #include "daemon/notify_socket.hpp"
 #include "daemon/source_clip.hpp"
+#include "earshot/core/array_geometry.hpp"
 #include "earshot/io/audio_file.hpp"
+#include "earshot/io/dds_topics.hpp"
 #include "support/dds_isolation.hpp"
 #include "support/test_support.hpp"
 #include "tools/cli_runner.hpp"
@@ -71,6 +77,74 @@ TEST(EarshotdOutputs, AClosedPipeStopsTheReplayWithAnErrorNotASignal) {
 
 // Closed at start, stdout would become Cyclone DDS's socket and the JSON lines would go
 // into it: it is reopened on /dev/null first, with a warning.
+// Live, a closed pipe on stdout is not the end of the service: it warns once, stops the
+// JSON lines and keeps publishing on DDS (before: SIGPIPE killed it, and DDS with it).
+TEST(EarshotdOutputs, ALiveServiceWhosePipeClosesWarnsOnceAndKeepsPublishingOnDds) {
+  testing::TempDir dir;
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  constexpr std::size_t kPeriod = 1024, kChunks = 141;  // 3 s: 34 frames
+  const std::vector<std::int16_t> raw = testing::to_s16(testing::plane_wave(
+      pepper, direction_from_angles(testing::kSourceAzimuth * std::numbers::pi / 180.0, 0.2), 9u,
+      kPeriod * kChunks, -1, 0.05f));
+  testing::LiveFifo live(dir);
+  io::DdsSubscriber listener(io::DdsSettings{});
+  int ends[2];
+  ASSERT_EQ(::pipe(ends), 0);
+  const auto err_path = dir / "err.txt";
+  const std::string command =
+      std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOT_CLI + " " +
+      with_config(dir, std::string("--capture.device ") + testing::LiveFifo::kDevice +
+                           " --capture.format S16_LE") +
+      " 2>" + err_path.string() + " </dev/null";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::setenv("HOME", dir.path().c_str(), 1);
+    ::signal(SIGPIPE, SIG_DFL);  // as a shell would start it
+    ::dup2(ends[1], 1);
+    ::close(ends[0]);
+    ::close(ends[1]);
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(ends[1]);
+  std::atomic<bool> fed{false}, feeding{true};
+  std::thread feeder([&] {
+    fed = live.open_for_writing() && live.feed(raw, pepper.size(), kPeriod);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last window
+    feeding = false;
+  });
+  // The first JSON line, then the reader goes away.
+  FILE* json = ::fdopen(ends[0], "r");
+  char line[8192] = {};
+  const bool got_line = std::fgets(line, sizeof line, json) != nullptr;
+  std::fclose(json);
+  std::size_t dds_frames = 0;
+  while (feeding) {
+    listener.wait(DDS_MSECS(100));
+    dds_frames += listener.take_detections().size();
+  }
+  feeder.join();
+  ::kill(child, SIGTERM);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  live.close();
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  dds_frames += listener.take_detections().size();
+  const std::string err = testing::slurp(err_path);
+  ASSERT_TRUE(fed.load()) << err;
+  EXPECT_TRUE(got_line) << err;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
+  const std::string warning = "warning: standard output: Broken pipe after ";
+  ASSERT_THAT(err, HasSubstr(warning));
+  EXPECT_EQ(err.find(warning), err.rfind(warning)) << "warned more than once: " << err;
+  EXPECT_THAT(err, HasSubstr("JSON lines; no more JSON lines, DDS publishing goes on"));
+  // JSON lines stopped after a few; DDS carried on to the end (an emulated worker skips).
+  const std::size_t lines = std::stoul(err.substr(err.find(warning) + warning.size()));
+  EXPECT_GT(dds_frames, lines + 3) << err;
+  EXPECT_GE(dds_frames, emulated() ? 4u : 30u) << err;
+}
+
 TEST(EarshotdOutputs, AStdoutClosedAtStartIsReopenedOnDevNull) {
   testing::TempDir dir;
   const auto clip = testing::write_source_clip(dir);

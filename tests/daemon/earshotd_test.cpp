@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "daemon/exit_line.hpp"
+#include "daemon/live_fifo.hpp"
 #include "daemon/notify_socket.hpp"
 #include "daemon/source_clip.hpp"
 #include "earshot/core/doa_coding.hpp"
@@ -289,16 +290,8 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   const std::vector<float> clip = testing::plane_wave(
       pepper, direction_from_angles(kSourceAzimuth * std::numbers::pi / 180.0, 0.2), 9u,
       kPeriod * kChunks, -1, 0.05f);
-  std::vector<std::int16_t> raw(clip.size());
-  for (std::size_t k = 0; k < clip.size(); ++k) {
-    raw[k] = static_cast<std::int16_t>(std::lround(std::clamp(clip[k], -1.0f, 1.0f) * 32767.0f));
-  }
-  const auto fifo = dir / "live.raw";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  testing::write_text(dir / ".asoundrc",
-                      "pcm.earshot_live {\n  type file\n  slave.pcm \"null\"\n"
-                      "  file \"/dev/null\"\n  infile \"" +
-                          fifo.string() + "\"\n  format \"raw\"\n}\n");
+  const std::vector<std::int16_t> raw = testing::to_s16(clip);
+  testing::LiveFifo live(dir);
   testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
   const auto out_path = dir / "out.jsonl", err_path = dir / "err.txt";
   const double wall_before =
@@ -308,39 +301,21 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     ::setenv("HOME", dir.path().c_str(), 1);
-    const std::string command = std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOT_CLI +
-                                " --config " + (dir / "srp-phat.toml").string() +
-                                " --capture.device earshot_live --capture.format S16_LE >" +
-                                out_path.string() + " 2>" + err_path.string();
+    const std::string command =
+        std::string("exec ") + EARSHOT_EMULATOR + " " + EARSHOT_CLI + " --config " +
+        (dir / "srp-phat.toml").string() + " --capture.device " + testing::LiveFifo::kDevice +
+        " --capture.format S16_LE >" + out_path.string() + " 2>" + err_path.string();
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Open for writing once earshotd has opened the FIFO for reading (ENXIO until then).
-  int fd = -1;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (fd < 0 && std::chrono::steady_clock::now() < deadline) {
-    fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
-    if (fd < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_GE(fd, 0) << "earshotd never opened the device: " << testing::slurp(err_path);
-  ::fcntl(fd, F_SETFL, 0);  // blocking writes from here
-  const std::size_t bytes = kPeriod * pepper.size() * sizeof(std::int16_t);
-  const auto start = std::chrono::steady_clock::now();
-  for (std::size_t k = 0; k < kChunks; ++k) {
-    if (k >= 2) {
-      // 64-bit arithmetic: on i386 size_t would overflow within a second.
-      std::this_thread::sleep_until(start +
-                                    std::chrono::microseconds(static_cast<std::int64_t>(k - 1) *
-                                                              kPeriod * 1'000'000 / 48000));
-    }
-    const auto* data = reinterpret_cast<const char*>(raw.data() + k * kPeriod * pepper.size());
-    ASSERT_EQ(::write(fd, data, bytes), static_cast<ssize_t>(bytes));
-  }
+  ASSERT_TRUE(live.open_for_writing())
+      << "earshotd never opened the device: " << testing::slurp(err_path);
+  ASSERT_TRUE(live.feed(raw, pepper.size(), kPeriod));
   // Let the worker finish the last window, stop the daemon, then end the stream.
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ::kill(child, SIGTERM);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ::close(fd);
+  live.close();
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   const std::string err = testing::slurp(err_path);
