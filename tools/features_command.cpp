@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/core/framing.hpp"
 #include "earshot/io/audio_file.hpp"
+#include "earshot/io/audio_windows.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/npy_file.hpp"
 #include "progress_bar.hpp"
@@ -33,30 +35,47 @@ std::string shape_text(const std::vector<std::size_t>& shape) {
 }
 
 // The delay with the largest value summed over bands, per frame and pair; the median
-// over frames is a quick sanity check of where the sound comes from.
-std::vector<int> median_peak_delay(const std::vector<float>& features, std::size_t frames,
-                                   std::size_t pairs, std::size_t bands, std::size_t delays) {
-  const int max_delay = static_cast<int>(delays / 2);
-  std::vector<int> medians;
-  std::vector<int> peaks(frames);
-  std::vector<float> summed(delays);
-  for (std::size_t p = 0; p < pairs; ++p) {
-    for (std::size_t f = 0; f < frames; ++f) {
-      std::fill(summed.begin(), summed.end(), 0.0f);
-      const float* block = features.data() + (f * pairs + p) * bands * delays;
-      for (std::size_t b = 0; b < bands; ++b) {
-        for (std::size_t d = 0; d < delays; ++d) summed[d] += block[b * delays + d];
-      }
-      peaks[f] = static_cast<int>(std::max_element(summed.begin(), summed.end()) - summed.begin()) -
-                 max_delay;
-    }
-    std::nth_element(peaks.begin(), peaks.begin() + static_cast<std::ptrdiff_t>(frames / 2),
-                     peaks.end());
-    medians.push_back(peaks[frames / 2]);
-  }
-  return medians;
-}
+// over frames is a quick sanity check of where the sound comes from. Counted per delay,
+// so that the median needs no list of every frame's peaks.
+class PeakDelayMedian {
+ public:
+  PeakDelayMedian(std::size_t pairs, std::size_t bands, std::size_t delays)
+      : pairs_(pairs), bands_(bands), delays_(delays), counts_(pairs * delays), summed_(delays) {}
 
+  void add(std::span<const float> frame) {  // [pairs][bands][delays]
+    for (std::size_t p = 0; p < pairs_; ++p) {
+      std::fill(summed_.begin(), summed_.end(), 0.0f);
+      const float* block = frame.data() + p * bands_ * delays_;
+      for (std::size_t b = 0; b < bands_; ++b) {
+        for (std::size_t d = 0; d < delays_; ++d) summed_[d] += block[b * delays_ + d];
+      }
+      const auto peak = std::max_element(summed_.begin(), summed_.end()) - summed_.begin();
+      ++counts_[p * delays_ + static_cast<std::size_t>(peak)];
+    }
+    ++frames_;
+  }
+
+  // Per pair, the peak of rank frames / 2 in sorted order (samples; + = reaches j later).
+  std::vector<int> medians() const {
+    std::vector<int> result;
+    for (std::size_t p = 0; p < pairs_; ++p) {
+      std::size_t below = 0, d = 0;
+      while (d + 1 < delays_ && below + counts_[p * delays_ + d] <= frames_ / 2) {
+        below += counts_[p * delays_ + d++];
+      }
+      result.push_back(static_cast<int>(d) - static_cast<int>(delays_ / 2));
+    }
+    return result;
+  }
+
+ private:
+  std::size_t pairs_, bands_, delays_, frames_ = 0;
+  std::vector<std::size_t> counts_;
+  std::vector<float> summed_;
+};
+
+// A frame at a time, from the audio file to the .npy file: the memory is one window and
+// one frame's features, whatever the length of the file.
 void run_features(const FeaturesOptions& options) {
   const FeatureKind kind = feature_kind_from_string(options.kind);
   const ArrayGeometry array = io::resolve_array(options.array);
@@ -65,41 +84,44 @@ void run_features(const FeaturesOptions& options) {
   required.sample_rate_hz = config.sample_rate_hz;
   required.channels = static_cast<int>(array.size());
   required.min_frames = config.window;
-  const io::AudioClip clip = io::read_audio_file(options.input, required);
+  io::AudioFileReader reader(options.input, required);
+  const int sample_rate_hz = reader.sample_rate_hz();
+  const std::size_t samples = reader.frames();
+  io::AudioWindows windows(std::move(reader), config);
 
   FeatureExtractor extractor(array, config, kind);
-  const std::size_t frames = frame_count(clip.frames, config);
-  const std::size_t per_frame = extractor.output_size();
-  std::vector<float> features(frames * per_frame);
-
-  ProgressBar progress("features", frames);
-  const auto start = std::chrono::steady_clock::now();
-  for (std::size_t f = 0; f < frames; ++f) {
-    const std::size_t first = frame_start(f, config) * array.size();
-    extractor.compute({clip.interleaved.data() + first, extractor.input_size()},
-                      {features.data() + f * per_frame, per_frame});
-    progress.update(f + 1);
-  }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  progress.finish();
-
-  std::vector<std::size_t> shape{frames};
-  for (std::size_t d : extractor.frame_shape()) shape.push_back(d);
-  io::write_npy(options.output, shape, features);
-
+  const std::size_t frames = windows.frames();
   const std::size_t pairs = extractor.pair_count();
   const std::size_t delays = config.delay_count();
   const std::size_t bands = kind == FeatureKind::gccfb ? config.mel_bands : 1;
+  std::vector<float> features(extractor.output_size());
+  PeakDelayMedian peaks(pairs, bands, delays);
+  std::vector<std::size_t> shape{frames};
+  for (std::size_t d : extractor.frame_shape()) shape.push_back(d);
+
+  ProgressBar progress("features", frames);
+  double seconds = 0;
+  io::write_npy_streamed(options.output, shape, [&](const io::NpyAppend& append) {
+    for (std::size_t f = 0; f < frames; ++f) {
+      const std::span<const float> window = windows.next();
+      const auto start = std::chrono::steady_clock::now();
+      extractor.compute(window, features);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      peaks.add(features);
+      append(features);
+      progress.update(f + 1);
+    }
+  });
+  progress.finish();
+
   std::printf("%s: %zu channels, %d Hz, %.3f s -> %s\n",
-              std::filesystem::path(options.input).filename().c_str(), array.size(),
-              clip.sample_rate_hz, static_cast<double>(clip.frames) / clip.sample_rate_hz,
-              options.output.c_str());
+              std::filesystem::path(options.input).filename().c_str(), array.size(), sample_rate_hz,
+              static_cast<double>(samples) / sample_rate_hz, options.output.c_str());
   std::printf("  %s %s float32 (array '%s', %s kernels, %.3f ms per frame)\n", to_string(kind),
               shape_text(shape).c_str(), array.name().c_str(), extractor.kernels().name,
               1e3 * seconds / static_cast<double>(frames));
   std::printf("  peak delay per pair, median over frames (samples; + = reaches j later):\n   ");
-  const std::vector<int> medians = median_peak_delay(features, frames, pairs, bands, delays);
+  const std::vector<int> medians = peaks.medians();
   for (std::size_t p = 0; p < pairs; ++p) {
     std::printf(" (%zu,%zu) %+d", extractor.pairs()[p].i, extractor.pairs()[p].j, medians[p]);
   }

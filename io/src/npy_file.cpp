@@ -53,18 +53,38 @@ void write_npy(const std::filesystem::path& path, std::span<const std::size_t> s
     throw std::invalid_argument("write_npy: shape holds " + std::to_string(element_count(shape)) +
                                 " values, got " + std::to_string(values.size()));
   }
+  write_npy_streamed(path, shape, [&](const NpyAppend& append) { append(values); });
+}
+
+void write_npy_streamed(const std::filesystem::path& path, std::span<const std::size_t> shape,
+                        const std::function<void(const NpyAppend&)>& fill) {
   const std::string header = header_for(shape);
   if (header.size() > 0xffff) throw std::invalid_argument("write_npy: too many dimensions");
 
   const auto header_size = static_cast<std::uint16_t>(header.size());
   const char version_and_size[4] = {1, 0, static_cast<char>(header_size & 0xff),
                                     static_cast<char>(header_size >> 8)};
+  const std::size_t expected = element_count(shape);
   write_file_atomically(path, [&](std::ostream& out) {
     out.write(kMagic, kMagicSize);
     out.write(version_and_size, 4);
     out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    out.write(reinterpret_cast<const char*>(values.data()),
-              static_cast<std::streamsize>(values.size_bytes()));
+    std::size_t written = 0;
+    fill([&](std::span<const float> values) {
+      if (values.size() > expected - written) {
+        throw std::logic_error("write_npy: more values than the shape holds (" +
+                               std::to_string(expected) + ")");
+      }
+      out.write(reinterpret_cast<const char*>(values.data()),
+                static_cast<std::streamsize>(values.size_bytes()));
+      // Stop at the first failed write rather than compute the rest for nothing.
+      if (!out) throw FileError(quoted(path) + ": writing failed (disk full?)");
+      written += values.size();
+    });
+    if (written != expected) {
+      throw std::logic_error("write_npy: " + std::to_string(written) + " values for a shape of " +
+                             std::to_string(expected));
+    }
   });
 }
 

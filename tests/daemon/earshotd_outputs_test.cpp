@@ -237,20 +237,6 @@ TEST(EarshotdOutputs, AStopSignalDuringStartUpStopsCleanlyWithItsStatistics) {
 }
 
 // Peak resident memory of `earshotd --replay FILE --output none`, in kB, from wait4.
-long peak_rss_kb(const std::string& arguments) {
-  const pid_t child = ::fork();
-  if (child == 0) {
-    const std::string command =
-        std::string("exec ") + EARSHOT_CLI + " " + arguments + " --output none >/dev/null 2>&1";
-    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  int status = 0;
-  rusage usage{};
-  ::wait4(child, &status, 0, &usage);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << arguments;
-  return usage.ru_maxrss;
-}
 
 // A replay is read a chunk at a time: 3 s and 90 s of audio take the same memory (read
 // whole, the 90 s file alone would add 66 MB of floats). Host only: under qemu the
@@ -260,10 +246,12 @@ TEST(EarshotdOutputs, ReplayMemoryDoesNotGrowWithTheFile) {
   testing::TempDir dir;
   const auto short_clip = testing::write_source_clip(dir, 3 * 48000, "short.wav");
   const auto long_clip = testing::write_source_clip(dir, 90 * 48000, "long.wav");
-  const long short_kb =
-      peak_rss_kb(with_config(dir, "--replay " + short_clip.string() + " --pace fast"));
-  const long long_kb =
-      peak_rss_kb(with_config(dir, "--replay " + long_clip.string() + " --pace fast"));
+  const long short_kb = testing::peak_rss_kb(
+      EARSHOT_CLI,
+      with_config(dir, "--replay " + short_clip.string() + " --pace fast --output none"));
+  const long long_kb = testing::peak_rss_kb(
+      EARSHOT_CLI,
+      with_config(dir, "--replay " + long_clip.string() + " --pace fast --output none"));
   EXPECT_LT(long_kb, short_kb + 4 * 1024)
       << short_kb << " kB for 3 s, " << long_kb << " kB for 90 s";
 }

@@ -3,6 +3,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -128,6 +131,47 @@ TEST(Npy, FailedWriteLeavesNothingBehind) {
   std::size_t entries = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
   EXPECT_EQ(entries, 1u);
+}
+
+// Streamed in runs of any length, the file is the one write_npy makes of the whole; a
+// run too many or too few, or a failure of the producer, leaves the old file as it was.
+TEST(Npy, StreamedWritesMatchAWholeWriteAndFailWhole) {
+  testing::TempDir dir;
+  const std::vector<std::size_t> shape{5, 3};
+  std::vector<float> values(15);
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = static_cast<float>(i) - 7.25f;
+  write_npy(dir / "whole.npy", shape, values);
+  write_npy_streamed(dir / "streamed.npy", shape, [&](const NpyAppend& append) {
+    const std::span<const float> all(values);
+    append(all.subspan(0, 4));
+    append(all.subspan(4, 0));
+    append(all.subspan(4, 11));
+  });
+  const auto bytes_of = [](const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes_of(dir / "whole.npy"), bytes_of(dir / "streamed.npy"));
+
+  const auto path = dir / "keep.npy";
+  write_npy(path, std::vector<std::size_t>{1}, std::vector<float>{42.0f});
+  const std::vector<std::size_t> two{2};
+  EXPECT_THROW(
+      write_npy_streamed(path, two, [](const NpyAppend& append) { append(std::vector<float>(3)); }),
+      std::logic_error);
+  EXPECT_THROW(
+      write_npy_streamed(path, two, [](const NpyAppend& append) { append(std::vector<float>(1)); }),
+      std::logic_error);
+  EXPECT_THROW(write_npy_streamed(path, two,
+                                  [](const NpyAppend& append) {
+                                    append(std::vector<float>(1));
+                                    throw FileError("the input ended");
+                                  }),
+               FileError);
+  EXPECT_EQ(read_npy(path).values, std::vector<float>{42.0f});
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 3u);  // whole, streamed, keep: no temporary left
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "tools/cli_runner.hpp"
 
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -147,6 +148,21 @@ void expect_version_line(const std::string& output, const std::string& program) 
   EXPECT_TRUE(std::regex_match(
       output, std::regex(program + " " + version + R"( \(git )" + revision + R"(\)\n)")))
       << "'" << output << "', expected version " << version << ", revision " << revision;
+}
+
+long peak_rss_kb(const std::string& binary, const std::string& arguments) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    const std::string command =
+        std::string("exec ") + binary + " " + arguments + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  ::wait4(child, &status, 0, &usage);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << binary << " " << arguments;
+  return usage.ru_maxrss;
 }
 
 }  // namespace earshot::testing

@@ -33,6 +33,10 @@ CliRun run_program_into_closed_pipe(const std::string& binary, const std::string
 // The earshot command line.
 CliRun run_cli(const std::string& arguments, const TempDir& scratch);
 
+// The largest resident memory (kB) of the program run with `arguments` (its output
+// thrown away); a failed run fails the calling test.
+long peak_rss_kb(const std::string& binary, const std::string& arguments);
+
 std::string slurp(const std::filesystem::path& path);
 
 // Checks a --version output against the project, independently of the generated

@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
+#include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 #include <vector>
 
+#include "earshot/core/array_geometry.hpp"
+#include "earshot/io/audio_file.hpp"
 #include "earshot/io/npy_file.hpp"
 #include "support/test_support.hpp"
 #include "tools/cli_runner.hpp"
@@ -99,6 +103,62 @@ TEST(FeaturesCli, BadInputsFailCleanly) {
   EXPECT_NE(run.exit_code, 0);
   EXPECT_THAT(run.err, HasSubstr("cannot create the output file"));
   EXPECT_EQ(run.out, "");
+}
+
+// A plane wave from 60 degrees on the Pepper array, `seconds` long, as a 16-bit WAV.
+std::filesystem::path write_plane_wave(const testing::TempDir& dir, const std::string& name,
+                                       std::size_t seconds) {
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  const std::vector<float> clip = testing::plane_wave(
+      pepper, direction_from_angles(std::numbers::pi / 3, 0.0), 3u, seconds * 48000, -1, 0.05f);
+  io::write_wav16(dir / name, clip, static_cast<int>(pepper.size()), 48000);
+  return dir / name;
+}
+
+// Streamed a frame at a time: 3 s and 90 s of audio take the same memory (read whole, the
+// 90 s of floats alone would add 66 MB, and the GCCFB features of its 1,053 frames 52 MB).
+// Host only: under qemu the emulator's own memory is measured.
+TEST(FeaturesCli, MemoryDoesNotGrowWithTheFile) {
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "qemu's memory, not ours";
+  testing::TempDir dir;
+  const auto short_clip = write_plane_wave(dir, "short.wav", 3);
+  const auto long_clip = write_plane_wave(dir, "long.wav", 90);
+  const long short_kb = testing::peak_rss_kb(
+      EARSHOT_CLI, "features " + short_clip.string() + " --out " + (dir / "s.npy").string());
+  const long long_kb = testing::peak_rss_kb(
+      EARSHOT_CLI, "features " + long_clip.string() + " --out " + (dir / "l.npy").string());
+  EXPECT_LT(long_kb, short_kb + 4 * 1024)
+      << short_kb << " kB for 3 s, " << long_kb << " kB for 90 s";
+  // What was streamed is all there: (90 s - one window) / hop + 1 = 1,053 frames.
+  const io::NpyArray features = io::read_npy(dir / "l.npy");
+  EXPECT_EQ(features.shape, (std::vector<std::size_t>{1053, 6, 40, 51}));
+  const long localize_short_kb =
+      testing::peak_rss_kb(EARSHOT_CLI, "localize --method srp-phat " + short_clip.string() +
+                                            " --out " + (dir / "s.csv").string());
+  const long localize_long_kb =
+      testing::peak_rss_kb(EARSHOT_CLI, "localize --method srp-phat " + long_clip.string() +
+                                            " --out " + (dir / "l.csv").string());
+  EXPECT_LT(localize_long_kb, localize_short_kb + 4 * 1024)
+      << localize_short_kb << " kB for 3 s, " << localize_long_kb << " kB for 90 s";
+}
+
+// A file that ends before its header said: found only when the stream gets there, after
+// frames were written; the error names the file and no .npy (or temporary) is left.
+TEST(FeaturesCli, AFileTruncatedHalfWayLeavesNoOutput) {
+  testing::TempDir dir;
+  const auto clip = write_plane_wave(dir, "cut.wav", 3);
+  std::filesystem::resize_file(clip, std::filesystem::file_size(clip) / 2);
+  const CliRun run =
+      run_cli("features " + clip.string() + " --out " + (dir / "x.npy").string(), dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_THAT(run.err, HasSubstr("cut.wav"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.npy"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().extension() == ".npy" ||
+                  entry.path().filename().string().find("x.npy") != std::string::npos,
+              false)
+        << entry.path();
+  }
 }
 
 TEST(FeaturesCli, HelpAndVersion) {
