@@ -5,9 +5,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <regex>
 #include <sstream>
+#include <thread>
 #include <utility>
 
 #include "earshot/io/dds_topics.hpp"
@@ -33,10 +35,11 @@ io::DdsDetections message(std::uint64_t frame_index, std::size_t sources) {
   return m;
 }
 
-// Publishes `messages` on the default topics as `instance` once `listen` has matched, and
-// waits until they are acknowledged.
-void publish_to(const testing::BackgroundProgram& listen,
-                const std::vector<io::DdsDetections>& messages,
+// Publishes `messages` on the default topics as `instance` once `listen` has matched,
+// waits until they are acknowledged, and keeps the writer until `listen` has exited (at
+// most 60 s): a writer gone before the listener printed its samples is, rightly, named
+// "a writer gone before it was named" (seen under ASan on a loaded machine).
+void publish_to(testing::BackgroundProgram& listen, const std::vector<io::DdsDetections>& messages,
                 const std::string& instance = "test-publisher") {
   io::DdsSettings settings;
   settings.instance = instance;
@@ -45,6 +48,10 @@ void publish_to(const testing::BackgroundProgram& listen,
       << listen.err();
   for (const io::DdsDetections& m : messages) publisher.publish(m);
   dds_wait_for_acks(publisher.detections_writer(), DDS_SECS(10));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (listen.running() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
