@@ -45,12 +45,15 @@ TEST(EarshotdDds, ListenReceivesEveryFrameOfAReplay) {
   const auto clip = testing::write_source_clip(dir);
   testing::BackgroundProgram listen(EARSHOT_TOOL, "listen --json --count 34 --timeout 120", dir,
                                     "listen");
-  // The replay starts once the listener has matched, so it misses no frame.
-  const testing::CliRun daemon =
-      testing::run_program(EARSHOT_CLI,
-                           earshotd_arguments(dir, "--replay " + clip.string() +
-                                                       " --pace fast --wait-for-subscriber 60"),
-                           dir);
+  // The replay starts once the listener has matched, so it misses no frame; a writer
+  // history that holds the whole replay keeps a listener slowed by a loaded machine from
+  // losing frames the default depth (4) would overwrite before they were acknowledged
+  // (seen in a fresh-clone run beside the memory tests).
+  const testing::CliRun daemon = testing::run_program(
+      EARSHOT_CLI,
+      earshotd_arguments(dir, "--replay " + clip.string() +
+                                  " --pace fast --wait-for-subscriber 60 --output.qos_depth 64"),
+      dir);
   ASSERT_EQ(daemon.exit_code, 0) << daemon.err;
   EXPECT_THAT(daemon.err, Not(HasSubstr("no subscriber")));
   const testing::CliRun run = listen.wait(std::chrono::seconds(60));
