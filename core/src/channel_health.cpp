@@ -126,11 +126,12 @@ void ChannelHealth::finish_block() {
   const bool silent =
       options_.silent_level_dbfs > kGateNeverDbfs && input_level_dbfs_ < options_.silent_level_dbfs;
   silent_.update(silent, onset_blocks_, release_blocks_);
+  loudest_dbfs_ = kMinusInf;
+  for (const ChannelMeasurement& m : measured_)
+    loudest_dbfs_ = std::max(loudest_dbfs_, m.level_dbfs);
   if (silent) return;  // nothing to judge a channel by: its faults keep their state
-  float loudest = kMinusInf;
-  for (const ChannelMeasurement& m : measured_) loudest = std::max(loudest, m.level_dbfs);
   for (std::size_t c = 0; c < options_.channels; ++c) {
-    const std::uint8_t now = conditions(c, loudest);
+    const std::uint8_t now = conditions(c, loudest_dbfs_);
     std::uint8_t active = 0;
     for (std::size_t b = 0; b < std::size(kChannelFaultBits); ++b) {
       const std::uint8_t bit = kChannelFaultBits[b];

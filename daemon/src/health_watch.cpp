@@ -67,27 +67,24 @@ void HealthWatch::observe(std::span<const float> interleaved, std::uint64_t firs
   // A chunk (at most 4096 frames) completes at most one block (0.25 s): its verdicts are
   // at that block's end.
   const double now_s = static_cast<double>(health_.block_end_frame()) / sample_rate_hz_;
-  if (health_.input_silent() != silent_) {
-    silent_ = health_.input_silent();
+  // The shared atomics hold the state last reported; only this thread writes them.
+  if (const bool silent = health_.input_silent(); silent != shared_silent_.load()) {
     HealthEvent e;
     e.stream_s = now_s;
     e.since_s = silent_since_s_;
-    e.begins = silent_;
+    e.begins = silent;
     e.loudest_dbfs = health_.input_level_dbfs();
     push(e);
     silent_since_s_ = now_s;
-    shared_silent_.store(silent_);
-  }
-  float loudest = -INFINITY;
-  for (std::size_t c = 0; c < health_.channels(); ++c) {
-    loudest = std::max(loudest, health_.measurement(c).level_dbfs);
+    shared_silent_.store(silent);
   }
   for (std::size_t c = 0; c < health_.channels(); ++c) {
     const std::uint8_t now = health_.faults(c);
-    if (now == faults_[c]) continue;
+    const std::uint8_t before = shared_faults_[c].load();
+    if (now == before) continue;
     for (std::size_t b = 0; b < std::size(kChannelFaultBits); ++b) {
       const std::uint8_t bit = kChannelFaultBits[b];
-      if ((now & bit) == (faults_[c] & bit)) continue;
+      if ((now & bit) == (before & bit)) continue;
       HealthEvent e;
       e.stream_s = now_s;
       e.since_s = since_s_[c][b];
@@ -95,11 +92,10 @@ void HealthWatch::observe(std::span<const float> interleaved, std::uint64_t firs
       e.fault = bit;
       e.begins = (now & bit) != 0;
       e.measured = health_.measurement(c);
-      e.loudest_dbfs = loudest;
+      e.loudest_dbfs = health_.loudest_level_dbfs();
       push(e);
       since_s_[c][b] = now_s;
     }
-    faults_[c] = now;
     shared_faults_[c].store(now);
   }
 }

@@ -87,6 +87,7 @@ class ChannelHealth {
   bool any_fault() const;
   const ChannelMeasurement& measurement(std::size_t channel) const { return measured_[channel]; }
   float input_level_dbfs() const { return input_level_dbfs_; }  // over every channel
+  float loudest_level_dbfs() const { return loudest_dbfs_; }    // the loudest channel's
   std::uint64_t blocks() const { return blocks_; }
   // The stream index just past the last completed block: the time of its verdicts.
   std::uint64_t block_end_frame() const { return block_end_frame_; }
@@ -113,6 +114,7 @@ class ChannelHealth {
   std::uint64_t blocks_ = 0;
   std::uint64_t block_end_frame_ = 0;
   float input_level_dbfs_ = 0;
+  float loudest_dbfs_ = 0;
   Hysteresis silent_;
   std::vector<ChannelMeasurement> measured_;
   std::vector<std::uint8_t> faults_;

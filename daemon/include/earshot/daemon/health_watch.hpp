@@ -52,9 +52,7 @@ class HealthWatch {
 
   ChannelHealth health_;
   int sample_rate_hz_;
-  bool silent_ = false;
   double silent_since_s_ = 0;
-  std::array<std::uint8_t, kHealthMaxChannels> faults_{};
   std::array<std::array<double, 4>, kHealthMaxChannels> since_s_{};
   io::SpscRing<HealthEvent> events_;
   std::atomic<bool> shared_silent_{false};
