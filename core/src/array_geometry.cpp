@@ -95,6 +95,12 @@ double ArrayGeometry::distance(std::size_t i, std::size_t j) const {
   return std::sqrt(dot(d, d));
 }
 
+double ArrayGeometry::widest_spacing() const {
+  double widest = 0;
+  for (const MicPair& pair : pairs_) widest = std::max(widest, distance(pair.i, pair.j));
+  return widest;
+}
+
 ArrayGeometry ArrayGeometry::pepper() {
   const Vec3 forward{1.0, 0.0, 0.0};
   return ArrayGeometry("pepper",

@@ -20,7 +20,6 @@ const FeatureConfig& validated(const FeatureConfig& config) {
 // that can put its peak outside, and the features would hold noise where the source is.
 const ArrayGeometry& fitting_the_delay_window(const ArrayGeometry& array,
                                               const FeatureConfig& config) {
-  constexpr double kSpeedOfSound = 343.0;  // m/s, as the simulator and the baselines
   for (const MicPair& pair : array.pairs()) {
     const double metres = array.distance(pair.i, pair.j);
     const double samples = metres / kSpeedOfSound * config.sample_rate_hz;

@@ -50,13 +50,9 @@ ChannelHealthOptions health_options(const DaemonConfig& config, const ArrayGeome
   ChannelHealthOptions health;
   health.channels = array.size();
   health.sample_rate_hz = sample_rate_hz;
-  double widest_m = 0;
-  for (const MicPair& pair : array.pairs()) {
-    widest_m = std::max(widest_m, array.distance(pair.i, pair.j));
-  }
-  constexpr double kSpeedOfSound = 343.0;
   health.max_lag_frames =
-      static_cast<std::size_t>(std::ceil(widest_m / kSpeedOfSound * sample_rate_hz)) + 1;
+      static_cast<std::size_t>(std::ceil(array.widest_spacing() / kSpeedOfSound * sample_rate_hz)) +
+      1;
   health.silent_level_dbfs = config.min_level_dbfs;
   health.dead_channel_db = config.dead_channel_db;
   health.clip_fraction = config.health_clip_fraction;

@@ -10,6 +10,10 @@
 
 namespace earshot {
 
+// m/s, the speed of sound the features' delay window, the simulator and the baselines
+// assume (air at about 20 degrees C).
+inline constexpr double kSpeedOfSound = 343.0;
+
 struct Vec3 {
   double x = 0.0;
   double y = 0.0;
@@ -71,6 +75,8 @@ class ArrayGeometry {
   const std::vector<MicPair>& pairs() const { return pairs_; }
   // Metres between microphones i and j.
   double distance(std::size_t i, std::size_t j) const;
+  // Metres between the two microphones farthest apart (0 for one microphone).
+  double widest_spacing() const;
 
   // Far-field time difference of arrival of `pair`, in seconds, for a source in the
   // unit direction `toward_source` (seen from the array): t_j - t_i.
