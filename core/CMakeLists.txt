@@ -23,6 +23,7 @@ add_library(earshot_core
   src/frame_pipeline.cpp
   src/signal_gate.cpp
   src/channel_health.cpp
+  src/speaker_tracker.cpp
   src/latency_histogram.cpp
   src/stream_clock.cpp
   src/network_tensors.cpp

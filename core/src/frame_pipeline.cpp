@@ -8,13 +8,15 @@ namespace earshot {
 
 FramePipeline::FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
                              const FeatureConfig& framing, const DecodeOptions& decode,
-                             const SignalGateOptions& gate)
+                             const SignalGateOptions& gate,
+                             const std::optional<TrackerOptions>& tracking)
     : localizer_(std::move(localizer)),
       channels_(channels),
       framing_(framing),
       decode_(decode),
       gate_(gate),
       window_(framing.window * channels) {
+  if (tracking) tracker_.emplace(*tracking);
   framing_.validate();
   if (channels_ == 0) throw std::invalid_argument("frame pipeline: no channel");
   if (framing_.window % framing_.hop != 0) {
@@ -72,6 +74,17 @@ void FramePipeline::process(FrameResult& out) {
   } else {
     out.likelihood.fill(0.0f);
     out.count = 0;
+  }
+  out.tracked = tracker_.has_value();
+  out.track_count = 0;
+  if (tracker_) {
+    const double time_s = static_cast<double>(out.last_sample_index) / framing_.sample_rate_hz;
+    if (time_s < last_track_time_s_) tracker_->reset();  // a stream that started again
+    last_track_time_s_ = time_s;
+    const bool coasting = tracker_->options().report_coasting;
+    for (const TrackedSource& t : tracker_->update({out.predictions.data(), out.count}, time_s)) {
+      if (coasting || t.state == TrackState::active) out.tracks[out.track_count++] = t;
+    }
   }
   // Slide by one hop: the newer hops become the start of the next window.
   const std::size_t hop_samples = framing_.hop * channels_;

@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <random>
 #include <string>
@@ -20,6 +21,7 @@
 #include "earshot/core/isa.hpp"
 #include "earshot/core/networks.hpp"
 #include "earshot/core/quantized_networks.hpp"
+#include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/model_file.hpp"
 
@@ -140,7 +142,31 @@ void tsnn_gemm(benchmark::State& state, GemmShape shape, Isa isa) {
                          benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// One frame of the speaker tracker with three speakers (one walking), a stray peak in
+// every fourth frame, so births, confirmations and coasting all happen: to set beside the
+// whole frame's cost (issue 18: tracking < 5 % of it).
+void tracker_frame(benchmark::State& state) {
+  SpeakerTracker tracker;
+  std::mt19937 rng(17);
+  std::normal_distribution<double> scatter(0.0, 4.0);
+  std::uniform_real_distribution<double> anywhere(-180.0, 180.0);
+  std::array<Prediction, 10> peaks{};
+  const double hop_s = 4096.0 / 48000.0;
+  std::uint64_t frame = 0;
+  for (auto _ : state) {
+    const double t = static_cast<double>(frame) * hop_s;
+    std::size_t n = 0;
+    peaks[n++] = {wrap_azimuth_deg(-60.0 + scatter(rng)), 0.9f, 0};
+    peaks[n++] = {wrap_azimuth_deg(45.0 + 30.0 * t + scatter(rng)), 0.8f, 0};
+    if (frame % 7 != 3) peaks[n++] = {wrap_azimuth_deg(150.0 + scatter(rng)), 0.7f, 0};
+    if (frame % 4 == 0) peaks[n++] = {anywhere(rng), 0.6f, 0};
+    benchmark::DoNotOptimize(tracker.update({peaks.data(), n}, t).data());
+    ++frame;
+  }
+}
+
 void register_all() {
+  benchmark::RegisterBenchmark("tracker/3-speakers", tracker_frame)->Unit(benchmark::kMicrosecond);
   for (Isa isa : usable_isas()) {
     if (isa == Isa::scalar) continue;
     for (const GemmShape& shape : kTsnnGemms) {

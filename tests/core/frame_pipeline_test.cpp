@@ -232,6 +232,53 @@ TEST(FramePipeline, TheSignalGateStopsSilenceAndADeadMicrophoneBeforeTheMethod) 
   EXPECT_EQ(silent.count, 0u);
 }
 
+TEST(FramePipeline, TrackingGivesTheSourceOneIdentityThroughASilence) {
+  // SRP-PHAT on a plane wave from 50 deg for 8 hops, 1 s of digital silence (the gate
+  // closes: no peaks, the track coasts), then the wave again: one track, id 1, confirmed
+  // on the third frame, coasting through the silence, active again at once after it.
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  const double azimuth = 50.0;
+  const std::vector<float> wave = testing::plane_wave(
+      pepper, direction_from_angles(azimuth * std::numbers::pi / 180.0, 0.0), 5u, 8 * kHop);
+  const std::size_t silent_hops = 12;  // 1.02 s, less than the default 3 s of silence
+  std::vector<float> stream(wave);
+  stream.resize(stream.size() + silent_hops * kHop * 4, 0.0f);
+  stream.insert(stream.end(), wave.begin(), wave.end());
+  DecodeOptions decode;
+  decode.threshold = 0.0f;
+  decode.max_predictions = 1;
+  TrackerOptions tracking;
+  tracking.report_coasting = true;
+  FramePipeline pipeline(make_baseline(BaselineMethod::srp_phat, pepper), 4, {}, decode, {},
+                         tracking);
+  FrameResult result;
+  std::vector<std::size_t> counts;
+  std::vector<TrackState> states;
+  for (std::size_t h = 0; h < stream.size() / (kHop * 4); ++h) {
+    const std::span<const float> hop(stream.data() + h * kHop * 4, kHop * 4);
+    ASSERT_EQ(pipeline.append(hop, h * kHop), kHop);
+    if (!pipeline.window_ready()) continue;
+    pipeline.process(result);
+    ASSERT_TRUE(result.tracked);
+    counts.push_back(result.track_count);
+    if (result.track_count == 0) continue;
+    ASSERT_EQ(result.track_count, 1u) << "frame " << result.frame_index;
+    EXPECT_EQ(result.tracks[0].id, 1u) << "frame " << result.frame_index;
+    EXPECT_LE(angular_distance_deg(result.tracks[0].azimuth_deg, azimuth), 2.0);
+    states.push_back(result.tracks[0].state);
+  }
+  // Frames 0, 1: a candidate; then active, but for the frames whose whole two-hop window
+  // is silent (the gate closes on them): coasting.
+  ASSERT_EQ(counts.size(), 8 + silent_hops + 8 - 1);
+  EXPECT_EQ(counts[0], 0u);
+  EXPECT_EQ(counts[1], 0u);
+  for (std::size_t f = 2; f < counts.size(); ++f) EXPECT_EQ(counts[f], 1u) << "frame " << f;
+  EXPECT_EQ(states.front(), TrackState::active);
+  EXPECT_EQ(std::count(states.begin(), states.end(), TrackState::coasting), silent_hops - 1)
+      << "the frames whose window is all silence";
+  EXPECT_EQ(states.back(), TrackState::active);
+}
+
 TEST(LatencyHistogram, PercentilesWithinTwoPercent) {
   LatencyHistogram h;
   EXPECT_EQ(h.percentile_seconds(0.5), 0.0);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "earshot/core/baselines.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/isa.hpp"
+#include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/model_file.hpp"
 #include "support/test_support.hpp"
 
@@ -72,6 +74,23 @@ TEST_P(NoAllocation, PerFrameOfANetworkMethodInInt8AndFloatOnEveryIsa) {
           << to_string(precision) << " on " << to_string(isa);
     }
   }
+}
+
+TEST(NoAllocation, PerFrameOfTheSpeakerTracker) {
+  // Births, confirmations, coasting and deaths, all inside the tracker's fixed arrays.
+  SpeakerTracker tracker;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> anywhere(-180.0, 180.0);
+  std::array<Prediction, 10> peaks{};
+  const std::size_t before = g_allocations.load();
+  for (int f = 0; f < 500; ++f) {
+    const std::size_t n = static_cast<std::size_t>(f % 11) % 4;
+    for (std::size_t k = 0; k < n; ++k) {
+      peaks[k] = {k == 0 ? 30.0 : anywhere(rng), 0.9f, 0};
+    }
+    tracker.update({peaks.data(), n}, f * 0.085);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0u);
 }
 
 TEST(NoAllocation, TheCounterSeesAnAllocation) {

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -24,6 +25,7 @@
 #include "earshot/core/feature_config.hpp"
 #include "earshot/core/localizer.hpp"
 #include "earshot/core/signal_gate.hpp"
+#include "earshot/core/speaker_tracker.hpp"
 
 namespace earshot {
 
@@ -34,13 +36,40 @@ struct FrameResult {
   std::array<Prediction, 10> predictions{};
   std::array<float, kAzimuthBins> likelihood{};
   GateResult gate;  // not open: the method did not run, the likelihood is all zero
+  // With tracking on: the confirmed speakers after this frame, by id: the active ones, and
+  // the coasting ones too when TrackerOptions::report_coasting.
+  bool tracked = false;
+  std::size_t track_count = 0;
+  std::array<TrackedSource, SpeakerTracker::kMaxTracks> tracks{};
 };
+
+// One source a frame reports (on DDS, in JSON lines): a track when tracking is on, else a
+// raw peak (track id 0, no velocity, state kUntrackedState).
+struct ReportedSource {
+  double azimuth_deg = 0;
+  double velocity_deg_s = 0;
+  float score = 0;
+  std::uint32_t track_id = 0;
+  const char* state = kUntrackedState;
+};
+inline std::size_t reported_source_count(const FrameResult& frame) {
+  return frame.tracked ? frame.track_count : frame.count;
+}
+inline ReportedSource reported_source(const FrameResult& frame, std::size_t k) {
+  if (!frame.tracked) {
+    const Prediction& p = frame.predictions[k];
+    return {p.azimuth_deg, 0.0, p.score, 0, kUntrackedState};
+  }
+  const TrackedSource& t = frame.tracks[k];
+  return {t.azimuth_deg, t.velocity_deg_s, t.score, t.id, to_string(t.state)};
+}
 
 class FramePipeline {
  public:
   FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
                 const FeatureConfig& framing = {}, const DecodeOptions& decode = {},
-                const SignalGateOptions& gate = {});
+                const SignalGateOptions& gate = {},
+                const std::optional<TrackerOptions>& tracking = std::nullopt);
 
   std::size_t channels() const { return channels_; }
   std::size_t hop_frames() const { return framing_.hop; }
@@ -59,7 +88,9 @@ class FramePipeline {
   std::uint64_t ready_last_frame() const { return window_end_ - 1; }
 
   // Runs the signal gate, and unless it closes, the method and the decoding on the ready
-  // window into `out`; then slides the window by one hop. Throws std::logic_error when no window is
+  // window into `out`, then the tracker (if on) with the frame's peaks at its last
+  // sample's stream time (a closed gate: no peaks, the tracks coast); then slides the
+  // window by one hop. Throws std::logic_error when no window is
   // ready. No allocation.
   void process(FrameResult& out);
 
@@ -69,7 +100,8 @@ class FramePipeline {
     return started_ ? framing_.hop - filled_ % framing_.hop : 1;
   }
 
-  // Forget the window (the next chunk starts a new one, wherever it is).
+  // Forget the window (the next chunk starts a new one, wherever it is). The tracks are
+  // kept: the stream goes on.
   void reset() { started_ = false; }
   // Windows restarted because a chunk did not follow the previous one.
   std::uint64_t restarts() const { return restarts_; }
@@ -82,6 +114,8 @@ class FramePipeline {
   FeatureConfig framing_;
   DecodeOptions decode_;
   SignalGateOptions gate_;
+  std::optional<SpeakerTracker> tracker_;
+  double last_track_time_s_ = 0;
   std::vector<float> window_;     // window * channels, oldest frame first
   std::size_t filled_ = 0;        // frames in window_
   std::uint64_t window_end_ = 0;  // stream index one past window_'s last filled frame
