@@ -105,9 +105,11 @@ void print_detections(const io::DdsDetections& frame, const ListenOptions& optio
       const io::DdsSource& s = frame.sources[k];
       std::printf(
           "%s{\"azimuth\": %.9g, \"azimuth_deg\": %.1f, \"elevation\": %.9g, "
-          "\"likelihood\": %.9g, \"track_id\": %u}",
+          "\"likelihood\": %.9g, \"track_id\": %u, \"state\": \"%s\", "
+          "\"azimuth_velocity\": %.9g}",
           k ? ", " : "", static_cast<double>(s.azimuth), degrees(s.azimuth),
-          static_cast<double>(s.elevation), static_cast<double>(s.likelihood), s.track_id);
+          static_cast<double>(s.elevation), static_cast<double>(s.likelihood), s.track_id,
+          json_escaped(s.state).c_str(), static_cast<double>(s.azimuth_velocity));
     }
     std::printf("]}\n");
   } else {
@@ -116,7 +118,10 @@ void print_detections(const io::DdsDetections& frame, const ListenOptions& optio
     if (options.bearing) std::printf("  %s", bearing_strip(frame).c_str());
     if (frame.sources.empty()) std::printf("  -");
     for (const io::DdsSource& s : frame.sources) {
+      // "#3 +40.2° 0.91" for a track ("(coasting)" in a pause), "+40.2° 0.91" for a raw peak.
+      if (s.track_id != 0) std::printf("  #%u", s.track_id);
       std::printf("  %+6.1f° %.2f", degrees(s.azimuth), static_cast<double>(s.likelihood));
+      if (s.state == "coasting") std::printf(" (coasting)");
     }
     if (several_publishers) std::printf("  [%s]", frame.publisher.c_str());
     std::printf("\n");

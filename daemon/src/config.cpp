@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 #include <variant>
 
@@ -64,6 +65,24 @@ const std::vector<Key>& keys() {
        "seconds without the fault before it is reported over"},
       {"health", "clip_fraction", &DaemonConfig::health_clip_fraction, 1e-6, 1.0,
        "fraction of a channel's samples at full scale that is clipping"},
+      {"tracking", "enabled", &DaemonConfig::tracking, 0, 0,
+       "publish speakers as tracks with identities (false: each frame's raw peaks)"},
+      {"tracking", "report_coasting", &DaemonConfig::tracking_report_coasting, 0, 0,
+       "also publish tracks in a pause (state 'coasting'): true or false"},
+      {"tracking", "silence_s", &DaemonConfig::tracking_silence_s, 0.1, 3600.0,
+       "seconds without a peak after which a speaker's track is deleted"},
+      {"tracking", "confirm_hits", &DaemonConfig::tracking_confirm_hits, 1, 100,
+       "frames a new speaker must be heard in before it is published"},
+      {"tracking", "confirm_window_s", &DaemonConfig::tracking_confirm_window_s, 0.0, 10.0,
+       "... within this many seconds of its first peak"},
+      {"tracking", "gate_deg", &DaemonConfig::tracking_gate_deg, 1.0, 180.0,
+       "largest distance (degrees) of a peak from a track's prediction that can be its"},
+      {"tracking", "min_separation_deg", &DaemonConfig::tracking_min_separation_deg, 0.0, 180.0,
+       "a peak closer than this to a speaker starts no new track"},
+      {"tracking", "measurement_sigma_deg", &DaemonConfig::tracking_measurement_sigma_deg, 0.1,
+       90.0, "scatter (degrees) of peaks about the true azimuth"},
+      {"tracking", "acceleration_sigma_deg_s2", &DaemonConfig::tracking_acceleration_sigma_deg_s2,
+       0.1, 10000.0, "how fast (deg/s^2) a speaker's angular velocity may change"},
       {"output", "frame_id", &DaemonConfig::frame_id, 0, 0, "frame_id of the messages"},
       {"output", "topic_prefix", &DaemonConfig::topic_prefix, 0, 0, "DDS topic prefix"},
       {"output", "dds", &DaemonConfig::dds, 0, 0, "publish on DDS: true or false"},
@@ -297,6 +316,19 @@ std::string key_where(const DaemonConfig& config, const std::string& key) {
 
 }  // namespace
 
+TrackerOptions DaemonConfig::tracker_options() const {
+  TrackerOptions t;
+  t.report_coasting = tracking_report_coasting;
+  t.silence_s = tracking_silence_s;
+  t.confirm_hits = static_cast<std::size_t>(tracking_confirm_hits);
+  t.confirm_window_s = tracking_confirm_window_s;
+  t.gate_deg = tracking_gate_deg;
+  t.min_separation_deg = tracking_min_separation_deg;
+  t.measurement_sigma_deg = tracking_measurement_sigma_deg;
+  t.acceleration_sigma_deg_s2 = tracking_acceleration_sigma_deg_s2;
+  return t;
+}
+
 void validate(const DaemonConfig& config) {
   if (4096 % config.period_frames != 0) {
     throw ConfigError(key_where(config, "capture.period_frames") + ": " +
@@ -310,6 +342,18 @@ void validate(const DaemonConfig& config) {
   if (!io::is_valid_topic_prefix(config.topic_prefix)) {
     throw ConfigError(key_where(config, "output.topic_prefix") + ": '" + config.topic_prefix +
                       "' " + io::kTopicPrefixRule);
+  }
+  // A new speaker's peaks come one hop apart: confirm_hits of them span (hits - 1) hops.
+  const double hop_s = 4096.0 / 48000.0;
+  const double needed_s = (config.tracking_confirm_hits - 1) * hop_s;
+  if (config.tracking && needed_s > config.tracking_confirm_window_s + 1e-9) {
+    char numbers[160];
+    std::snprintf(numbers, sizeof numbers,
+                  ": %d frames span at least %.3f s (one every %.4f s), more than the %.3f s of ",
+                  config.tracking_confirm_hits, needed_s, hop_s, config.tracking_confirm_window_s);
+    throw ConfigError(key_where(config, "tracking.confirm_hits") + numbers +
+                      key_where(config, "tracking.confirm_window_s") +
+                      ": no speaker could ever be confirmed");
   }
   if (config.method == "gevd-music" && config.noise.empty()) {
     throw ConfigError(key_where(config, "localization.method") +

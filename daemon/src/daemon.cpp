@@ -32,8 +32,10 @@ FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& arr
   SignalGateOptions gate;
   gate.min_level_dbfs = config.min_level_dbfs;
   gate.dead_channel_db = config.dead_channel_db;
+  std::optional<TrackerOptions> tracking;
+  if (config.tracking) tracking = config.tracker_options();
   return FramePipeline(io::make_localizer(config.method, array, method), array.size(), framing,
-                       decode, gate);
+                       decode, gate, tracking);
 }
 
 // "earshotd@<host>:<pid>": who publishes, in the writers' user data and the status topic.

@@ -11,9 +11,16 @@ void JsonlSink::publish(const FrameResult& frame, double time_s) {
   if (failed()) return;
   std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, \"sources\": [",
                frame.frame_index, time_s);
-  for (std::size_t k = 0; k < frame.count; ++k) {
-    std::fprintf(out_, "%s{\"azimuth_deg\": %.1f, \"likelihood\": %.4f}", k == 0 ? "" : ", ",
-                 frame.predictions[k].azimuth_deg, static_cast<double>(frame.predictions[k].score));
+  const std::size_t count = reported_source_count(frame);
+  for (std::size_t k = 0; k < count; ++k) {
+    const ReportedSource s = reported_source(frame, k);
+    std::fprintf(out_, "%s{\"azimuth_deg\": %.1f, \"likelihood\": %.4f", k == 0 ? "" : ", ",
+                 s.azimuth_deg, static_cast<double>(s.score));
+    if (frame.tracked) {
+      std::fprintf(out_, ", \"track_id\": %" PRIu32 ", \"state\": \"%s\", \"velocity_deg_s\": %.1f",
+                   s.track_id, s.state, s.velocity_deg_s);
+    }
+    std::fprintf(out_, "}");
   }
   std::fprintf(out_, "]");
   // Only on frames the signal gate kept from the method: why they have no source.

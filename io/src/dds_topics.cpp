@@ -127,7 +127,8 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
   }
   s.others.emplace(pp, dds_topic_name(prefix, "detections"));
   s.header.frame_id = settings.frame_id;
-  s.sources.resize(std::tuple_size_v<decltype(FrameResult::predictions)>);
+  s.sources.resize(std::max(std::tuple_size_v<decltype(FrameResult::predictions)>,
+                            std::tuple_size_v<decltype(FrameResult::tracks)>));
   s.likelihood.resize(kAzimuthBins);
 }
 
@@ -158,11 +159,18 @@ void DdsPublisher::publish(const FrameResult& frame, double time_s) {
   DetectionsMsg msg{};
   fill_header(msg.header, s.header);
   msg.frame_index = frame.frame_index;
-  for (std::size_t k = 0; k < frame.count; ++k) {
-    const Prediction& p = frame.predictions[k];
-    s.sources[k] = {static_cast<float>(p.azimuth_deg) * kRadiansPerDegree, 0.0f, p.score, 0};
+  const std::size_t count = reported_source_count(frame);
+  for (std::size_t k = 0; k < count; ++k) {
+    const ReportedSource r = reported_source(frame, k);
+    // The state names are string literals: the message points at them, nothing is copied.
+    s.sources[k] = {static_cast<float>(r.azimuth_deg) * kRadiansPerDegree,
+                    0.0f,
+                    r.score,
+                    r.track_id,
+                    const_cast<char*>(r.state),
+                    static_cast<float>(r.velocity_deg_s) * kRadiansPerDegree};
   }
-  msg.sources._length = msg.sources._maximum = static_cast<std::uint32_t>(frame.count);
+  msg.sources._length = msg.sources._maximum = static_cast<std::uint32_t>(count);
   msg.sources._buffer = s.sources.data();
   msg.sources._release = false;
   write_or_throw(s.detections_writer.get(), &msg, "detections");
@@ -187,7 +195,8 @@ void DdsPublisher::publish(const DdsDetections& message) {
   msg.frame_index = message.frame_index;
   std::vector<SourceMsg> sources;
   for (const DdsSource& src : message.sources) {
-    sources.push_back({src.azimuth, src.elevation, src.likelihood, src.track_id});
+    sources.push_back({src.azimuth, src.elevation, src.likelihood, src.track_id,
+                       const_cast<char*>(src.state.c_str()), src.azimuth_velocity});
   }
   msg.sources._length = msg.sources._maximum = static_cast<std::uint32_t>(sources.size());
   msg.sources._buffer = sources.data();
@@ -320,7 +329,8 @@ std::vector<DdsDetections> DdsSubscriber::take_detections() {
         d.frame_index = m.frame_index;
         for (std::uint32_t k = 0; k < m.sources._length; ++k) {
           const SourceMsg& s = m.sources._buffer[k];
-          d.sources.push_back({s.azimuth, s.elevation, s.likelihood, s.track_id});
+          d.sources.push_back({s.azimuth, s.elevation, s.likelihood, s.track_id,
+                               s.state != nullptr ? s.state : "", s.azimuth_velocity});
         }
         return d;
       });

@@ -53,7 +53,33 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.health_onset_s, defaults.health_onset_s);
   EXPECT_EQ(config.health_release_s, defaults.health_release_s);
   EXPECT_EQ(config.health_clip_fraction, defaults.health_clip_fraction);
-  EXPECT_EQ(config_keys().size(), 28u);
+  EXPECT_EQ(config.tracking, defaults.tracking);
+  EXPECT_EQ(config.tracking_report_coasting, defaults.tracking_report_coasting);
+  EXPECT_EQ(config.tracking_silence_s, defaults.tracking_silence_s);
+  EXPECT_EQ(config.tracking_confirm_hits, defaults.tracking_confirm_hits);
+  EXPECT_EQ(config.tracking_confirm_window_s, defaults.tracking_confirm_window_s);
+  EXPECT_EQ(config.tracking_gate_deg, defaults.tracking_gate_deg);
+  EXPECT_EQ(config.tracking_min_separation_deg, defaults.tracking_min_separation_deg);
+  EXPECT_EQ(config.tracking_measurement_sigma_deg, defaults.tracking_measurement_sigma_deg);
+  EXPECT_EQ(config.tracking_acceleration_sigma_deg_s2, defaults.tracking_acceleration_sigma_deg_s2);
+  EXPECT_EQ(config_keys().size(), 37u);
+}
+
+TEST(DaemonConfig, TrackingKeysAreCheckedAndAConfirmationThatCannotHappenIsRefused) {
+  EXPECT_THAT(error_of("[tracking]\nsilence_s = 0.0\n"),
+              HasSubstr("key 'tracking.silence_s': 0.000000 out of range"));
+  EXPECT_THAT(error_of("[tracking]\nconfirm_hits = 1.5\n"), HasSubstr("tracking.confirm_hits"));
+  // Five frames span 4 hops (0.341 s): a 0.3 s window can never hold them.
+  const std::string error = error_of("[tracking]\nconfirm_hits = 5\n");
+  EXPECT_THAT(error, HasSubstr(":2: key 'tracking.confirm_hits': 5 frames span at least 0.341 s"));
+  EXPECT_THAT(error, HasSubstr("key 'tracking.confirm_window_s'"));
+  // ... unless tracking is off.
+  EXPECT_EQ(error_of("[tracking]\nenabled = false\nconfirm_hits = 5\n"), "(no error)");
+  const DaemonConfig defaults;
+  const TrackerOptions t = defaults.tracker_options();
+  EXPECT_EQ(t.confirm_hits, 3u);
+  EXPECT_EQ(t.silence_s, TrackerOptions{}.silence_s);
+  EXPECT_EQ(tracker_options_error(t), nullptr);
 }
 
 TEST(DaemonConfig, PrecisionAndIsaAreChecked) {

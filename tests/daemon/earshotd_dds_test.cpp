@@ -79,6 +79,10 @@ TEST(EarshotdDds, ListenReceivesEveryFrameOfAReplay) {
     if (std::regex_search(sources, az, azimuth_re)) {
       const double degrees = std::stod(az[1]) * 180.0 / std::numbers::pi;  // radians on DDS
       if (angular_distance_deg(degrees, testing::kSourceAzimuth) <= 3.0) ++on_target;
+      // Tracking is on by default: the first source is the strongest speaker, track 1.
+      EXPECT_THAT(sources, HasSubstr("\"track_id\": 1, \"state\": \"active\"")) << line;
+    } else {
+      EXPECT_LT(expected_index, 2u) << "only the frames before a speaker is confirmed are empty";
     }
     ++expected_index;
   }

@@ -201,6 +201,56 @@ TEST(Earshotd, FastReplayFindsTheSourceInEveryFrame) {
   EXPECT_EQ(run_earshotd("--replay " + clip.string() + " --pace fast", dir).out, run.out);
 }
 
+TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  const CliRun tracked = run_earshotd("--replay " + clip.string() + " --pace fast", dir);
+  ASSERT_EQ(tracked.exit_code, 0) << tracked.err;
+  const CliRun raw =
+      run_earshotd("--replay " + clip.string() + " --pace fast --tracking.enabled false", dir);
+  ASSERT_EQ(raw.exit_code, 0) << raw.err;
+  std::vector<std::string> tracked_lines, raw_lines;
+  for (std::istringstream in(tracked.out); std::getline(in, tracked_lines.emplace_back());) {
+  }
+  for (std::istringstream in(raw.out); std::getline(in, raw_lines.emplace_back());) {
+  }
+  ASSERT_GE(tracked_lines.size(), 34u);
+  ASSERT_GE(raw_lines.size(), 34u);
+  // Tracked: the first two frames hold candidates, not yet speakers (confirm_hits = 3).
+  // From the third on, every frame has as many tracks as the raw frame has peaks (this
+  // clip's network output has two weaker, steady side peaks besides the source), and
+  // each keeps its identity: no id is ever added; the source, the strongest, is track 1.
+  const std::regex track_id("\"track_id\": ([0-9]+), \"state\": \"active\"");
+  const std::vector<JsonFrame> tracked_frames = parse_jsonl(tracked.out);
+  const std::vector<JsonFrame> raw_frames = parse_jsonl(raw.out);
+  ASSERT_EQ(tracked_frames.size(), 34u);
+  ASSERT_EQ(raw_frames.size(), 34u);
+  std::size_t ids_at_start = 0;
+  for (std::size_t k = 0; k < 34; ++k) {
+    const std::string& line = tracked_lines[k];
+    if (k < 2) {
+      EXPECT_THAT(line, HasSubstr("\"sources\": []")) << "frame " << k;
+      continue;
+    }
+    std::vector<unsigned> ids;
+    for (std::sregex_iterator m(line.begin(), line.end(), track_id), end; m != end; ++m) {
+      ids.push_back(static_cast<unsigned>(std::stoul((*m)[1].str())));
+    }
+    ASSERT_EQ(ids.size(), raw_frames[k].azimuths.size()) << line;
+    if (k == 2) ids_at_start = ids.size();
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      EXPECT_EQ(ids[i], i + 1) << "frame " << k << ": identities are stable";
+    }
+    EXPECT_LE(ids.size(), ids_at_start) << "frame " << k;
+    ASSERT_FALSE(tracked_frames[k].azimuths.empty());
+    EXPECT_LE(angular_distance_deg(tracked_frames[k].azimuths[0], kSourceAzimuth), 3.0)
+        << "frame " << k << ": track 1 is the source";
+  }
+  // Raw: the peaks, with no track fields, from the first frame on.
+  EXPECT_THAT(raw_lines[0], Not(HasSubstr("\"sources\": []")));
+  EXPECT_THAT(raw.out, Not(HasSubstr("track_id")));
+}
+
 TEST(Earshotd, ASlowWorkerDropsHopsAndKeepsLatencyBounded) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);

@@ -30,7 +30,8 @@ io::DdsDetections message(std::uint64_t frame_index, std::size_t sources) {
   for (std::size_t k = 0; k < sources; ++k) {
     // Values that %.9g prints exactly enough to round-trip a float.
     m.sources.push_back({-3.0f + 0.7f * static_cast<float>(k), 0.1f * static_cast<float>(k),
-                         1.0f / static_cast<float>(k + 2), static_cast<std::uint32_t>(100 + k)});
+                         1.0f / static_cast<float>(k + 2), static_cast<std::uint32_t>(100 + k),
+                         k % 2 ? "coasting" : "active", -0.25f * static_cast<float>(k)});
   }
   return m;
 }
@@ -67,7 +68,7 @@ TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
   const std::regex frame_re(
       R"re(^\{"frame_index": (\d+), "time": [0-9.]+, "stamp": \{"sec": (-?\d+), "nanosec": (\d+)\}, "frame_id": "([^"]*)", "publisher": "test-publisher", "latency_ms": -?[0-9.]+, "sources": \[(.*)\]\}$)re");
   const std::regex source_re(
-      R"(\{"azimuth": ([-0-9.e]+), "azimuth_deg": [-0-9.]+, "elevation": ([-0-9.e]+), "likelihood": ([-0-9.e]+), "track_id": (\d+)\})");
+      R"re(\{"azimuth": ([-0-9.e]+), "azimuth_deg": [-0-9.]+, "elevation": ([-0-9.e]+), "likelihood": ([-0-9.e]+), "track_id": (\d+), "state": "([a-z]*)", "azimuth_velocity": ([-0-9.e]+)\})re");
   std::istringstream lines(run.out);
   std::string line;
   std::size_t received = 0;
@@ -89,6 +90,8 @@ TEST(ListenCli, ReceivesDetectionsWithEveryFieldIntact) {
       EXPECT_EQ(std::stof((*it)[2]), expected.sources[k].elevation);
       EXPECT_EQ(std::stof((*it)[3]), expected.sources[k].likelihood);
       EXPECT_EQ(std::stoul((*it)[4]), expected.sources[k].track_id);
+      EXPECT_EQ((*it)[5], expected.sources[k].state);
+      EXPECT_EQ(std::stof((*it)[6]), expected.sources[k].azimuth_velocity);
     }
     EXPECT_EQ(k, expected.sources.size()) << line;
   }
@@ -169,11 +172,13 @@ TEST(ListenCli, TextLinesAndBearingStrip) {
                                     "listen");
   io::DdsDetections m = message(3, 0);
   m.sources.push_back({1.5707964f, 0.0f, 0.91f, 0});  // +90 degrees: the robot's left
+  // A track in a pause, behind on the right (-135 degrees).
+  m.sources.push_back({-2.3561945f, 0.0f, 0.0f, 7, "coasting", 0.0f});
   ASSERT_NO_FATAL_FAILURE(publish_to(listen, {m}));
   const testing::CliRun run = listen.wait(std::chrono::seconds(60));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.out, HasSubstr("frame      3"));
-  EXPECT_THAT(run.out, HasSubstr("+90.0° 0.91"));
+  EXPECT_THAT(run.out, HasSubstr("|   +90.0° 0.91  #7  -135.0° 0.00 (coasting)\n"));
   // 73 columns from +180 (left end) to -180: +90 is a quarter in, ahead is the middle.
   const auto bar = run.out.find('|');
   ASSERT_NE(bar, std::string::npos);

@@ -16,6 +16,7 @@
 
 #include "earshot/core/isa.hpp"
 #include "earshot/core/networks.hpp"
+#include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/pcm_device.hpp"
 
 namespace earshot::daemon {
@@ -45,6 +46,16 @@ struct DaemonConfig {
   double health_onset_s = 1.0;
   double health_release_s = 2.0;
   double health_clip_fraction = 1e-3;
+  // [tracking]: speakers as tracks (core/speaker_tracker.hpp); off: the raw peaks.
+  bool tracking = true;
+  bool tracking_report_coasting = TrackerOptions{}.report_coasting;
+  double tracking_silence_s = TrackerOptions{}.silence_s;
+  int tracking_confirm_hits = static_cast<int>(TrackerOptions{}.confirm_hits);
+  double tracking_confirm_window_s = TrackerOptions{}.confirm_window_s;
+  double tracking_gate_deg = TrackerOptions{}.gate_deg;
+  double tracking_min_separation_deg = TrackerOptions{}.min_separation_deg;
+  double tracking_measurement_sigma_deg = TrackerOptions{}.measurement_sigma_deg;
+  double tracking_acceleration_sigma_deg_s2 = TrackerOptions{}.acceleration_sigma_deg_s2;
   // [output]
   std::string frame_id = "earshot_array";
   std::string topic_prefix = "earshot";  // topics rt/<prefix>/detections, ...
@@ -62,6 +73,9 @@ struct DaemonConfig {
   // Where each key given was set: "'FILE':LINE" or "--section.key", for the messages of
   // checks that come later (validate(), ignored_settings()); absent: the default.
   std::map<std::string, std::string> given_at;
+
+  // The tracker's settings (the [tracking] keys; the rest TrackerOptions' defaults).
+  TrackerOptions tracker_options() const;
 
   // The kernels to run: `isa`, or the best this CPU runs (or $EARSHOT_ISA) for auto.
   Isa kernels() const { return isa ? *isa : default_isa(); }

@@ -42,7 +42,9 @@ struct DdsSource {
   float azimuth = 0;  // radians, (-pi, pi]
   float elevation = 0;
   float likelihood = 0;
-  std::uint32_t track_id = 0;
+  std::uint32_t track_id = 0;  // 0: a raw peak, untracked
+  std::string state = "peak";  // "active", "coasting" (tracks) or "peak"
+  float azimuth_velocity = 0;  // radians per second, counter-clockwise positive
 };
 
 struct DdsHeader {
