@@ -18,6 +18,7 @@
 #include "earshot/core/framing.hpp"
 #include "earshot/core/isa.hpp"
 #include "earshot/core/signal_gate.hpp"
+#include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/audio_windows.hpp"
@@ -39,7 +40,8 @@ struct LocalizeOptions {
   std::string isa = "auto";
   SignalGateOptions gate;
   std::vector<std::string> inputs;
-  std::string out;  // empty: stdout
+  std::string out;     // empty: stdout
+  bool track = false;  // rows are tracks (with a track_id column), not raw peaks
 };
 
 io::MethodOptions method_options(const LocalizeOptions& options) {
@@ -63,30 +65,51 @@ struct GateCounts {
                       "; the output is incomplete");
 }
 
+// With --track, `tracker` (reset here: every file starts with no speaker) turns each
+// frame's peaks into tracks, and the rows are the tracks heard in the frame.
 void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer& localizer,
-                   const LocalizeOptions& options, std::ostream& out, const std::string& output,
-                   ProgressBar& progress, std::size_t& done, GateCounts& gated) {
+                   const LocalizeOptions& options, SpeakerTracker* tracker, std::ostream& out,
+                   const std::string& output, ProgressBar& progress, std::size_t& done,
+                   GateCounts& gated) {
   DecodeOptions decode;
   // By default list every local maximum (baseline scores are not calibrated
   // likelihoods) and let `earshot eval` sweep the threshold.
   decode.threshold = options.threshold.value_or(0.0f);
+  const FeatureConfig framing;
   std::vector<float> scores(kAzimuthBins);
   std::array<Prediction, 10> found{};
-  char row[64];
+  char row[96];
+  const auto write_row = [&](const char* text) {
+    out << clip << text;
+    if (!out) throw_output_failure(output, errno);
+  };
+  if (tracker != nullptr) tracker->reset();
   for (std::size_t f = 0; f < windows.frames(); ++f) {
     const std::span<const float> window = windows.next().first(localizer.input_size());
     // As earshotd: frames the signal gate closes on have no prediction.
     const GateVerdict gate = gate_frame(window, windows.channels(), options.gate).verdict;
+    std::size_t n = 0;
     if (gate != GateVerdict::open) {
       ++(gate == GateVerdict::quiet ? gated.quiet : gated.dead_channel);
     } else {
       localizer.localize(window, scores);
-      const std::size_t n = decode_likelihood(scores, decode, found);
+      n = decode_likelihood(scores, decode, found);
+    }
+    if (tracker == nullptr) {
       for (std::size_t k = 0; k < n; ++k) {
         std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f\n", f, found[k].azimuth_deg,
                       static_cast<double>(found[k].score));
-        out << clip << row;
-        if (!out) throw_output_failure(output, errno);
+        write_row(row);
+      }
+    } else {
+      // The frame's time is its last sample's, as in earshotd.
+      const double time_s =
+          static_cast<double>(f * framing.hop + framing.window - 1) / framing.sample_rate_hz;
+      for (const TrackedSource& t : tracker->update({found.data(), n}, time_s)) {
+        if (t.state != TrackState::active) continue;
+        std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f,%u\n", f, t.azimuth_deg,
+                      static_cast<double>(t.score), t.id);
+        write_row(row);
       }
     }
     progress.update(++done);
@@ -126,10 +149,14 @@ void run_localize(const LocalizeOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   // The first failed write stops the run, naming the output and the reason.
   const std::string output = options.out.empty() ? "standard output" : io::quoted(options.out);
+  std::optional<SpeakerTracker> tracker;
+  if (options.track) tracker.emplace();
   const auto write_rows = [&](std::ostream& out) {
-    out << "clip,frame,azimuth_deg,score\n";
+    out << (options.track ? "clip,frame,azimuth_deg,score,track_id\n"
+                          : "clip,frame,azimuth_deg,score\n");
     for (std::size_t c = 0; c < files.size(); ++c) {
-      localize_file(files[c], names[c], *localizer, options, out, output, progress, done, gated);
+      localize_file(files[c], names[c], *localizer, options, tracker ? &*tracker : nullptr, out,
+                    output, progress, done, gated);
     }
   };
   if (options.out.empty()) {
@@ -157,7 +184,9 @@ void run_localize(const LocalizeOptions& options) {
 void add_localize_command(CLI::App& app) {
   auto options = std::make_shared<LocalizeOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "localize", "Detect and localize sources in every frame; CSV clip,frame,azimuth_deg,score");
+      "localize",
+      "Detect and localize sources in every frame; CSV clip,frame,azimuth_deg,score (with "
+      "--track: ,track_id)");
   cmd->add_option("--method", options->method, "Localization method")
       ->check(CLI::IsMember(io::method_names()))
       ->capture_default_str();
@@ -188,6 +217,9 @@ void add_localize_command(CLI::App& app) {
                   "(0: never)")
       ->check(CLI::Range(0.0, 200.0))
       ->capture_default_str();
+  cmd->add_flag("--track", options->track,
+                "Rows are speakers tracked across frames (earshotd's [tracking] defaults, "
+                "reset at each file), with a fifth column track_id");
   cmd->add_option("--out", options->out,
                   "Write the CSV to this file (whole or not at all) instead of stdout");
   cmd->add_option("files", options->inputs, "Audio files (48 kHz, one channel per microphone)")

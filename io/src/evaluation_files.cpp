@@ -1,5 +1,6 @@
 #include "earshot/io/evaluation_files.hpp"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -14,17 +15,22 @@ namespace {
 class CsvReader {
  public:
   CsvReader(const std::filesystem::path& path, std::string_view expected_header)
+      : CsvReader(path, std::array<std::string_view, 2>{expected_header, {}}) {}
+  // A file with one of two headers (the second may be empty); header() says which.
+  CsvReader(const std::filesystem::path& path, std::array<std::string_view, 2> headers)
       : path_((require_file(path, "a CSV file"), path)), in_(path) {
     if (!in_) throw FileError(quoted(path) + ": cannot open");
+    std::string expected = "'" + std::string(headers[0]) + "'";
+    if (!headers[1].empty()) expected += " or '" + std::string(headers[1]) + "'";
     std::string header;
-    if (!next(header)) {
-      throw FileError(quoted(path) + ": empty file, expected the header '" +
-                      std::string(expected_header) + "'");
+    if (!next(header))
+      throw FileError(quoted(path) + ": empty file, expected the header " + expected);
+    if (header != headers[0] && (headers[1].empty() || header != headers[1])) {
+      fail("header '" + header + "', expected " + expected);
     }
-    if (header != expected_header) {
-      fail("header '" + header + "', expected '" + std::string(expected_header) + "'");
-    }
+    header_ = header == headers[0] ? 0 : 1;
   }
+  std::size_t header() const { return header_; }
 
   // The fields of the next non-empty line; false at the end of the file.
   bool next_row(std::vector<std::string>& fields, std::size_t expected_fields) {
@@ -88,6 +94,7 @@ class CsvReader {
   std::filesystem::path path_;
   std::ifstream in_;
   std::size_t line_ = 0;
+  std::size_t header_ = 0;
 };
 
 }  // namespace
@@ -127,12 +134,17 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
 
 std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
                                                                 const GroundTruth& truth) {
-  CsvReader csv(path, "clip,frame,azimuth_deg,score");
+  // `earshot localize --track` adds a track_id column; the per-frame metrics do not use
+  // it, but it is checked like every other field.
+  CsvReader csv(path, std::array<std::string_view, 2>{"clip,frame,azimuth_deg,score",
+                                                      "clip,frame,azimuth_deg,score,track_id"});
+  const std::size_t columns = csv.header() == 0 ? 4 : 5;
   std::set<std::string> known_clips;
   for (const auto& [key, azimuths] : truth.frames) known_clips.insert(key.first);
   std::map<FrameKey, std::vector<ScoredAzimuth>> predictions;
   std::vector<std::string> f;
-  while (csv.next_row(f, 4)) {
+  while (csv.next_row(f, columns)) {
+    if (columns == 5) (void)csv.to_index(f[4], "track_id");
     if (known_clips.count(f[0]) == 0) {
       csv.fail("clip '" + f[0] + "' is not in the ground truth");
     }

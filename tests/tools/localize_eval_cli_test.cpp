@@ -108,6 +108,65 @@ TEST(LocalizeCli, MvdrFindsTheReferenceSpeaker) {
   for (const Row& row : kept) EXPECT_GT(row.score, 0.3);
 }
 
+TEST(LocalizeCli, TrackGivesTheSpeakerOneIdentityPerFileAndEvalReadsIt) {
+  testing::TempDir dir;
+  // The same recording under two names: the tracks restart with each file, so the two
+  // files' rows must be the same but for the clip name.
+  std::filesystem::copy_file(testing::test_data("ref_one_speaker.wav"), dir / "again.wav");
+  const CliRun run = run_cli("localize --method tsnn --threshold 0.5 --track --out " +
+                                 (dir / "tracks.csv").string() + " " +
+                                 testing::test_data("ref_one_speaker.wav").string() + " " +
+                                 (dir / "again.wav").string(),
+                             dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::istringstream in(testing::slurp(dir / "tracks.csv"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "clip,frame,azimuth_deg,score,track_id");
+  std::vector<std::string> first, second;
+  std::vector<double> errors;
+  while (std::getline(in, line)) {
+    const std::string clip = line.substr(0, line.find(','));
+    const std::string rest = line.substr(line.find(','));
+    (clip == "ref_one_speaker" ? first : second).push_back(rest);
+    ASSERT_TRUE(clip == "ref_one_speaker" || clip == "again") << line;
+    std::istringstream fields(rest.substr(1));
+    std::string frame, azimuth, score, id;
+    std::getline(fields, frame, ',');
+    std::getline(fields, azimuth, ',');
+    std::getline(fields, score, ',');
+    std::getline(fields, id, ',');
+    // gt_sources.csv: one speaker at 38.668 deg from frame 3; it is track 1 in both files.
+    EXPECT_EQ(id, "1") << line;
+    EXPECT_GE(std::stoul(frame), 3u + 2u) << "confirmed on its third frame at the earliest";
+    errors.push_back(angular_distance_deg(std::stod(azimuth), 38.668));
+  }
+  ASSERT_GE(first.size(), 20u);
+  EXPECT_EQ(first, second);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LE(errors[errors.size() / 2], 3.0);
+
+  // earshot eval takes the fifth column (and checks it).
+  std::filesystem::copy_file(testing::test_data("gt_frames.csv"), dir / "gt.csv");
+  const CliRun eval =
+      run_cli("eval --gt " + (dir / "gt.csv").string() + " " + (dir / "tracks.csv").string(), dir);
+  EXPECT_EQ(eval.exit_code, 1) << "'again' is no clip of the ground truth";
+  EXPECT_THAT(eval.err, HasSubstr("clip 'again' is not in the ground truth"));
+  testing::write_text(dir / "one.csv",
+                      "clip,frame,azimuth_deg,score,track_id\n"
+                      "ref_one_speaker,5,39.8,0.99,1\n");
+  const CliRun one =
+      run_cli("eval --gt " + (dir / "gt.csv").string() + " " + (dir / "one.csv").string(), dir);
+  EXPECT_EQ(one.exit_code, 0) << one.err;
+  testing::write_text(dir / "bad.csv",
+                      "clip,frame,azimuth_deg,score,track_id\n"
+                      "ref_one_speaker,5,39.8,0.99,x\n");
+  const CliRun bad =
+      run_cli("eval --gt " + (dir / "gt.csv").string() + " " + (dir / "bad.csv").string(), dir);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.err, HasSubstr("bad.csv':2: track_id 'x', expected a non-negative integer"));
+}
+
 TEST(LocalizeCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   const std::string clip = testing::test_data("ref_one_speaker.wav").string();

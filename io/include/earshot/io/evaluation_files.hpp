@@ -26,7 +26,9 @@ struct GroundTruth {
 
 GroundTruth read_ground_truth(const std::filesystem::path& path);
 
-// Predictions for frames of `truth`; a clip or frame it does not know is an error.
+// Predictions for frames of `truth` (CSV clip,frame,azimuth_deg,score, or `localize
+// --track`'s with a fifth column track_id, checked and not kept); a clip or frame it does
+// not know is an error.
 std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
                                                                 const GroundTruth& truth);
 
