@@ -37,6 +37,7 @@ test_packages=(
   systemd                                     # systemd-analyze verify of the unit
   valgrind                                    # instruction counts of the latency gate
   clang-format                                # the format check (.clang-format)
+  ccache                                      # the package builds reuse the test builds' objects
   clang libclang-rt-14-dev                    # libFuzzer for scripts/fuzz.sh
   crossbuild-essential-i386 crossbuild-essential-arm64
   libfftw3-dev:i386 libsndfile1-dev:i386 libsystemd-dev:i386 libasound2-dev:i386 libgtest-dev:i386

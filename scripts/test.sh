@@ -23,6 +23,14 @@ targets=${EARSHOT_TEST_TARGETS:-host pepper aarch64 tsan asan fuzz packages}
 jobs=$(nproc)
 scripts/install-deps.sh test
 
+# Every compile goes through ccache, its cache inside the build folder. The package builds
+# (scripts/package.sh) compile the same sources with the same flags as the host, Pepper and
+# aarch64 builds, so they take their objects from the cache instead of compiling everything
+# a second time; base_dir makes the commands of build/host and build/package-amd64 alike.
+export CCACHE_DIR="$PWD/build/ccache" CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
+export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-8G}
+export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
+
 passed=0
 failed=0
 summary=()
@@ -63,8 +71,10 @@ configure_and_build() {  # preset: build/<preset>
 }
 
 status=0
+timings=()
 for target in $targets; do
   echo "=== $target"
+  started=$SECONDS
   case "$target" in
     host)
       # The code's format first: a cheap check that needs no build.
@@ -96,7 +106,9 @@ for target in $targets; do
       ;;
     asan)
       # Leaks, out-of-bounds, use-after-free and undefined behaviour: every report is fatal
-      # (ASAN_OPTIONS and UBSAN_OPTIONS in the asan test preset).
+      # (ASAN_OPTIONS and UBSAN_OPTIONS in the asan test preset). Built -O1 -g1 (the
+      # optimization ASan's authors suggest, and line tables for the reports): half the
+      # compile time of -O2 -g (music_localizers.cpp: 72 s -> 34 s).
       configure_and_build asan
       run_ctest asan || status=1
       ;;
@@ -119,10 +131,13 @@ for target in $targets; do
          "packages)" >&2
        exit 2 ;;
   esac
+  timings+=("$target $((SECONDS - started)) s")
 done
 
 echo
 printf '%s\n' "${summary[@]}"
+# Where CI's time goes (it has 90 minutes for all of this).
+echo "time per target: $(IFS=,; echo "${timings[*]}" | sed 's/,/, /g'); total ${SECONDS} s"
 [ $status -eq 0 ] || echo "some checks FAILED (see above)"
 echo "$passed passed, $failed failed"
 exit $status
