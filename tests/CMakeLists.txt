@@ -50,6 +50,7 @@ if(EARSHOT_BUILD_TESTS)
     core/signal_gate_test.cpp
     core/channel_health_test.cpp
     core/speaker_tracker_test.cpp
+    core/track_evaluation_test.cpp
     core/stream_clock_test.cpp)
   target_link_libraries(earshot_core_tests PRIVATE earshot_test_support GTest::gtest_main)
   earshot_target_defaults(earshot_core_tests)
