@@ -94,14 +94,15 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
                     "," + format("%.3f", s.elevation_deg) + "," + format("%.3f", s.distance_m) +
                     "," + format("%.3f", start) + "," + format("%.3f", end) + "," + intervals +
                     "," + s.signal + "\n";
-    activity.push_back({s.azimuth_deg, s.active});
+    activity.push_back({s.id, s.azimuth_deg, s.active});
   }
   const FeatureConfig framing;
   for (const sim::FrameTruthRow& row : sim::frame_truth(activity, clip.samples, framing)) {
-    std::string azimuths;
+    std::string azimuths, ids;
     for (double a : row.azimuths_deg) azimuths += (azimuths.empty() ? "" : ";") + format("%.1f", a);
+    for (std::size_t id : row.speaker_ids) ids += (ids.empty() ? "" : ";") + std::to_string(id);
     rows.frames += clip.name + "," + std::to_string(row.frame) + "," +
-                   std::to_string(row.azimuths_deg.size()) + "," + azimuths + "\n";
+                   std::to_string(row.azimuths_deg.size()) + "," + azimuths + "," + ids + "\n";
     ++rows.frame_count;
   }
   rows.seconds = static_cast<double>(clip.samples) / fs;
@@ -256,7 +257,7 @@ void run_sim(const SimOptions& options) {
                         "level_dbfs,clipped,point_noises,ego_noise_m,ego_recording",
                         rows, &ClipRows::clip);
   // frames.csv last: its presence marks a complete data set.
-  write_text_atomically(out / "frames.csv", "clip,frame,n_sources,azimuths_deg", rows,
+  write_text_atomically(out / "frames.csv", "clip,frame,n_sources,azimuths_deg,speaker_ids", rows,
                         &ClipRows::frames);
   double seconds = 0;
   std::size_t frames = 0;

@@ -1,5 +1,6 @@
 #include "earshot/io/evaluation_files.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -99,30 +100,60 @@ class CsvReader {
 
 }  // namespace
 
+namespace {
+
+// "a;b;c" -> its fields (none for "").
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  if (text.empty()) return items;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t semicolon = text.find(';', start);
+    items.push_back(text.substr(start, semicolon - start));
+    if (semicolon == std::string::npos) break;
+    start = semicolon + 1;
+  }
+  return items;
+}
+
+}  // namespace
+
 GroundTruth read_ground_truth(const std::filesystem::path& path) {
-  CsvReader csv(path, "clip,frame,n_sources,azimuths_deg");
+  CsvReader csv(path,
+                std::array<std::string_view, 2>{"clip,frame,n_sources,azimuths_deg",
+                                                "clip,frame,n_sources,azimuths_deg,speaker_ids"});
+  const bool with_ids = csv.header() == 1;
   GroundTruth truth;
   std::set<std::string> clips;
   std::vector<std::string> f;
-  while (csv.next_row(f, 4)) {
+  while (csv.next_row(f, with_ids ? 5 : 4)) {
     if (f[0].empty()) csv.fail("empty clip name");
     const std::size_t frame = csv.to_index(f[1], "frame");
     const std::size_t n = csv.to_index(f[2], "n_sources");
     std::vector<double> azimuths;
-    if (!f[3].empty()) {
-      std::size_t start = 0;
-      while (true) {
-        const std::size_t semicolon = f[3].find(';', start);
-        azimuths.push_back(csv.to_azimuth(f[3].substr(start, semicolon - start)));
-        if (semicolon == std::string::npos) break;
-        start = semicolon + 1;
-      }
-    }
+    for (const std::string& a : split_list(f[3])) azimuths.push_back(csv.to_azimuth(a));
     if (azimuths.size() != n) {
       csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(azimuths.size()) +
                " azimuth(s) are given");
     }
-    if (!truth.frames.emplace(FrameKey{f[0], frame}, std::move(azimuths)).second) {
+    const FrameKey key{f[0], frame};
+    if (with_ids) {
+      std::vector<std::uint32_t> ids;
+      for (const std::string& id : split_list(f[4])) {
+        const std::size_t value = csv.to_index(id, "speaker_ids");
+        if (value > 0xffffffffu) csv.fail("speaker id " + id + " beyond 4294967295");
+        if (std::find(ids.begin(), ids.end(), value) != ids.end()) {
+          csv.fail("speaker id " + id + " twice in one frame");
+        }
+        ids.push_back(static_cast<std::uint32_t>(value));
+      }
+      if (ids.size() != n) {
+        csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(ids.size()) +
+                 " speaker id(s) are given");
+      }
+      truth.speaker_ids.emplace(key, std::move(ids));
+    }
+    if (!truth.frames.emplace(key, std::move(azimuths)).second) {
       csv.fail("clip " + f[0] + " frame " + f[1] + " appears twice");
     }
     clips.insert(f[0]);
@@ -132,19 +163,26 @@ GroundTruth read_ground_truth(const std::filesystem::path& path) {
   return truth;
 }
 
-std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
-                                                                const GroundTruth& truth) {
+namespace {
+
+// Every prediction row, with its track id (0 in a file without the column).
+std::map<FrameKey, std::vector<TrackedPrediction>> read_prediction_rows(
+    const std::filesystem::path& path, const GroundTruth& truth, bool require_tracks) {
   // `earshot localize --track` adds a track_id column; the per-frame metrics do not use
   // it, but it is checked like every other field.
   CsvReader csv(path, std::array<std::string_view, 2>{"clip,frame,azimuth_deg,score",
                                                       "clip,frame,azimuth_deg,score,track_id"});
-  const std::size_t columns = csv.header() == 0 ? 4 : 5;
+  const bool tracked = csv.header() == 1;
+  if (require_tracks && !tracked) {
+    csv.fail(
+        "no track_id column: track metrics need `earshot localize --track`'s CSV "
+        "(clip,frame,azimuth_deg,score,track_id)");
+  }
   std::set<std::string> known_clips;
   for (const auto& [key, azimuths] : truth.frames) known_clips.insert(key.first);
-  std::map<FrameKey, std::vector<ScoredAzimuth>> predictions;
+  std::map<FrameKey, std::vector<TrackedPrediction>> predictions;
   std::vector<std::string> f;
-  while (csv.next_row(f, columns)) {
-    if (columns == 5) (void)csv.to_index(f[4], "track_id");
+  while (csv.next_row(f, tracked ? 5 : 4)) {
     if (known_clips.count(f[0]) == 0) {
       csv.fail("clip '" + f[0] + "' is not in the ground truth");
     }
@@ -152,9 +190,39 @@ std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::files
     if (truth.frames.count(key) == 0) {
       csv.fail("clip " + f[0] + " has no frame " + f[1] + " in the ground truth");
     }
-    predictions[key].push_back({csv.to_azimuth(f[2]), csv.to_number(f[3], "score")});
+    TrackedPrediction p{csv.to_azimuth(f[2]), csv.to_number(f[3], "score"), 0};
+    if (tracked) {
+      const std::size_t id = csv.to_index(f[4], "track_id");
+      if (id > 0xffffffffu) csv.fail("track_id " + f[4] + " beyond 4294967295");
+      p.track_id = static_cast<std::uint32_t>(id);
+      if (require_tracks) {
+        for (const TrackedPrediction& other : predictions[key]) {
+          if (other.track_id == p.track_id) {
+            csv.fail("track " + f[4] + " twice in frame " + f[1] + " of clip " + f[0]);
+          }
+        }
+      }
+    }
+    predictions[key].push_back(p);
   }
   return predictions;
+}
+
+}  // namespace
+
+std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
+                                                                const GroundTruth& truth) {
+  std::map<FrameKey, std::vector<ScoredAzimuth>> predictions;
+  for (const auto& [key, rows] : read_prediction_rows(path, truth, false)) {
+    auto& out = predictions[key];
+    for (const TrackedPrediction& p : rows) out.push_back({p.azimuth_deg, p.score});
+  }
+  return predictions;
+}
+
+std::map<FrameKey, std::vector<TrackedPrediction>> read_tracked_predictions(
+    const std::filesystem::path& path, const GroundTruth& truth) {
+  return read_prediction_rows(path, truth, true);
 }
 
 std::vector<EvaluatedFrame> join(

@@ -43,14 +43,17 @@ std::vector<FrameTruthRow> frame_truth(const std::vector<SourceActivity>& source
   const std::size_t frames = (clip_samples - framing.window) / framing.hop + 1;
   for (std::size_t k = 0; k < frames; ++k) {
     const std::size_t begin = k * framing.hop, end = begin + framing.window;
-    FrameTruthRow row{k, {}};
+    FrameTruthRow row{k, {}, {}};
     for (const SourceActivity& s : sources) {
       std::size_t covered = 0;
       for (const Interval& i : s.active) {
         const std::size_t a = std::max(begin, i.start), b = std::min(end, i.end);
         if (b > a) covered += b - a;
       }
-      if (2 * covered >= framing.window) row.azimuths_deg.push_back(s.azimuth_deg);
+      if (2 * covered >= framing.window) {
+        row.azimuths_deg.push_back(s.azimuth_deg);
+        row.speaker_ids.push_back(s.id);
+      }
     }
     rows.push_back(std::move(row));
   }

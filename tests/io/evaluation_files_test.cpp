@@ -92,5 +92,44 @@ TEST(EvaluationFiles, BadPredictionsAreNamedByLine) {
   EXPECT_EQ(prediction_error(header), "(no error)");  // a method that never detects anything
 }
 
+TEST(EvaluationFiles, SpeakerIdsAndTracksAreReadAndChecked) {
+  testing::TempDir dir;
+  const std::string header = "clip,frame,n_sources,azimuths_deg,speaker_ids\n";
+  write_text(dir / "gt.csv", header + "a,0,2,10;-20,3;0\na,1,0,,\n");
+  const GroundTruth truth = read_ground_truth(dir / "gt.csv");
+  EXPECT_EQ(truth.speaker_ids.at({"a", 0}), (std::vector<std::uint32_t>{3, 0}));
+  EXPECT_TRUE(truth.speaker_ids.at({"a", 1}).empty());
+  EXPECT_THAT(truth_error(header + "a,0,2,10;-20,3\n"),
+              HasSubstr(":2: n_sources is 2 but 1 speaker id"));
+  EXPECT_THAT(truth_error(header + "a,0,2,10;-20,3;3\n"), HasSubstr(":2: speaker id 3 twice"));
+  EXPECT_THAT(truth_error(header + "a,0,1,10,x\n"),
+              HasSubstr(":2: speaker_ids 'x', expected a non-negative integer"));
+  EXPECT_THAT(truth_error(header + "a,0,1,10\n"), HasSubstr(":2: 4 columns, expected 5"));
+  EXPECT_TRUE(read_ground_truth(testing::test_data("gt_frames.csv")).speaker_ids.empty());
+
+  const std::string tracked = "clip,frame,azimuth_deg,score,track_id\n";
+  write_text(dir / "tracks.csv", tracked + "a,0,11,0.9,1\na,0,-19,0.8,2\n");
+  const auto tracks = read_tracked_predictions(dir / "tracks.csv", truth);
+  ASSERT_EQ(tracks.at({"a", 0}).size(), 2u);
+  EXPECT_EQ(tracks.at({"a", 0})[1].track_id, 2u);
+  EXPECT_DOUBLE_EQ(tracks.at({"a", 0})[1].azimuth_deg, -19.0);
+  write_text(dir / "twice.csv", tracked + "a,0,11,0.9,1\na,0,-19,0.8,1\n");
+  EXPECT_THROW(
+      {
+        try {
+          read_tracked_predictions(dir / "twice.csv", truth);
+        } catch (const FileError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("twice.csv':3: track 1 twice in frame 0 of clip a"));
+          throw;
+        }
+      },
+      FileError);
+  write_text(dir / "plain.csv", "clip,frame,azimuth_deg,score\na,0,11,0.9\n");
+  EXPECT_THROW(read_tracked_predictions(dir / "plain.csv", truth), FileError);
+  // The per-frame metrics read both forms alike.
+  EXPECT_EQ(read_predictions(dir / "tracks.csv", truth).at({"a", 0}).size(), 2u);
+  EXPECT_EQ(read_predictions(dir / "plain.csv", truth).at({"a", 0}).size(), 1u);
+}
+
 }  // namespace
 }  // namespace earshot::io

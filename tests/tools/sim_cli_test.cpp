@@ -119,27 +119,36 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
     EXPECT_GE(std::stod(dist), 0.5 - 1e-3);
     EXPECT_LE(std::stod(dist), 2.0 + 1e-3);
   }
-  // Every frame's sources are among its clip's sources.
+  // Every frame's sources are among its clip's sources: each (azimuth, speaker id) pair is
+  // a row of sources.csv (same clip, that source_id, that azimuth).
   const auto frames = lines_of(testing::slurp(dir / "set" / "frames.csv"));
-  EXPECT_EQ(frames[0], "clip,frame,n_sources,azimuths_deg");
+  EXPECT_EQ(frames[0], "clip,frame,n_sources,azimuths_deg,speaker_ids");
   std::size_t with_sources = 0;
   for (std::size_t k = 1; k < frames.size(); ++k) {
     std::istringstream row(frames[k]);
-    std::string clip, frame, n, azimuths;
+    std::string clip, frame, n, azimuths, ids;
     std::getline(row, clip, ',');
     std::getline(row, frame, ',');
     std::getline(row, n, ',');
-    std::getline(row, azimuths);
+    std::getline(row, azimuths, ',');
+    std::getline(row, ids);
     if (std::stoi(n) > 0) ++with_sources;
-    std::istringstream list(azimuths);
-    for (std::string a; std::getline(list, a, ';');) {
+    std::istringstream az_list(azimuths), id_list(ids);
+    std::size_t listed = 0;
+    for (std::string a, id; std::getline(az_list, a, ';');) {
+      ASSERT_TRUE(std::getline(id_list, id, ';')) << "no id for azimuth " << a << ": " << frames[k];
+      ++listed;
       const bool known = std::any_of(sources.begin() + 1, sources.end(), [&](const std::string& s) {
-        return s.rfind(clip + ",", 0) == 0 &&
-               std::abs(std::stod(s.substr(s.find(',', clip.size() + 1) + 1)) - std::stod(a)) <
-                   0.06;
+        std::istringstream fields(s);
+        std::string c, i, az;
+        std::getline(fields, c, ',');
+        std::getline(fields, i, ',');
+        std::getline(fields, az, ',');
+        return c == clip && i == id && std::abs(std::stod(az) - std::stod(a)) < 0.06;
       });
       EXPECT_TRUE(known) << frames[k];
     }
+    EXPECT_EQ(listed, static_cast<std::size_t>(std::stoi(n))) << frames[k];
   }
   EXPECT_GT(with_sources, 0u);
   const auto clips = lines_of(testing::slurp(dir / "set" / "clips.csv"));

@@ -31,8 +31,10 @@ def read_frames_csv(path):
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
         expected = ["clip", "frame", "n_sources", "azimuths_deg"]
-        if reader.fieldnames != expected:
-            raise DataError(f"{path}: header {reader.fieldnames}, expected {expected}")
+        # `earshot sim` adds the speakers' ids (for track metrics); training needs none.
+        if reader.fieldnames not in (expected, expected + ["speaker_ids"]):
+            raise DataError(f"{path}: header {reader.fieldnames}, expected {expected} "
+                            f"(and optionally speaker_ids)")
         for line, row in enumerate(reader, start=2):
             frames = clips.setdefault(row["clip"], [])
             if int(row["frame"]) != len(frames):

@@ -6,6 +6,7 @@
 // Malformed rows are errors naming the file and line, never skipped.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -22,8 +23,12 @@ using FrameKey = std::pair<std::string, std::size_t>;  // clip, frame
 struct GroundTruth {
   std::map<FrameKey, std::vector<double>> frames;  // true azimuths per frame
   std::size_t clips = 0;
+  // Per frame, the speakers' ids in the order of its azimuths: only from a file with the
+  // fifth column speaker_ids (the simulator writes it); empty otherwise.
+  std::map<FrameKey, std::vector<std::uint32_t>> speaker_ids;
 };
 
+// CSV clip,frame,n_sources,azimuths_deg[,speaker_ids] (azimuths and ids separated by ';').
 GroundTruth read_ground_truth(const std::filesystem::path& path);
 
 // Predictions for frames of `truth` (CSV clip,frame,azimuth_deg,score, or `localize
@@ -31,6 +36,17 @@ GroundTruth read_ground_truth(const std::filesystem::path& path);
 // not know is an error.
 std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
                                                                 const GroundTruth& truth);
+
+// `localize --track`'s CSV (clip,frame,azimuth_deg,score,track_id; a file without the
+// track_id column is an error): the tracks of each frame, checked as read_predictions
+// checks, and a track id given twice in one frame is an error.
+struct TrackedPrediction {
+  double azimuth_deg = 0;
+  double score = 0;
+  std::uint32_t track_id = 0;
+};
+std::map<FrameKey, std::vector<TrackedPrediction>> read_tracked_predictions(
+    const std::filesystem::path& path, const GroundTruth& truth);
 
 // Every frame of the ground truth with its predictions (none where the file has none).
 std::vector<EvaluatedFrame> join(const GroundTruth& truth,

@@ -29,12 +29,14 @@ std::vector<Interval> voice_activity(std::span<const float> signal, double sampl
 
 // One row of docs/DESIGN.md's per-frame ground truth.
 struct SourceActivity {
+  std::size_t id = 0;  // the source's id in the clip (sources.csv)
   double azimuth_deg = 0;
   std::vector<Interval> active;  // in clip samples
 };
 struct FrameTruthRow {
   std::size_t frame = 0;
-  std::vector<double> azimuths_deg;  // the sources active for at least half of the frame
+  std::vector<double> azimuths_deg;      // the sources active for at least half of the frame
+  std::vector<std::size_t> speaker_ids;  // their ids, in the same order
 };
 std::vector<FrameTruthRow> frame_truth(const std::vector<SourceActivity>& sources,
                                        std::size_t clip_samples, const FeatureConfig& framing);
