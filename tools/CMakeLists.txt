@@ -10,6 +10,7 @@ add_executable(earshot
   quantize_command.cpp
   recording_frames.cpp
   pr_plot.cpp
+  track_plot.cpp
   progress_bar.cpp)
 target_include_directories(earshot PRIVATE ${PROJECT_BINARY_DIR}/generated
                                            ${CMAKE_CURRENT_SOURCE_DIR})

@@ -2,15 +2,21 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "earshot/core/evaluation.hpp"
+#include "earshot/core/feature_config.hpp"
+#include "earshot/core/track_evaluation.hpp"
 #include "earshot/io/cli_checks.hpp"
 #include "earshot/io/evaluation_files.hpp"
 #include "pr_plot.hpp"
+#include "track_plot.hpp"
 
 namespace earshot::tools {
 
@@ -22,7 +28,109 @@ struct EvalOptions {
   double ea_deg = 5.0;
   double threshold = 0.5;  // earshotd's default localization.threshold
   std::string plot;
+  bool tracks = false;  // also the track metrics (tracked CSVs, truth with speaker ids)
+  double match_deg = 20.0;
+  std::string track_plot;
+  std::string track_clip;  // empty: the first clip with the most speakers
 };
+
+// One clip per truth clip, in the truth's order: its speakers (id, azimuth) and the
+// file's tracks, frame by frame.
+std::vector<std::pair<std::string, TrackedClip>> tracked_clips(
+    const io::GroundTruth& truth,
+    const std::map<io::FrameKey, std::vector<io::TrackedPrediction>>& tracks) {
+  std::vector<std::pair<std::string, TrackedClip>> clips;
+  for (const auto& [key, azimuths] : truth.frames) {
+    if (clips.empty() || clips.back().first != key.first) clips.push_back({key.first, {}});
+    TrackedClip& clip = clips.back().second;
+    const std::vector<std::uint32_t>& ids = truth.speaker_ids.at(key);
+    auto& speakers = clip.truth.emplace_back();
+    for (std::size_t k = 0; k < azimuths.size(); ++k) speakers.push_back({ids[k], azimuths[k]});
+    auto& predicted = clip.tracks.emplace_back();
+    if (const auto it = tracks.find(key); it != tracks.end()) {
+      for (const io::TrackedPrediction& p : it->second) {
+        predicted.push_back({p.track_id, p.azimuth_deg});
+      }
+    }
+  }
+  return clips;
+}
+
+// The clip a track plot shows: the one asked for, else the first with the most speakers.
+std::string plotted_clip(const EvalOptions& options,
+                         const std::vector<std::pair<std::string, TrackedClip>>& clips) {
+  if (!options.track_clip.empty()) {
+    for (const auto& [name, clip] : clips) {
+      if (name == options.track_clip) return name;
+    }
+    throw std::invalid_argument("--track-clip '" + options.track_clip +
+                                "' is not a clip of the ground truth");
+  }
+  std::string best;
+  std::size_t most = 0;
+  for (const auto& [name, clip] : clips) {
+    std::set<std::uint32_t> ids;
+    for (const auto& frame : clip.truth) {
+      for (const IdentifiedAzimuth& o : frame) ids.insert(o.id);
+    }
+    if (best.empty() || ids.size() > most) {
+      best = name;
+      most = ids.size();
+    }
+  }
+  return best;
+}
+
+void require_speaker_ids(const EvalOptions& options, const io::GroundTruth& truth) {
+  if (truth.speaker_ids.empty()) {
+    throw io::FileError(io::quoted(options.ground_truth) +
+                        ": no speaker_ids column; track metrics need the per-frame truth with "
+                        "speaker ids (clip,frame,n_sources,azimuths_deg,speaker_ids), as "
+                        "`earshot sim` writes it");
+  }
+}
+
+void run_track_eval(const EvalOptions& options, const io::GroundTruth& truth) {
+  struct Scored {
+    std::string name;
+    TrackMetrics metrics;
+    std::vector<std::pair<std::string, TrackedClip>> clips;
+  };
+  std::vector<Scored> scored;
+  for (const std::string& path : options.predictions) {
+    auto clips = tracked_clips(truth, io::read_tracked_predictions(path, truth));
+    std::vector<TrackedClip> all;
+    for (const auto& [name, clip] : clips) all.push_back(clip);
+    scored.push_back({std::filesystem::path(path).stem().string(),
+                      evaluate_tracks(all, options.match_deg), std::move(clips)});
+  }
+  std::printf("\nTracks (a track and a speaker correspond within %g deg; CLEAR-MOT, IDF1)\n",
+              options.match_deg);
+  std::printf("%-16s  %6s  %6s  %5s  %5s  %5s  %5s  %5s  %6s  %6s  %9s\n", "method", "MOTA", "MOTP",
+              "IDF1", "IDP", "IDR", "IDSW", "FM", "tracks", "false", "missed");
+  for (const Scored& s : scored) {
+    const TrackMetrics& m = s.metrics;
+    std::printf("%-16s  %6.3f  %6.2f  %5.3f  %5.3f  %5.3f  %5zu  %5zu  %6zu  %6zu  %4zu of %zu\n",
+                s.name.c_str(), m.mota, m.motp_deg, m.idf1, m.idp, m.idr, m.identity_switches,
+                m.fragmentations, m.tracks, m.false_tracks, m.missed_speakers, m.speakers);
+  }
+  std::printf("%-16s  median identity switches per speaker and clip:", "");
+  for (const Scored& s : scored) std::printf(" %g", s.metrics.median_switches_per_speaker);
+  std::printf("\n");
+  if (!options.track_plot.empty()) {
+    const std::string clip = plotted_clip(options, scored.front().clips);
+    std::vector<NamedClip> panels;
+    for (const Scored& s : scored) {
+      for (const auto& [name, c] : s.clips) {
+        if (name == clip) panels.push_back({s.name, c});
+      }
+    }
+    const FeatureConfig framing;
+    write_track_plot_svg(options.track_plot, clip, panels,
+                         static_cast<double>(framing.hop) / framing.sample_rate_hz);
+    std::printf("track plot (clip %s): %s\n", clip.c_str(), options.track_plot.c_str());
+  }
+}
 
 struct MethodResult {
   std::string name;
@@ -42,6 +150,7 @@ void print_score(const KnownCountScore& s) {
 
 void run_eval(const EvalOptions& options) {
   const io::GroundTruth truth = io::read_ground_truth(options.ground_truth);
+  if (options.tracks) require_speaker_ids(options, truth);  // before any work
   // Read and score every file before printing anything.
   std::vector<MethodResult> results;
   for (const std::string& path : options.predictions) {
@@ -108,6 +217,7 @@ void run_eval(const EvalOptions& options) {
   std::printf("%-16s  %11zu  %11s  (frames; xi = %g)\n", "",
               results.front().quiet_at_threshold.frames, "", options.threshold);
   if (!options.plot.empty()) std::printf("\nprecision/recall plot: %s\n", options.plot.c_str());
+  if (options.tracks) run_track_eval(options, truth);
 }
 
 }  // namespace
@@ -136,7 +246,29 @@ void add_eval_command(CLI::App& app) {
                    ? std::string()
                    : std::string("the plot is written as SVG: give a path ending in .svg");
       });
-  cmd->callback([options] { run_eval(*options); });
+  cmd->add_flag("--tracks", options->tracks,
+                "Also score the tracks: prediction files from `earshot localize --track`, truth "
+                "with speaker ids (`earshot sim`); MOTA, MOTP, IDF1, switches, fragmentations");
+  cmd->add_option("--match-deg", options->match_deg,
+                  "--tracks: a track and a speaker correspond when at most this far apart")
+      ->check(CLI::Range(0.0, 180.0) & io::kFinite)
+      ->capture_default_str();
+  const auto svg_only = [](const std::string& path) {
+    return std::filesystem::path(path).extension() == ".svg"
+               ? std::string()
+               : std::string("the plot is written as SVG: give a path ending in .svg");
+  };
+  cmd->add_option("--track-plot", options->track_plot,
+                  "--tracks: draw one clip's tracks against its speakers over time as SVG")
+      ->check(svg_only);
+  cmd->add_option("--track-clip", options->track_clip,
+                  "--track-plot: the clip to draw (default: the first with the most speakers)");
+  cmd->callback([options] {
+    if ((!options->track_plot.empty() || !options->track_clip.empty()) && !options->tracks) {
+      throw CLI::ValidationError("--track-plot/--track-clip", "need --tracks");
+    }
+    run_eval(*options);
+  });
 }
 
 }  // namespace earshot::tools

@@ -296,6 +296,53 @@ TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
   EXPECT_THAT(svg, HasSubstr("AP 0.206"));
 }
 
+TEST(EvalCli, TracksGiveTheHandCountedMotaIdf1AndAPlot) {
+  // Clip b (as tests/core/track_evaluation_test.cpp): speaker 5 at 179 deg for 10 frames;
+  // track 4 at -179 (2 deg across the seam) in frames 0-3 and 6-9, a false track 9 at
+  // 90 deg in frames 0-2. FN 2, FP 3, IDSW 0: MOTA 1 - 5/10; MOTP 2; IDTP 8 of 10 true and
+  // 11 predicted: IDF1 16/21, IDP 8/11, IDR 0.8; one fragmentation, one false track.
+  testing::TempDir dir;
+  std::string gt = "clip,frame,n_sources,azimuths_deg,speaker_ids\n";
+  std::string tracks = "clip,frame,azimuth_deg,score,track_id\n";
+  for (int f = 0; f < 10; ++f) {
+    gt += "b," + std::to_string(f) + ",1,179,5\n";
+    if (f < 4 || f > 5) tracks += "b," + std::to_string(f) + ",-179,0.9,4\n";
+    if (f < 3) tracks += "b," + std::to_string(f) + ",90,0.8,9\n";
+  }
+  write_text(dir / "gt.csv", gt);
+  write_text(dir / "tracked.csv", tracks);
+  const auto plot = dir / "tracks.svg";
+  const CliRun run = run_cli("eval --tracks --gt " + (dir / "gt.csv").string() + " " +
+                                 (dir / "tracked.csv").string() + " --track-plot " + plot.string(),
+                             dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("tracked            0.500    2.00  0.762  0.727  0.800      0"
+                                 "      1       2       1     0 of 1"));
+  EXPECT_THAT(run.out, HasSubstr("median identity switches per speaker and clip: 0"));
+  EXPECT_THAT(run.out, HasSubstr("track plot (clip b): " + plot.string()));
+  const std::string svg = testing::slurp(plot);
+  EXPECT_THAT(svg, HasSubstr("Tracks of clip b"));
+  EXPECT_EQ(std::count(svg.begin(), svg.end(), '\n') > 30, true);  // 10 + 11 points at least
+
+  // Truth without speaker ids, predictions without track ids, a plot without --tracks.
+  write_text(dir / "plain_gt.csv", "clip,frame,n_sources,azimuths_deg\nb,0,1,179\n");
+  CliRun bad = run_cli("eval --tracks --gt " + (dir / "plain_gt.csv").string() + " " +
+                           (dir / "tracked.csv").string(),
+                       dir);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.err, HasSubstr("plain_gt.csv': no speaker_ids column"));
+  write_text(dir / "plain.csv", "clip,frame,azimuth_deg,score\nb,0,179,0.9\n");
+  bad = run_cli(
+      "eval --tracks --gt " + (dir / "gt.csv").string() + " " + (dir / "plain.csv").string(), dir);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.err, HasSubstr("no track_id column"));
+  bad = run_cli("eval --track-plot " + plot.string() + " --gt " + (dir / "gt.csv").string() + " " +
+                    (dir / "tracked.csv").string(),
+                dir);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.err, HasSubstr("need --tracks"));
+}
+
 TEST(EvalCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   write_hand_made(dir);
