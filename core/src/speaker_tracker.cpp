@@ -37,8 +37,8 @@ const char* tracker_options_error(const TrackerOptions& o) {
   if (o.confirm_hits < 1 || o.confirm_hits > 1000) {
     return "tracking.confirm_hits must be in [1, 1000]";
   }
-  if (!std::isfinite(o.confirm_window_s) || o.confirm_window_s < 0) {
-    return "tracking.confirm_window_s must be a finite number >= 0";
+  if (o.confirm_frames < o.confirm_hits || o.confirm_frames > 1000) {
+    return "tracking.confirm_frames must be in [tracking.confirm_hits, 1000]";
   }
   if (!finite_positive(o.silence_s)) return "tracking.silence_s must be a finite number > 0";
   if (!finite_positive(o.coast_velocity_decay_s)) {
@@ -163,6 +163,7 @@ void SpeakerTracker::start_tracks(std::span<const Prediction> peaks, double time
     const double sigma_v = options_.max_speed_deg_s / 6;
     slot->p_vv = sigma_v * sigma_v;
     slot->hits = 1;
+    slot->frames = 1;
     slot->first_heard_s = slot->last_heard_s = time_s;
     slot->score = peaks[p].score;
     slot->peak = static_cast<int>(p);
@@ -180,7 +181,7 @@ void SpeakerTracker::retire(double time_s) {
     if (t.hits >= options_.confirm_hits) {
       t.confirmed = true;
       t.id = next_id_++;
-    } else if (time_s - t.first_heard_s >= options_.confirm_window_s) {
+    } else if (t.frames >= options_.confirm_frames) {
       t.used = false;  // not heard often enough soon enough: no speaker
     }
   }
@@ -219,6 +220,7 @@ std::span<const TrackedSource> SpeakerTracker::update(std::span<const Prediction
   for (Track& t : tracks_) {
     if (!t.used) continue;
     predict(t, dt);
+    if (!t.confirmed) ++t.frames;
     t.peak = -1;
     t.score = 0;
   }

@@ -73,8 +73,8 @@ const std::vector<Key>& keys() {
        "seconds without a peak after which a speaker's track is deleted"},
       {"tracking", "confirm_hits", &DaemonConfig::tracking_confirm_hits, 1, 100,
        "frames a new speaker must be heard in before it is published"},
-      {"tracking", "confirm_window_s", &DaemonConfig::tracking_confirm_window_s, 0.0, 10.0,
-       "... within this many seconds of its first peak"},
+      {"tracking", "confirm_frames", &DaemonConfig::tracking_confirm_frames, 1, 100,
+       "... among this many frames from its first peak on"},
       {"tracking", "gate_deg", &DaemonConfig::tracking_gate_deg, 1.0, 180.0,
        "largest distance (degrees) of a peak from a track's prediction that can be its"},
       {"tracking", "min_separation_deg", &DaemonConfig::tracking_min_separation_deg, 0.0, 180.0,
@@ -321,7 +321,7 @@ TrackerOptions DaemonConfig::tracker_options() const {
   t.report_coasting = tracking_report_coasting;
   t.silence_s = tracking_silence_s;
   t.confirm_hits = static_cast<std::size_t>(tracking_confirm_hits);
-  t.confirm_window_s = tracking_confirm_window_s;
+  t.confirm_frames = static_cast<std::size_t>(tracking_confirm_frames);
   t.gate_deg = tracking_gate_deg;
   t.min_separation_deg = tracking_min_separation_deg;
   t.measurement_sigma_deg = tracking_measurement_sigma_deg;
@@ -343,17 +343,12 @@ void validate(const DaemonConfig& config) {
     throw ConfigError(key_where(config, "output.topic_prefix") + ": '" + config.topic_prefix +
                       "' " + io::kTopicPrefixRule);
   }
-  // A new speaker's peaks come one hop apart: confirm_hits of them span (hits - 1) hops.
-  const double hop_s = 4096.0 / 48000.0;
-  const double needed_s = (config.tracking_confirm_hits - 1) * hop_s;
-  if (config.tracking && needed_s > config.tracking_confirm_window_s + 1e-9) {
-    char numbers[160];
-    std::snprintf(numbers, sizeof numbers,
-                  ": %d frames span at least %.3f s (one every %.4f s), more than the %.3f s of ",
-                  config.tracking_confirm_hits, needed_s, hop_s, config.tracking_confirm_window_s);
-    throw ConfigError(key_where(config, "tracking.confirm_hits") + numbers +
-                      key_where(config, "tracking.confirm_window_s") +
-                      ": no speaker could ever be confirmed");
+  if (config.tracking && config.tracking_confirm_hits > config.tracking_confirm_frames) {
+    throw ConfigError(key_where(config, "tracking.confirm_hits") + ": " +
+                      std::to_string(config.tracking_confirm_hits) + " frames cannot be found in " +
+                      std::to_string(config.tracking_confirm_frames) + " (" +
+                      key_where(config, "tracking.confirm_frames") +
+                      "): no speaker could ever be confirmed");
   }
   if (config.method == "gevd-music" && config.noise.empty()) {
     throw ConfigError(key_where(config, "localization.method") +

@@ -146,12 +146,33 @@ TEST(SpeakerTracker, SpuriousPeaksRarelyMakeASpeaker) {
   EXPECT_GT(strays, 400u);
   EXPECT_LE(last_id, 5u) << last_id << " false speakers from " << strays << " stray peaks";
 
-  // Heard twice in the confirmation window, then gone: a candidate, never a speaker.
+  // Heard twice in its first frames, then gone: a candidate, never a speaker.
   tracker.reset();
   const Prediction twice = peak(60.0);
   EXPECT_TRUE(tracker.update({&twice, 1}, 0.0).empty());
   EXPECT_TRUE(tracker.update({&twice, 1}, kHopS).empty());
   for (int f = 2; f < 12; ++f) EXPECT_TRUE(tracker.update({}, f * kHopS).empty());
+}
+
+TEST(SpeakerTracker, ConfirmationCountsFramesNotSeconds) {
+  // 3 of the first 4 frames: hit, miss, hit, hit confirms on the fourth frame; hit, miss,
+  // miss, hit, hit never does (the candidate is gone after its fourth frame).
+  const Prediction p = peak(70.0);
+  const auto run = [&](const std::vector<bool>& heard, double frame_s) {
+    SpeakerTracker tracker;
+    std::vector<std::size_t> counts;
+    for (std::size_t f = 0; f < heard.size(); ++f) {
+      counts.push_back(
+          tracker.update({&p, heard[f] ? 1u : 0u}, static_cast<double>(f) * frame_s).size());
+    }
+    return counts;
+  };
+  EXPECT_EQ(run({true, false, true, true}, kHopS), (std::vector<std::size_t>{0, 0, 0, 1}));
+  EXPECT_EQ(run({true, false, false, true, true}, kHopS),
+            (std::vector<std::size_t>{0, 0, 0, 0, 0}));
+  // A worker that keeps only every fourth hop (a slow machine): frames 0.34 s apart still
+  // confirm the speaker on the third.
+  EXPECT_EQ(run({true, true, true, true}, 4 * kHopS), (std::vector<std::size_t>{0, 0, 1, 1}));
 }
 
 TEST(SpeakerTracker, TwoSpeakersGetTwoIdentitiesAndKeepThemWhenTheyCross) {
@@ -227,6 +248,9 @@ TEST(SpeakerTracker, RefusesBadOptionsAndTimeGoingBackNamingThem) {
   }
   bad = {};
   bad.confirm_hits = 0;
+  EXPECT_NE(tracker_options_error(bad), nullptr);
+  bad = {};
+  bad.confirm_frames = 2;  // fewer than the 3 hits
   EXPECT_NE(tracker_options_error(bad), nullptr);
   EXPECT_EQ(tracker_options_error(TrackerOptions{}), nullptr);
 

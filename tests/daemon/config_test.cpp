@@ -57,7 +57,7 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.tracking_report_coasting, defaults.tracking_report_coasting);
   EXPECT_EQ(config.tracking_silence_s, defaults.tracking_silence_s);
   EXPECT_EQ(config.tracking_confirm_hits, defaults.tracking_confirm_hits);
-  EXPECT_EQ(config.tracking_confirm_window_s, defaults.tracking_confirm_window_s);
+  EXPECT_EQ(config.tracking_confirm_frames, defaults.tracking_confirm_frames);
   EXPECT_EQ(config.tracking_gate_deg, defaults.tracking_gate_deg);
   EXPECT_EQ(config.tracking_min_separation_deg, defaults.tracking_min_separation_deg);
   EXPECT_EQ(config.tracking_measurement_sigma_deg, defaults.tracking_measurement_sigma_deg);
@@ -69,10 +69,11 @@ TEST(DaemonConfig, TrackingKeysAreCheckedAndAConfirmationThatCannotHappenIsRefus
   EXPECT_THAT(error_of("[tracking]\nsilence_s = 0.0\n"),
               HasSubstr("key 'tracking.silence_s': 0.000000 out of range"));
   EXPECT_THAT(error_of("[tracking]\nconfirm_hits = 1.5\n"), HasSubstr("tracking.confirm_hits"));
-  // Five frames span 4 hops (0.341 s): a 0.3 s window can never hold them.
+  // Five hits cannot be found among the default 4 frames.
   const std::string error = error_of("[tracking]\nconfirm_hits = 5\n");
-  EXPECT_THAT(error, HasSubstr(":2: key 'tracking.confirm_hits': 5 frames span at least 0.341 s"));
-  EXPECT_THAT(error, HasSubstr("key 'tracking.confirm_window_s'"));
+  EXPECT_THAT(error, HasSubstr(":2: key 'tracking.confirm_hits': 5 frames cannot be found in 4"));
+  EXPECT_THAT(error, HasSubstr("key 'tracking.confirm_frames'"));
+  EXPECT_EQ(error_of("[tracking]\nconfirm_hits = 5\nconfirm_frames = 6\n"), "(no error)");
   // ... unless tracking is off.
   EXPECT_EQ(error_of("[tracking]\nenabled = false\nconfirm_hits = 5\n"), "(no error)");
   const DaemonConfig defaults;

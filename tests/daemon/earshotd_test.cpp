@@ -392,7 +392,8 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
       ++on_target;
     }
   }
-  EXPECT_GE(on_target, frames.size() * 8 / 10) << err;
+  // The tracker publishes the speaker from the third frame it is given (confirm_hits).
+  EXPECT_GE(on_target, (frames.size() - 2) * 8 / 10) << err;
 }
 
 TEST(Earshotd, SystemdAcceptsTheUnit) {

@@ -8,7 +8,7 @@
 // gate (confirmed tracks first, so a new track cannot take a known speaker's peak), and:
 //   - a peak no track takes starts a tentative track;
 //   - a tentative track becomes a confirmed speaker (a new identity) once it is heard in
-//     `confirm_hits` frames within `confirm_window_s`, and is forgotten otherwise;
+//     `confirm_hits` of its first `confirm_frames` frames, and is forgotten otherwise;
 //   - a confirmed track not heard in a frame coasts on its prediction (its speaker paused)
 //     and is deleted after `silence_s` without a peak.
 // No I/O, no clocks, no allocation after construction.
@@ -36,9 +36,11 @@ struct TrackerOptions {
   double min_separation_deg = 10.0;
   // Peaks below this score are not evidence of a speaker.
   float min_score = 0.0f;
-  // Birth: heard in this many frames (the first included) within this time of the first.
+  // Birth: heard in this many of the first `confirm_frames` frames the tracker is given
+  // from the first peak on (the first included). Counted in frames, not seconds, so that
+  // a worker that drops hops (a slow machine) confirms speakers as readily.
   std::size_t confirm_hits = 3;
-  double confirm_window_s = 0.3;
+  std::size_t confirm_frames = 4;
   // Death: a confirmed track without a peak for this long is deleted; its speaker, when
   // heard again, gets a new identity.
   double silence_s = 3.0;
@@ -102,6 +104,7 @@ class SpeakerTracker {
     double azimuth_deg = 0, velocity_deg_s = 0;
     double p_aa = 0, p_av = 0, p_vv = 0;  // covariance of (azimuth, velocity)
     std::size_t hits = 0;
+    std::size_t frames = 0;  // since the first peak, that one included (candidates)
     double first_heard_s = 0, last_heard_s = 0;
     float score = 0;  // this frame's peak; 0 when not heard
     int peak = -1;    // this frame's peak index, -1: none

@@ -51,7 +51,7 @@ struct DaemonConfig {
   bool tracking_report_coasting = TrackerOptions{}.report_coasting;
   double tracking_silence_s = TrackerOptions{}.silence_s;
   int tracking_confirm_hits = static_cast<int>(TrackerOptions{}.confirm_hits);
-  double tracking_confirm_window_s = TrackerOptions{}.confirm_window_s;
+  int tracking_confirm_frames = static_cast<int>(TrackerOptions{}.confirm_frames);
   double tracking_gate_deg = TrackerOptions{}.gate_deg;
   double tracking_min_separation_deg = TrackerOptions{}.min_separation_deg;
   double tracking_measurement_sigma_deg = TrackerOptions{}.measurement_sigma_deg;
