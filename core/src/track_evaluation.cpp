@@ -94,6 +94,52 @@ struct TrackRecord {
   std::size_t present = 0, matched = 0;
 };
 
+// One frame's correspondences, as the index of each true speaker's track (-1: none):
+// the last frame's pairs that still hold (within match_deg), then the least total distance.
+std::vector<int> correspond(const std::vector<IdentifiedAzimuth>& truth,
+                            const std::vector<IdentifiedAzimuth>& predicted,
+                            const std::map<std::uint32_t, std::uint32_t>& previous,
+                            double match_deg) {
+  std::vector<int> track_of(truth.size(), -1);
+  std::vector<bool> track_taken(predicted.size(), false);
+  for (std::size_t o = 0; o < truth.size(); ++o) {
+    const auto it = previous.find(truth[o].id);
+    if (it == previous.end()) continue;
+    for (std::size_t h = 0; h < predicted.size(); ++h) {
+      if (predicted[h].id == it->second && !track_taken[h] &&
+          angular_distance_deg(truth[o].azimuth_deg, predicted[h].azimuth_deg) <= match_deg) {
+        track_of[o] = static_cast<int>(h);
+        track_taken[h] = true;
+        break;
+      }
+    }
+  }
+  std::vector<std::size_t> free_o, free_h;
+  for (std::size_t o = 0; o < truth.size(); ++o) {
+    if (track_of[o] < 0) free_o.push_back(o);
+  }
+  for (std::size_t h = 0; h < predicted.size(); ++h) {
+    if (!track_taken[h]) free_h.push_back(h);
+  }
+  const double forbidden = std::numeric_limits<double>::infinity();
+  std::vector<double> cost(free_o.size() * free_h.size());
+  for (std::size_t a = 0; a < free_o.size(); ++a) {
+    for (std::size_t b = 0; b < free_h.size(); ++b) {
+      const double d =
+          angular_distance_deg(truth[free_o[a]].azimuth_deg, predicted[free_h[b]].azimuth_deg);
+      cost[a * free_h.size() + b] = d <= match_deg ? d : forbidden;
+    }
+  }
+  const std::vector<int> assigned =
+      min_cost_assignment(cost, free_o.size(), free_h.size(), forbidden);
+  for (std::size_t a = 0; a < free_o.size(); ++a) {
+    if (assigned[a] >= 0) {
+      track_of[free_o[a]] = static_cast<int>(free_h[static_cast<std::size_t>(assigned[a])]);
+    }
+  }
+  return track_of;
+}
+
 // Frame by frame: the CLEAR-MOT correspondences, switches and fragmentations of one clip.
 void match_clip(const TrackedClip& clip, double match_deg, TrackMetrics& m, double& distance_sum,
                 std::vector<std::size_t>& switches_per_speaker) {
@@ -105,45 +151,7 @@ void match_clip(const TrackedClip& clip, double match_deg, TrackMetrics& m, doub
     const auto& predicted = clip.tracks[f];
     m.truth_detections += truth.size();
     m.track_detections += predicted.size();
-    std::vector<int> track_of(truth.size(), -1);
-    std::vector<bool> track_taken(predicted.size(), false);
-    // The last frame's correspondences that still hold.
-    for (std::size_t o = 0; o < truth.size(); ++o) {
-      const auto it = previous.find(truth[o].id);
-      if (it == previous.end()) continue;
-      for (std::size_t h = 0; h < predicted.size(); ++h) {
-        if (predicted[h].id == it->second && !track_taken[h] &&
-            angular_distance_deg(truth[o].azimuth_deg, predicted[h].azimuth_deg) <= match_deg) {
-          track_of[o] = static_cast<int>(h);
-          track_taken[h] = true;
-          break;
-        }
-      }
-    }
-    // The rest: least total distance.
-    std::vector<std::size_t> free_o, free_h;
-    for (std::size_t o = 0; o < truth.size(); ++o) {
-      if (track_of[o] < 0) free_o.push_back(o);
-    }
-    for (std::size_t h = 0; h < predicted.size(); ++h) {
-      if (!track_taken[h]) free_h.push_back(h);
-    }
-    std::vector<double> cost(free_o.size() * free_h.size());
-    for (std::size_t a = 0; a < free_o.size(); ++a) {
-      for (std::size_t b = 0; b < free_h.size(); ++b) {
-        const double d =
-            angular_distance_deg(truth[free_o[a]].azimuth_deg, predicted[free_h[b]].azimuth_deg);
-        cost[a * free_h.size() + b] = d <= match_deg ? d : std::numeric_limits<double>::infinity();
-      }
-    }
-    const std::vector<int> assigned = min_cost_assignment(cost, free_o.size(), free_h.size(),
-                                                          std::numeric_limits<double>::infinity());
-    for (std::size_t a = 0; a < free_o.size(); ++a) {
-      if (assigned[a] >= 0) {
-        track_of[free_o[a]] = static_cast<int>(free_h[static_cast<std::size_t>(assigned[a])]);
-      }
-    }
-
+    const std::vector<int> track_of = correspond(truth, predicted, previous, match_deg);
     previous.clear();
     for (const IdentifiedAzimuth& h : predicted) ++tracks[h.id].present;
     for (std::size_t o = 0; o < truth.size(); ++o) {
