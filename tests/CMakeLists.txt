@@ -252,7 +252,10 @@ function(earshot_python_test name folder module label)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${folder})
   set_tests_properties(${name} PROPERTIES LABELS ${label})
 endfunction()
-if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+# Python-only tests: nothing of ours is instrumented in them, so the sanitizer builds
+# (EARSHOT_SANITIZE, or sanitizer flags) leave them to the host build.
+if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize"
+   AND NOT EARSHOT_SANITIZE)
   # The SSLR importer (standard library) on a fixture the test makes; numpy only to
   # write the fixture's positions as the authors' code does.
   earshot_python_test(SslrImport.ConvertsAFixture train test_sslr_import train)
@@ -266,7 +269,7 @@ endif()
 
 # The training chain end to end on a tiny simulated set (PyTorch under /usr/bin/python3).
 if(EARSHOT_BUILD_TESTS AND EARSHOT_BUILD_TOOLS AND NOT CMAKE_CROSSCOMPILING
-   AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+   AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize" AND NOT EARSHOT_SANITIZE)
   add_test(NAME TrainSmoke.AllArchitecturesTrainExportAndLocalize
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train/smoke_training.sh $<TARGET_FILE:earshot>
                    ${PROJECT_SOURCE_DIR})

@@ -169,6 +169,10 @@ TEST(EarshotdDds, TwoDaemonsOnOneTopicWarnNamingEachOther) {
 }
 
 TEST(EarshotdDds, ASubscriberThatNeverReadsDoesNotStallTheWorker) {
+  // CI time: 116 frames of the shipped network take over a minute under qemu; the writer's
+  // configuration that keeps a stuck reader from stalling anyone is the same on every
+  // target, and this test runs on the host, under ThreadSanitizer and under ASan.
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "too slow emulated (CI time)";
   testing::isolate_dds();
   testing::TempDir dir;
   const auto clip = testing::write_source_clip(dir, 48000 * 10, "long.wav");  // 116 frames

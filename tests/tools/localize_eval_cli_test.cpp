@@ -73,6 +73,10 @@ TEST(LocalizeCli, TheSignalGateKeepsSilenceFromEveryMethodUnlessTurnedOff) {
 }
 
 TEST(LocalizeCli, MvdrFindsTheReferenceSpeaker) {
+  // CI time: over a minute under qemu. What is platform-dependent here (the baseline's
+  // arithmetic) runs emulated in AllFive/Baseline.* and NoAllocation.*; this end-to-end
+  // accuracy run is the host's (and ASan's).
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "too slow emulated (CI time)";
   testing::TempDir dir;
   const CliRun run = run_cli(
       "localize --method mvdr-snr " + testing::test_data("ref_one_speaker.wav").string(), dir);
@@ -205,6 +209,10 @@ TEST(LocalizeCli, BadInputsFailCleanly) {
 }
 
 TEST(LocalizeCli, GevdWithANoiseRecording) {
+  // CI time: over a minute under qemu. What is platform-dependent here (the baseline's
+  // arithmetic) runs emulated in AllFive/Baseline.* and NoAllocation.*; this end-to-end
+  // accuracy run is the host's (and ASan's).
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "too slow emulated (CI time)";
   testing::TempDir dir;
   const CliRun run = run_cli("localize --method gevd-music --noise " +
                                  testing::test_data("ref_noise_only.wav").string() + " " +
