@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "earshot/io/atomic_file.hpp"
+#include "svg_text.hpp"
 
 namespace earshot::tools {
 
@@ -10,26 +11,9 @@ namespace {
 
 constexpr double kWidth = 640, kHeight = 520;
 constexpr double kLeft = 70, kRight = 190, kTop = 50, kBottom = 60;
-constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
-                                    "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
 double x_of(double recall) { return kLeft + recall * (kWidth - kLeft - kRight); }
 double y_of(double precision) { return kHeight - kBottom - precision * (kHeight - kTop - kBottom); }
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -41,7 +25,7 @@ void write_pr_plot_svg(const std::filesystem::path& path, const std::vector<Name
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << kHeight
       << "' font-family='sans-serif' font-size='13'>\n"
       << "<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='30' font-size='15'>" << escape(title) << "</text>\n";
+      << "<text x='" << kLeft << "' y='30' font-size='15'>" << svg_escape(title) << "</text>\n";
   for (int t = 0; t <= 10; ++t) {  // grid and tick labels every 0.1
     const double v = t / 10.0;
     svg << "<line x1='" << x_of(v) << "' y1='" << y_of(0) << "' x2='" << x_of(v) << "' y2='"
@@ -61,7 +45,7 @@ void write_pr_plot_svg(const std::filesystem::path& path, const std::vector<Name
       << "<text transform='translate(20," << (y_of(0) + y_of(1)) / 2
       << ") rotate(-90)' text-anchor='middle'>precision</text>\n";
   for (std::size_t c = 0; c < curves.size(); ++c) {
-    const char* colour = kColours[c % std::size(kColours)];
+    const char* colour = kSvgColours[c % std::size(kSvgColours)];
     const PrecisionRecallCurve& curve = curves[c].curve;
     svg << "<polyline fill='none' stroke='" << colour << "' stroke-width='2' points='";
     for (const PrecisionRecallPoint& p : curve.points) {
@@ -76,7 +60,7 @@ void write_pr_plot_svg(const std::filesystem::path& path, const std::vector<Name
     svg << "<line x1='" << kWidth - kRight + 15 << "' y1='" << ly << "' x2='"
         << kWidth - kRight + 40 << "' y2='" << ly << "' stroke='" << colour
         << "' stroke-width='3'/>\n<text x='" << kWidth - kRight + 46 << "' y='" << ly + 4 << "'>"
-        << escape(curves[c].name) << "</text>\n";
+        << svg_escape(curves[c].name) << "</text>\n";
     svg.precision(3);
     svg << "<text x='" << kWidth - kRight + 46 << "' y='" << ly + 20
         << "' font-size='11' fill='#555'>AP " << curve.average_precision << ", F1 "

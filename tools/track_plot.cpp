@@ -5,29 +5,13 @@
 #include <sstream>
 
 #include "earshot/io/atomic_file.hpp"
+#include "svg_text.hpp"
 
 namespace earshot::tools {
 
 namespace {
 
 constexpr double kWidth = 760, kPanel = 240, kLeft = 60, kRight = 20, kTop = 44, kGap = 46;
-constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
-                                    "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -46,12 +30,12 @@ void write_track_plot_svg(const std::filesystem::path& path, const std::string& 
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
       << "' font-family='sans-serif' font-size='12'>\n"
       << "<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='24' font-size='15'>Tracks of clip " << escape(clip_name)
+      << "<text x='" << kLeft << "' y='24' font-size='15'>Tracks of clip " << svg_escape(clip_name)
       << " (grey: true speakers)</text>\n";
   for (std::size_t m = 0; m < methods.size(); ++m) {
     const double top = kTop + static_cast<double>(m) * (kPanel + kGap);
     const auto y_of = [&](double azimuth) { return top + (180.0 - azimuth) / 360.0 * kPanel; };
-    svg << "<text x='" << kLeft << "' y='" << top - 6 << "'>" << escape(methods[m].method)
+    svg << "<text x='" << kLeft << "' y='" << top - 6 << "'>" << svg_escape(methods[m].method)
         << "</text>\n";
     for (int a = -180; a <= 180; a += 90) {
       svg << "<line x1='" << kLeft << "' y1='" << y_of(a) << "' x2='" << kWidth - kRight << "' y2='"
@@ -76,7 +60,7 @@ void write_track_plot_svg(const std::filesystem::path& path, const std::string& 
     for (std::size_t f = 0; f < clip.tracks.size(); ++f) {
       for (const IdentifiedAzimuth& h : clip.tracks[f]) {
         const auto [it, first] = colour_of.emplace(h.id, colour_of.size());
-        const char* colour = kColours[it->second % std::size(kColours)];
+        const char* colour = kSvgColours[it->second % std::size(kSvgColours)];
         svg << "<circle cx='" << x_of(f) << "' cy='" << y_of(h.azimuth_deg) << "' r='2.5' fill='"
             << colour << "'/>\n";
         if (first) {
