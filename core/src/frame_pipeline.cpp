@@ -79,8 +79,7 @@ void FramePipeline::process(FrameResult& out) {
   out.track_count = 0;
   if (tracker_) {
     const double time_s = static_cast<double>(out.last_sample_index) / framing_.sample_rate_hz;
-    if (time_s < last_track_time_s_) tracker_->reset();  // a stream that started again
-    last_track_time_s_ = time_s;
+    if (time_s < tracker_->last_time_s()) tracker_->reset();  // a stream that started again
     const bool coasting = tracker_->options().report_coasting;
     for (const TrackedSource& t : tracker_->update({out.predictions.data(), out.count}, time_s)) {
       if (coasting || t.state == TrackState::active) out.tracks[out.track_count++] = t;

@@ -62,6 +62,7 @@ void SpeakerTracker::reset() {
   tracks_ = {};
   reported_count_ = 0;
   next_id_ = 1;
+  last_time_s_ = 0;
   started_ = false;
 }
 

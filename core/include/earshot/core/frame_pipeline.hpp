@@ -115,7 +115,6 @@ class FramePipeline {
   DecodeOptions decode_;
   SignalGateOptions gate_;
   std::optional<SpeakerTracker> tracker_;
-  double last_track_time_s_ = 0;
   std::vector<float> window_;     // window * channels, oldest frame first
   std::size_t filled_ = 0;        // frames in window_
   std::uint64_t window_end_ = 0;  // stream index one past window_'s last filled frame

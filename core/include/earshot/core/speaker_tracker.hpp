@@ -91,6 +91,9 @@ class SpeakerTracker {
   // The tracks of the last update().
   std::span<const TrackedSource> tracks() const { return {reported_.data(), reported_count_}; }
 
+  // The time of the last update(); 0 before the first.
+  double last_time_s() const { return last_time_s_; }
+
   // Forgets every track; identities start again at 1 (a new recording).
   void reset();
 
