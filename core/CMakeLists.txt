@@ -24,6 +24,7 @@ add_library(earshot_core
   src/signal_gate.cpp
   src/channel_health.cpp
   src/speaker_tracker.cpp
+  src/head_pose.cpp
   src/track_evaluation.cpp
   src/latency_histogram.cpp
   src/stream_clock.cpp

@@ -5,6 +5,7 @@ add_library(earshot_daemon STATIC
   src/stats.cpp
   src/worker.cpp
   src/health_watch.cpp
+  src/head_frame.cpp
   src/jsonl_sink.cpp
   src/audio_input.cpp
   src/publish_queue.cpp)

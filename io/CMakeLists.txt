@@ -23,6 +23,7 @@ add_library(earshot_io
   src/dds.cpp
   src/dds_topics.cpp
   src/dds_discovery.cpp
+  src/joint_states.cpp
   src/spatial_noise.cpp
   src/systemd_notify.cpp
   src/audio_file.cpp

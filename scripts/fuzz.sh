@@ -38,36 +38,53 @@ record_failure() {  # target log input
 
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-status=0
-for target in $targets; do
-  seeds=tests/fuzz/corpus/$target
-  [ -d "$seeds" ] || { echo "fuzz: no seed corpus $seeds" >&2; exit 2; }
+# One target: its regressions, then the timed run; what it prints goes to its own file so
+# that targets run side by side do not interleave. Fails (1) on any finding.
+fuzz_one() {  # target
+  local target=$1
+  local seeds=tests/fuzz/corpus/$target
+  [ -d "$seeds" ] || { echo "fuzz: no seed corpus $seeds" >&2; return 2; }
   # The run's corpus grows in a scratch copy; the committed seeds stay as they are.
-  work=$build/corpus/$target findings=$build/findings/$target
+  local work=$build/corpus/$target findings=$build/findings/$target
   rm -rf "$work" "$findings"
   mkdir -p "$work" "$findings"
   cp "$seeds"/* "$work"/
   # Every input that once crashed a target is run again first (tests/fuzz/regressions/).
-  regressions=tests/fuzz/regressions/$target
+  local regressions=tests/fuzz/regressions/$target
   if [ -d "$regressions" ] && ! "$build/tests/fuzz/${target}_fuzzer" "$regressions"/* \
       >"$build/$target-regressions.log" 2>&1; then
-    status=1
-    tail -n 40 "$build/$target-regressions.log" >&2
-    echo "fuzz $target: a regression input of $regressions fails again" >&2
+    tail -n 40 "$build/$target-regressions.log"
+    echo "fuzz $target: a regression input of $regressions fails again"
     record_failure "$target" "$build/$target-regressions.log" ""
-    continue
+    return 1
   fi
   echo "=== fuzz $target: ${seconds} s"
   if ! "$build/tests/fuzz/${target}_fuzzer" "$work" -max_total_time="$seconds" -timeout=10 \
       -rss_limit_mb=2048 -max_len=131072 -artifact_prefix="$findings/" -print_final_stats=1 \
       >"$build/$target.log" 2>&1; then
-    status=1
-    tail -n 40 "$build/$target.log" >&2
-    echo "fuzz $target: FAILED; the input is in $findings/:" >&2
-    ls "$findings" >&2
+    tail -n 40 "$build/$target.log"
+    echo "fuzz $target: FAILED; the input is in $findings/:"
+    ls "$findings"
     record_failure "$target" "$build/$target.log" "$(find "$findings" -type f | head -n 1)"
-  else
-    grep -E "stat::number_of_executed_units|cov:" "$build/$target.log" | tail -n 2
+    return 1
   fi
+  grep -E "stat::number_of_executed_units|cov:" "$build/$target.log" | tail -n 2
+}
+
+# Each fuzzer is one process on one core: as many run at once as there are cores, each
+# still for its full time (7 targets x 30 s take 120 s of wall time on two cores).
+status=0
+running=()  # "pid:target"
+finish() {  # waits for the oldest running target and prints what it said
+  local entry=${running[0]}
+  running=("${running[@]:1}")
+  wait "${entry%%:*}" || status=1
+  cat "$build/${entry#*:}.out" >&2
+}
+for target in $targets; do
+  [ "${#running[@]}" -ge "$(nproc)" ] && finish
+  fuzz_one "$target" >"$build/$target.out" 2>&1 &
+  running+=("$!:$target")
 done
+while [ "${#running[@]}" -gt 0 ]; do finish; done
 exit $status

@@ -50,6 +50,7 @@ if(EARSHOT_BUILD_TESTS)
     core/signal_gate_test.cpp
     core/channel_health_test.cpp
     core/speaker_tracker_test.cpp
+    core/head_pose_test.cpp
     core/track_evaluation_test.cpp
     core/stream_clock_test.cpp)
   target_link_libraries(earshot_core_tests PRIVATE earshot_test_support GTest::gtest_main)
@@ -68,6 +69,7 @@ if(EARSHOT_BUILD_TESTS)
       io/spsc_ring_test.cpp
       io/replay_source_test.cpp
       io/wake_signal_test.cpp
+      io/joint_states_test.cpp
       io/capture_loop_test.cpp
       io/alsa_capture_test.cpp
       io/realtime_test.cpp
@@ -133,11 +135,12 @@ if(EARSHOT_BUILD_TESTS)
 
   if(EARSHOT_BUILD_DAEMON)
     earshot_add_program_suite(earshot_daemon_tests earshotd
-      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*:EarshotdOutputs.AStopSignal*:EarshotdHealth.AStuck*"
+      "PublishQueue*:Earshotd.FastReplay*:Earshotd.ASlowWorker*:Earshotd.Notifies*:Earshotd.LiveCapture*:EarshotdDds*:EarshotdFrame*:EarshotdOutputs.AStopSignal*:EarshotdHealth.AStuck*"
       daemon/config_test.cpp
       daemon/publish_queue_test.cpp
       daemon/earshotd_test.cpp
       daemon/earshotd_dds_test.cpp
+      daemon/earshotd_frame_test.cpp
       daemon/earshotd_outputs_test.cpp
       daemon/earshotd_health_test.cpp
       daemon/exit_line.cpp

@@ -63,7 +63,7 @@ std::size_t FramePipeline::append(std::span<const float> chunk, std::uint64_t fi
   return taken;
 }
 
-void FramePipeline::process(FrameResult& out) {
+void FramePipeline::process(FrameResult& out, const std::optional<HeadPose>& pose) {
   if (!window_ready()) throw std::logic_error("frame pipeline: process() without a whole window");
   out.last_sample_index = window_end_ - 1;
   out.frame_index = (window_end_ - framing_.window) / framing_.hop;
@@ -71,15 +71,24 @@ void FramePipeline::process(FrameResult& out) {
   if (out.gate.verdict == GateVerdict::open) {
     localizer_->localize(window_, out.likelihood);
     out.count = decode_likelihood(out.likelihood, decode_, out.predictions);
+    if (pose) {
+      for (std::size_t k = 0; k < out.count; ++k) {
+        out.predictions[k].azimuth_deg =
+            head_to_base_azimuth_deg(out.predictions[k].azimuth_deg, *pose);
+      }
+    }
   } else {
     out.likelihood.fill(0.0f);
     out.count = 0;
   }
+  out.base_frame = pose.has_value();
   out.tracked = tracker_.has_value();
   out.track_count = 0;
   if (tracker_) {
     const double time_s = static_cast<double>(out.last_sample_index) / framing_.sample_rate_hz;
-    if (time_s < tracker_->last_time_s()) tracker_->reset();  // a stream that started again
+    if (time_s < tracker_->last_time_s()) tracker_->reset();       // a stream that started again
+    if (out.base_frame != base_frame_) tracker_->forget_tracks();  // azimuths in another frame
+    base_frame_ = out.base_frame;
     const bool coasting = tracker_->options().report_coasting;
     for (const TrackedSource& t : tracker_->update({out.predictions.data(), out.count}, time_s)) {
       if (coasting || t.state == TrackState::active) out.tracks[out.track_count++] = t;

@@ -66,6 +66,11 @@ void SpeakerTracker::reset() {
   started_ = false;
 }
 
+void SpeakerTracker::forget_tracks() {
+  tracks_ = {};
+  reported_count_ = 0;
+}
+
 void SpeakerTracker::predict(Track& t, double dt) const {
   if (dt <= 0) return;
   if (t.confirmed && t.last_heard_s < last_time_s_) {

@@ -83,7 +83,12 @@ const std::vector<Key>& keys() {
        90.0, "scatter (degrees) of peaks about the true azimuth"},
       {"tracking", "acceleration_sigma_deg_s2", &DaemonConfig::tracking_acceleration_sigma_deg_s2,
        0.1, 10000.0, "how fast (deg/s^2) a speaker's angular velocity may change"},
-      {"output", "frame_id", &DaemonConfig::frame_id, 0, 0, "frame_id of the messages"},
+      {"output", "frame_id", &DaemonConfig::frame_id, 0, 0,
+       "frame_id of messages in the array's (head's) frame"},
+      {"output", "frame", &DaemonConfig::frame, 0, 0,
+       "azimuths in the 'head' frame (the array's) or the robot's 'base' (joint states)"},
+      {"output", "base_frame_id", &DaemonConfig::base_frame_id, 0, 0,
+       "frame_id of detections in the base frame"},
       {"output", "topic_prefix", &DaemonConfig::topic_prefix, 0, 0, "DDS topic prefix"},
       {"output", "dds", &DaemonConfig::dds, 0, 0, "publish on DDS: true or false"},
       {"output", "domain_id", &DaemonConfig::domain_id, -1, 230,
@@ -92,6 +97,13 @@ const std::vector<Key>& keys() {
        "history depth of the detections writer"},
       {"output", "likelihood", &DaemonConfig::likelihood, 0, 0,
        "also publish the 360-bin likelihood map: true or false"},
+      {"joints", "topic", &DaemonConfig::joints_topic, 0, 0,
+       "ROS topic of the head's sensor_msgs/JointState (output.frame = base)"},
+      {"joints", "yaw", &DaemonConfig::joints_yaw, 0, 0, "name of the head's yaw joint"},
+      {"joints", "pitch", &DaemonConfig::joints_pitch, 0, 0,
+       "name of the head's pitch joint (empty: the head does not pitch)"},
+      {"joints", "max_age_s", &DaemonConfig::joints_max_age_s, 0.01, 10.0,
+       "newest joint state this old or gaps this long: azimuths fall back to the head frame"},
       {"realtime", "capture_priority", &DaemonConfig::capture_priority, 0, 99,
        "SCHED_FIFO priority of the capture thread (0: normal)"},
       {"realtime", "worker_priority", &DaemonConfig::worker_priority, 0, 99,
@@ -150,6 +162,9 @@ void set_text(const Key& key, const std::string& value, DaemonConfig& config,
     return;
   }
   const auto member = std::get<std::string DaemonConfig::*>(key.field);
+  if (member == &DaemonConfig::frame && value != "head" && value != "base") {
+    throw ConfigError(name + "frame '" + value + "', expected head or base");
+  }
   if (member == &DaemonConfig::method && !io::is_method_name(value)) {
     std::string list;
     for (const std::string& n : io::method_names()) list += (list.empty() ? "" : ", ") + n;
@@ -343,6 +358,19 @@ void validate(const DaemonConfig& config) {
     throw ConfigError(key_where(config, "output.topic_prefix") + ": '" + config.topic_prefix +
                       "' " + io::kTopicPrefixRule);
   }
+  if (config.frame == "base" && !config.dds) {
+    throw ConfigError(key_where(config, "output.frame") +
+                      ": the base frame needs the head's joint states, which come over DDS (" +
+                      key_where(config, "output.dds") + " is false)");
+  }
+  if (config.frame == "base" && !io::is_valid_topic_prefix(config.joints_topic)) {
+    throw ConfigError(key_where(config, "joints.topic") + ": '" + config.joints_topic + "' " +
+                      io::kTopicPrefixRule);
+  }
+  if (config.frame == "base" && config.joints_yaw.empty()) {
+    throw ConfigError(key_where(config, "joints.yaw") +
+                      ": empty; the base frame needs the head's yaw joint");
+  }
   if (config.tracking && config.tracking_confirm_hits > config.tracking_confirm_frames) {
     throw ConfigError(key_where(config, "tracking.confirm_hits") + ": " +
                       std::to_string(config.tracking_confirm_hits) + " frames cannot be found in " +
@@ -376,6 +404,22 @@ std::vector<std::string> ignored_settings(const DaemonConfig& config) {
       if (given(key, is_default)) {
         warnings.push_back(key_where(config, key) + " is ignored: " + method +
                            " is not a network (tsnn, cnn, mlp)");
+      }
+    }
+  }
+  if (config.frame != "base") {
+    const DaemonConfig defaults;
+    const std::pair<const char*, bool> keys[] = {
+        {"output.base_frame_id", config.base_frame_id == defaults.base_frame_id},
+        {"joints.topic", config.joints_topic == defaults.joints_topic},
+        {"joints.yaw", config.joints_yaw == defaults.joints_yaw},
+        {"joints.pitch", config.joints_pitch == defaults.joints_pitch},
+        {"joints.max_age_s", config.joints_max_age_s == defaults.joints_max_age_s}};
+    for (const auto& [key, is_default] : keys) {
+      if (given(key, is_default)) {
+        warnings.push_back(key_where(config, key) +
+                           " is ignored: output.frame is 'head' (joint states are read only "
+                           "for the base frame)");
       }
     }
   }

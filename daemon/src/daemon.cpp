@@ -69,6 +69,7 @@ io::DdsSettings dds_settings(const DaemonConfig& config, const std::string& inst
   settings.domain_id = config.domain_id;
   settings.topic_prefix = config.topic_prefix;
   settings.frame_id = config.frame_id;
+  settings.base_frame_id = config.base_frame_id;
   settings.depth = config.qos_depth;
   settings.likelihood = config.likelihood;
   return settings;
@@ -141,6 +142,12 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   if (config_.dds) dds_.emplace(dds_settings(config_, instance_));
   if (options_.jsonl) sinks_.push_back(&jsonl_);
   if (dds_) sinks_.push_back(&dds_sink_.emplace(*dds_));
+  if (config_.frame == "base") {  // validate() made sure DDS is on
+    head_frame_.emplace(
+        dds_->participant(),
+        io::JointStateSettings{config_.joints_topic, config_.joints_yaw, config_.joints_pitch},
+        config_.joints_max_age_s);
+  }
   const bool replay = !options_.replay.empty();
   if (dds_ && replay && options_.wait_for_subscriber_s > 0) wait_for_subscriber();
   const auto channels = static_cast<unsigned>(array_.size());
@@ -163,6 +170,7 @@ Daemon::Daemon(const DaemonConfig& config, const RunOptions& options)
   worker.wall_clock_offset_ns = input_->wall_clock_offset_ns();
   worker.extra_delay_per_frame = std::chrono::microseconds(options_.test_frame_delay_us);
   worker.extra_work_per_frame = options_.test_extra_work;
+  worker.head_pose = head_frame_ ? &*head_frame_ : nullptr;
   worker.health = &health_.emplace(health_options(config_, array_, framing_.sample_rate_hz));
   worker_.emplace(*ring_, pipeline_, *queue_, worker);
   // What start-up needed only (the model file read whole, its parsed tensors) goes back to
@@ -256,6 +264,7 @@ void Daemon::supervise() {
     }
     if (jsonl_.failed() && !output_failure_seen_) on_output_failure();
     report_health();
+    report_frame();
     if (!source_stop_.load() && input_->state() != state_) publish_status(input_->state());
     if (source_stop_.load() && !stop_requested) stop_requested = Clock::now();
     // A device stuck in a read cannot see the stop request: after 2 s, stop the worker
@@ -297,6 +306,22 @@ void Daemon::report_other_publishers() {
   other_publishers_ = now;
 }
 
+void Daemon::report_frame() {
+  if (!head_frame_ || !head_frame_->seen_a_frame()) return;
+  const std::string now = head_frame_->describe();
+  const bool base = now == "base";
+  // Each change of frame once (not each change of the reason's numbers).
+  if (!frame_logged_.empty() && (frame_logged_ == "base") == base) return;
+  if (base) {
+    std::fprintf(stderr, "earshotd: azimuths in the base frame '%s' (joint states on /%s)\n",
+                 config_.base_frame_id.c_str(), config_.joints_topic.c_str());
+  } else {
+    std::fprintf(stderr, "earshotd: warning: azimuths in the head frame '%s': %s\n",
+                 config_.frame_id.c_str(), now.substr(std::string("head: ").size()).c_str());
+  }
+  frame_logged_ = now;
+}
+
 void Daemon::report_health() {
   health_->drain([](const HealthEvent& event) {
     std::fprintf(stderr, "earshotd: %s\n", health_event_text(event).c_str());
@@ -328,6 +353,7 @@ int Daemon::stop() {
   // The last lines may have failed after supervise() saw the worker end: still reported.
   if (jsonl_.failed() && !output_failure_seen_) on_output_failure();
   report_health();  // what the last blocks decided
+  report_frame();
   notifier_.status(status_line(stats()));
   if (dds_) {
     publish_status("stopped");
@@ -384,6 +410,7 @@ void Daemon::publish_status(const std::string& state) {
     io::DdsStatus status =
         status_message(stats(), state, model_, config_.frame_id, wall_clock_now_s());
     status.instance = instance_;
+    status.frame = head_frame_ ? head_frame_->describe() : "head";
     dds_->publish(status);
   }
 }
@@ -412,6 +439,12 @@ void Daemon::print_final_report() const {
                "publishing (queue, DDS, stdout) p50 %.2f ms, p99 %.2f ms\n",
                waiting.percentile_seconds(0.5) * 1e3, waiting.percentile_seconds(0.99) * 1e3,
                publishing.percentile_seconds(0.5) * 1e3, publishing.percentile_seconds(0.99) * 1e3);
+  if (head_frame_) {
+    std::fprintf(stderr, "earshotd: frames in the base frame %llu, in the head frame %llu; %s\n",
+                 static_cast<unsigned long long>(head_frame_->frames_in_base()),
+                 static_cast<unsigned long long>(head_frame_->frames_in_head()),
+                 head_frame_->counts_text().c_str());
+  }
 }
 
 }  // namespace earshot::daemon

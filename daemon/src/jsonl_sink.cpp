@@ -9,8 +9,8 @@ namespace earshot::daemon {
 
 void JsonlSink::publish(const FrameResult& frame, double time_s) {
   if (failed()) return;
-  std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, \"sources\": [",
-               frame.frame_index, time_s);
+  std::fprintf(out_, "{\"frame_index\": %" PRIu64 ", \"time\": %.6f, %s\"sources\": [",
+               frame.frame_index, time_s, frame.base_frame ? "\"frame\": \"base\", " : "");
   const std::size_t count = reported_source_count(frame);
   for (std::size_t k = 0; k < count; ++k) {
     const ReportedSource s = reported_source(frame, k);

@@ -78,7 +78,8 @@ void Worker::process_frame(const io::ChunkStamp& stamp) {
   const double now_s =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const auto start = std::chrono::steady_clock::now();
-  pipeline_.process(result_);
+  pipeline_.process(result_, options_.head_pose ? options_.head_pose->pose_at(time_s)
+                                                : std::optional<HeadPose>());
   if (result_.gate.verdict == GateVerdict::quiet) stats_.frames_quiet.fetch_add(1);
   if (result_.gate.verdict == GateVerdict::dead_channel) {
     stats_.frames_dead_channel.fetch_add(1);

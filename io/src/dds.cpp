@@ -1,10 +1,21 @@
 #include "earshot/io/dds.hpp"
 
+#include <string>
+
 namespace earshot::io::dds {
 
 dds_entity_t check(dds_entity_t result, const std::string& what) {
   if (result < 0) throw DdsError(what + ": " + dds_strretcode(result));
   return result;
+}
+
+dds_entity_t create_participant(int domain_id) {
+  const dds_domainid_t domain =
+      domain_id < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain_id);
+  return check(dds_create_participant(domain, nullptr, nullptr),
+               "DDS: cannot create a participant in domain " +
+                   (domain_id < 0 ? std::string("(default)") : std::to_string(domain_id)) +
+                   " (check CYCLONEDDS_URI)");
 }
 
 Qos& Qos::reliable(dds_duration_t max_blocking) {

@@ -21,15 +21,6 @@ using HeaderMsg = std_msgs_msg_dds__Header_;
 
 constexpr float kRadiansPerDegree = static_cast<float>(std::numbers::pi / 180.0);
 
-dds_entity_t make_participant(int domain_id) {
-  const dds_domainid_t domain =
-      domain_id < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain_id);
-  return dds::check(dds_create_participant(domain, nullptr, nullptr),
-                    "DDS: cannot create a participant in domain " +
-                        (domain_id < 0 ? std::string("(default)") : std::to_string(domain_id)) +
-                        " (check CYCLONEDDS_URI)");
-}
-
 dds::Entity make_topic(dds_entity_t participant, const dds_topic_descriptor_t* type,
                        const std::string& name) {
   return dds::Entity(dds::check(dds_create_topic(participant, type, name.c_str(), nullptr, nullptr),
@@ -86,7 +77,7 @@ struct DdsPublisher::Impl {
   dds::Entity detections_topic, likelihood_topic, status_topic;
   dds::Entity detections_writer, likelihood_writer, status_writer;
   // Kept between frames so publishing a frame allocates nothing.
-  DdsHeader header;
+  DdsHeader header, base_header;  // the array's frame id, the base's
   std::vector<SourceMsg> sources;
   std::vector<float> likelihood;
   std::optional<PublicationWatch> others;
@@ -95,7 +86,7 @@ struct DdsPublisher::Impl {
 DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.settings = settings;
-  s.participant = dds::Entity(make_participant(settings.domain_id));
+  s.participant = dds::Entity(dds::create_participant(settings.domain_id));
   const dds_entity_t pp = s.participant.get();
   const std::string prefix = settings.topic_prefix;
   s.detections_topic =
@@ -127,12 +118,15 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
   }
   s.others.emplace(pp, dds_topic_name(prefix, "detections"));
   s.header.frame_id = settings.frame_id;
+  s.base_header.frame_id = settings.base_frame_id;
   s.sources.resize(std::max(std::tuple_size_v<decltype(FrameResult::predictions)>,
                             std::tuple_size_v<decltype(FrameResult::tracks)>));
   s.likelihood.resize(kAzimuthBins);
 }
 
 DdsPublisher::~DdsPublisher() = default;
+
+dds_entity_t DdsPublisher::participant() const { return impl_->participant.get(); }
 
 dds_entity_t DdsPublisher::detections_writer() const { return impl_->detections_writer.get(); }
 
@@ -154,10 +148,10 @@ void DdsPublisher::flush(double timeout_s) const {
 void DdsPublisher::publish(const FrameResult& frame, double time_s) {
   Impl& s = *impl_;
   const DdsHeader stamp = header_at(time_s, {});
-  s.header.sec = stamp.sec;
-  s.header.nanosec = stamp.nanosec;
+  s.header.sec = s.base_header.sec = stamp.sec;
+  s.header.nanosec = s.base_header.nanosec = stamp.nanosec;
   DetectionsMsg msg{};
-  fill_header(msg.header, s.header);
+  fill_header(msg.header, frame.base_frame ? s.base_header : s.header);
   msg.frame_index = frame.frame_index;
   const std::size_t count = reported_source_count(frame);
   for (std::size_t k = 0; k < count; ++k) {
@@ -177,7 +171,7 @@ void DdsPublisher::publish(const FrameResult& frame, double time_s) {
 
   if (s.likelihood_writer.get() > 0) {
     LikelihoodMsg map{};
-    fill_header(map.header, s.header);
+    fill_header(map.header, s.header);  // the map's bins are always the array's azimuths
     map.frame_index = frame.frame_index;
     map.azimuth_min = 0.0f;  // bin i is azimuth i degrees (docs/DESIGN.md)
     map.azimuth_increment = kRadiansPerDegree;
@@ -216,6 +210,7 @@ void DdsPublisher::publish(const DdsStatus& status) {
   msg.model = const_cast<char*>(status.model.c_str());
   msg.instance = const_cast<char*>(status.instance.c_str());
   msg.health = const_cast<char*>(status.health.c_str());
+  msg.frame = const_cast<char*>(status.frame.c_str());
   write_or_throw(impl_->status_writer.get(), &msg, "status");
 }
 
@@ -246,7 +241,7 @@ struct DdsSubscriber::Impl {
 DdsSubscriber::DdsSubscriber(const DdsSettings& settings, int queue_depth)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  s.participant = dds::Entity(make_participant(settings.domain_id));
+  s.participant = dds::Entity(dds::create_participant(settings.domain_id));
   const dds_entity_t pp = s.participant.get();
   const std::string& prefix = settings.topic_prefix;
   s.detections_topic =
@@ -363,6 +358,7 @@ std::vector<DdsStatus> DdsSubscriber::take_status() {
                                           s.model = m.model ? m.model : "";
                                           s.instance = m.instance ? m.instance : "";
                                           s.health = m.health ? m.health : "";
+                                          s.frame = m.frame ? m.frame : "";
                                           return s;
                                         });
 }

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "earshot/core/baselines.hpp"
@@ -277,6 +279,67 @@ TEST(FramePipeline, TrackingGivesTheSourceOneIdentityThroughASilence) {
   EXPECT_EQ(std::count(states.begin(), states.end(), TrackState::coasting), silent_hops - 1)
       << "the frames whose window is all silence";
   EXPECT_EQ(states.back(), TrackState::active);
+}
+
+// Peaks at whatever bin the test sets before each frame.
+class SteeredProbe final : public Localizer {
+ public:
+  std::string name() const override { return "steered"; }
+  std::size_t input_size() const override { return 8192 * 2; }
+  void localize(std::span<const float>, std::span<float> scores) override {
+    for (float& s : scores) s = 0.0f;
+    scores[bin] = 1.0f;
+  }
+  std::size_t bin = 0;
+};
+
+// Feeds hop h of a two-channel stream and processes the frame if one is ready.
+bool next_frame(FramePipeline& pipeline, std::uint64_t h, FrameResult& result,
+                const std::optional<HeadPose>& pose) {
+  const std::vector<float> hop = frames_from(h * kHop, kHop);
+  EXPECT_EQ(pipeline.append(hop, h * kHop), kHop);
+  if (!pipeline.window_ready()) return false;
+  pipeline.process(result, pose);
+  return true;
+}
+
+TEST(FramePipeline, TheHeadsPoseTurnsPeaksAndTracksIntoTheBaseFrame) {
+  // A speaker at base azimuth 70 deg while the head turns 3 deg per frame: the array hears
+  // it at 70 - yaw, and the base-frame peaks and track stay at 70 with one identity.
+  auto probe = std::make_unique<SteeredProbe>();
+  SteeredProbe& steer = *probe;
+  FramePipeline pipeline(std::move(probe), 2, {}, {}, {.min_level_dbfs = -200.0}, TrackerOptions{});
+  FrameResult result;
+  int frames = 0;
+  for (std::uint64_t h = 0; h < 40; ++h) {
+    const int yaw_deg = 3 * frames;
+    steer.bin = static_cast<std::size_t>((70 - yaw_deg + 360) % 360);
+    const HeadPose pose{yaw_deg * std::numbers::pi / 180.0, 0.0};
+    if (!next_frame(pipeline, h, result, pose)) continue;
+    ++frames;
+    ASSERT_TRUE(result.base_frame);
+    ASSERT_EQ(result.count, 1u);
+    EXPECT_NEAR(result.predictions[0].azimuth_deg, 70.0, 1e-9) << "yaw " << yaw_deg;
+    EXPECT_EQ(result.predictions[0].bin, steer.bin) << "the bin stays the array's";
+    if (frames < 3) continue;  // confirmed on its third frame
+    ASSERT_EQ(result.track_count, 1u) << "frame " << result.frame_index;
+    EXPECT_EQ(result.tracks[0].id, 1u);
+    EXPECT_NEAR(result.tracks[0].azimuth_deg, 70.0, 1e-6);
+  }
+  EXPECT_EQ(frames, 39);
+
+  // The pose is lost: the head frame again, and the tracks start over with a new identity.
+  steer.bin = 40;
+  std::vector<std::size_t> track_counts;
+  for (std::uint64_t h = 40; h < 45; ++h) {
+    ASSERT_TRUE(next_frame(pipeline, h, result, std::nullopt));
+    EXPECT_FALSE(result.base_frame);
+    EXPECT_NEAR(result.predictions[0].azimuth_deg, 40.0, 1e-9);
+    track_counts.push_back(result.track_count);
+  }
+  EXPECT_EQ(track_counts, (std::vector<std::size_t>{0, 0, 1, 1, 1}));
+  EXPECT_EQ(result.tracks[0].id, 2u);
+  EXPECT_NEAR(result.tracks[0].azimuth_deg, 40.0, 1e-6);
 }
 
 TEST(LatencyHistogram, PercentilesWithinTwoPercent) {

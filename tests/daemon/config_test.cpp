@@ -62,7 +62,43 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.tracking_min_separation_deg, defaults.tracking_min_separation_deg);
   EXPECT_EQ(config.tracking_measurement_sigma_deg, defaults.tracking_measurement_sigma_deg);
   EXPECT_EQ(config.tracking_acceleration_sigma_deg_s2, defaults.tracking_acceleration_sigma_deg_s2);
-  EXPECT_EQ(config_keys().size(), 37u);
+  EXPECT_EQ(config.frame, defaults.frame);
+  EXPECT_EQ(config.base_frame_id, defaults.base_frame_id);
+  EXPECT_EQ(config.joints_topic, defaults.joints_topic);
+  EXPECT_EQ(config.joints_yaw, defaults.joints_yaw);
+  EXPECT_EQ(config.joints_pitch, defaults.joints_pitch);
+  EXPECT_EQ(config.joints_max_age_s, defaults.joints_max_age_s);
+  EXPECT_EQ(config_keys().size(), 43u);
+}
+
+TEST(DaemonConfig, TheBaseFrameNeedsDdsAndAUsableJointTopic) {
+  EXPECT_THAT(error_of("[output]\nframe = 'robot'\n"),
+              HasSubstr(":2: key 'output.frame': frame 'robot', expected head or base"));
+  EXPECT_EQ(error_of("[output]\nframe = 'base'\n"), "(no error)");
+  const std::string no_dds = error_of("[output]\nframe = 'base'\ndds = false\n");
+  EXPECT_THAT(no_dds, HasSubstr(":2: key 'output.frame': the base frame needs the head's joint "
+                                "states, which come over DDS"));
+  EXPECT_THAT(no_dds, HasSubstr(":3: key 'output.dds' is false"));
+  EXPECT_THAT(error_of("[output]\nframe = 'base'\n[joints]\ntopic = '/joint_states'\n"),
+              HasSubstr(":4: key 'joints.topic': '/joint_states' is not a ROS 2 name"));
+  EXPECT_THAT(error_of("[output]\nframe = 'base'\n[joints]\nyaw = ''\n"),
+              HasSubstr(":4: key 'joints.yaw': empty"));
+  EXPECT_THAT(error_of("[joints]\nmax_age_s = 0.0\n"),
+              HasSubstr("key 'joints.max_age_s': 0.000000 out of range [0.010000, 10.000000]"));
+}
+
+TEST(DaemonConfig, JointSettingsAreWarnedAboutInTheHeadFrame) {
+  testing::TempDir dir;
+  testing::write_text(dir / "d.toml", "[joints]\nyaw = 'NeckYaw'\npitch = ''\n");
+  DaemonConfig config;
+  load_config_file(dir / "d.toml", config);
+  const std::vector<std::string> warnings = ignored_settings(config);
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_THAT(warnings[0], HasSubstr("d.toml':2: key 'joints.yaw' is ignored: output.frame is "
+                                     "'head'"));
+  EXPECT_THAT(warnings[1], HasSubstr("d.toml':3: key 'joints.pitch' is ignored"));
+  config.frame = "base";
+  EXPECT_EQ(ignored_settings(config), std::vector<std::string>{});
 }
 
 TEST(DaemonConfig, TrackingKeysAreCheckedAndAConfirmationThatCannotHappenIsRefused) {

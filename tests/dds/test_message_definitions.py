@@ -103,6 +103,15 @@ class MessageDefinitions(unittest.TestCase):
         self.assertEqual(self.structs["builtin_interfaces"]["Time_"],
                          [("sec", "int32"), ("nanosec", "uint32")])
 
+    def test_the_joint_state_earshotd_reads_is_ros_2s(self):
+        # sensor_msgs/msg/JointState as ROS 2 defines it: Header header, string[] name,
+        # float64[] position, float64[] velocity, float64[] effort.
+        fields = self.structs["sensor_msgs"]["JointState_"]
+        self.assertEqual([(f, ros_type(t, "sensor_msgs")) for f, t in fields],
+                         [("header", "std_msgs/Header"), ("name", "string[]"),
+                          ("position", "float64[]"), ("velocity", "float64[]"),
+                          ("effort", "float64[]")])
+
     def test_every_msg_file_matches_the_idl_field_by_field(self):
         files = sorted(p.stem for p in MSG_DIR.glob("*.msg"))
         self.assertEqual(files, sorted(n[:-1] for n in self.ours))

@@ -16,3 +16,8 @@ string instance
 # "channel 2 dead, channel 3 clipping" (0-based, in the array geometry's order; faults:
 # dead, stuck, clipping, uncorrelated).
 string health
+# The frame the detections are in: "head" (the array's own, output.frame = head), "base"
+# (the robot's base, turned by the head's joint states), or "head: " and why not the base
+# when output.frame = base and no fresh joint states came, e.g. "head: no joint states on
+# /joint_states".
+string frame

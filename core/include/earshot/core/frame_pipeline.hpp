@@ -23,6 +23,7 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/feature_config.hpp"
+#include "earshot/core/head_pose.hpp"
 #include "earshot/core/localizer.hpp"
 #include "earshot/core/signal_gate.hpp"
 #include "earshot/core/speaker_tracker.hpp"
@@ -36,6 +37,9 @@ struct FrameResult {
   std::array<Prediction, 10> predictions{};
   std::array<float, kAzimuthBins> likelihood{};
   GateResult gate;  // not open: the method did not run, the likelihood is all zero
+  // Whether the predictions and tracks are in the robot's base frame (process() was given
+  // the head's pose) or in the array's; the likelihood is always the array's.
+  bool base_frame = false;
   // With tracking on: the confirmed speakers after this frame, by id: the active ones, and
   // the coasting ones too when TrackerOptions::report_coasting.
   bool tracked = false;
@@ -90,9 +94,13 @@ class FramePipeline {
   // Runs the signal gate, and unless it closes, the method and the decoding on the ready
   // window into `out`, then the tracker (if on) with the frame's peaks at its last
   // sample's stream time (a closed gate: no peaks, the tracks coast); then slides the
-  // window by one hop. Throws std::logic_error when no window is
-  // ready. No allocation.
-  void process(FrameResult& out);
+  // window by one hop. With the head's `pose` at the frame's time, the peaks are turned
+  // into the robot's base frame before tracking (head_pose.hpp), so tracks stay put while
+  // the head turns; the tracks start again (with new identities) whenever the frame
+  // changes (a pose comes or goes): azimuths of the two frames cannot be followed as one.
+  // A prediction's bin stays its likelihood bin, in the array's frame. Throws
+  // std::logic_error when no window is ready. No allocation.
+  void process(FrameResult& out, const std::optional<HeadPose>& pose = std::nullopt);
 
   // Frames still missing to complete the hop being filled (at least 1): what a caller
   // waiting for audio waits for.
@@ -121,6 +129,7 @@ class FramePipeline {
   std::uint64_t next_frame_ = 0;  // where the next chunk must start to continue the stream
   bool started_ = false;
   std::uint64_t restarts_ = 0;
+  bool base_frame_ = false;  // the frame the tracks are in
 };
 
 }  // namespace earshot

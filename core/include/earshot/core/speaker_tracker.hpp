@@ -96,6 +96,9 @@ class SpeakerTracker {
 
   // Forgets every track; identities start again at 1 (a new recording).
   void reset();
+  // Forgets every track but not the identities given: the same stream goes on, with
+  // azimuths the old tracks cannot follow (another frame of reference).
+  void forget_tracks();
 
   const TrackerOptions& options() const { return options_; }
 

@@ -57,12 +57,21 @@ struct DaemonConfig {
   double tracking_measurement_sigma_deg = TrackerOptions{}.measurement_sigma_deg;
   double tracking_acceleration_sigma_deg_s2 = TrackerOptions{}.acceleration_sigma_deg_s2;
   // [output]
-  std::string frame_id = "earshot_array";
+  std::string frame_id = "earshot_array";  // the array's (head's) frame
+  // "head": azimuths in the array's frame; "base": in the robot's base frame, turned by
+  // the head's joint states ([joints]), frame id base_frame_id.
+  std::string frame = "head";
+  std::string base_frame_id = "base_link";
   std::string topic_prefix = "earshot";  // topics rt/<prefix>/detections, ...
   bool dds = true;
   int domain_id = -1;  // -1: Cyclone's default domain
   int qos_depth = 4;
   bool likelihood = false;
+  // [joints]: the head's joint states (output.frame = "base"), sensor_msgs/JointState.
+  std::string joints_topic = "joint_states";  // ROS name: DDS topic rt/<topic>
+  std::string joints_yaw = "HeadYaw";
+  std::string joints_pitch = "HeadPitch";  // empty: the head does not pitch
+  double joints_max_age_s = 0.5;           // HeadPoseHistoryOptions::max_age_s
   // [realtime]: SCHED_FIFO priorities (0 = normal scheduling) and CPUs (-1 = any)
   int capture_priority = 70;
   int worker_priority = 60;

@@ -22,6 +22,7 @@
 #include "earshot/daemon/audio_input.hpp"
 #include "earshot/daemon/config.hpp"
 #include "earshot/daemon/dds_sink.hpp"
+#include "earshot/daemon/head_frame.hpp"
 #include "earshot/daemon/jsonl_sink.hpp"
 #include "earshot/daemon/publish_queue.hpp"
 #include "earshot/daemon/stats.hpp"
@@ -67,6 +68,7 @@ class Daemon {
   void on_output_failure();
   void report_other_publishers();  // warns when another earshotd appears on our topic
   void report_health();            // logs each channel fault as it begins and ends
+  void report_frame();             // logs each change between the base and head frames
   void publish_status(const std::string& state);
   void request_stop();
   void print_start_line() const;
@@ -83,6 +85,8 @@ class Daemon {
   std::optional<io::DdsPublisher> dds_;
   JsonlSink jsonl_{stdout};
   std::optional<DdsSink> dds_sink_;
+  std::optional<HeadFrame> head_frame_;  // output.frame = "base"
+  std::string frame_logged_;             // report_frame()'s last
   std::vector<FrameSink*> sinks_;
   std::unique_ptr<AudioInput> input_;
   std::optional<io::AudioRing> ring_;

@@ -8,9 +8,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "earshot/core/frame_pipeline.hpp"
+#include "earshot/core/head_pose.hpp"
 #include "earshot/core/latency_histogram.hpp"
 #include "earshot/daemon/health_watch.hpp"
 #include "earshot/io/audio_ring.hpp"
@@ -24,6 +26,14 @@ class FrameSink {
   virtual void publish(const FrameResult& frame, double time_s) = 0;
 };
 
+// Where the head was at a frame's time (daemon/head_frame.hpp); asked on the worker
+// thread, once per frame. None: the frame stays in the array's (head's) frame.
+class HeadPoseSource {
+ public:
+  virtual ~HeadPoseSource() = default;
+  virtual std::optional<HeadPose> pose_at(double time_s) = 0;
+};
+
 struct WorkerOptions {
   bool skip_to_newest = true;
   int sample_rate_hz = 48000;
@@ -32,6 +42,8 @@ struct WorkerOptions {
   std::int64_t wall_clock_offset_ns = 0;
   // Measures every chunk's channel health (not owned); none: not measured.
   HealthWatch* health = nullptr;
+  // Turns each frame into the robot's base frame (not owned); none: the head's frame.
+  HeadPoseSource* head_pose = nullptr;
   // Test hooks: extra time slept on every frame, to make the worker fall behind; extra
   // instructions executed on every frame, to prove the latency gate catches a slowdown.
   std::chrono::microseconds extra_delay_per_frame{0};

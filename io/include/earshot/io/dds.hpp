@@ -18,6 +18,10 @@ class DdsError : public std::runtime_error {
 // Throws DdsError("<what>: <Cyclone's reason>") when `result` is an error code.
 dds_entity_t check(dds_entity_t result, const std::string& what);
 
+// A participant in `domain_id` (-1: Cyclone's default, from CYCLONEDDS_URI or 0); throws
+// DdsError naming the domain.
+dds_entity_t create_participant(int domain_id);
+
 // Owns a participant, topic, reader, writer, waitset or condition; dds_delete frees it
 // and (for a participant) everything it created.
 class Entity {

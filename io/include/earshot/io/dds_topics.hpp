@@ -20,7 +20,9 @@ namespace earshot::io {
 struct DdsSettings {
   int domain_id = -1;  // -1: Cyclone's default (CYCLONEDDS_URI, else 0)
   std::string topic_prefix = "earshot";
-  std::string frame_id = "earshot_array";
+  std::string frame_id = "earshot_array";  // the array's (head's) frame
+  // Detections of frames in the robot's base frame (FrameResult::base_frame) say this.
+  std::string base_frame_id = "base_link";
   int depth = 4;  // history of the detections writer and of a reader's queue
   bool likelihood = false;
   // Who publishes ("earshotd@robot:1234"): the user data of every writer, so that other
@@ -83,6 +85,8 @@ struct DdsStatus {
   std::string instance;  // DdsSettings::instance of the publisher
   // The microphones' health: "ok", "input silent", "channel 2 dead, channel 3 clipping".
   std::string health;
+  // The frame the detections are in: "head", "base", or "head: " and why not the base.
+  std::string frame;
 };
 
 DdsHeader header_at(double time_s, const std::string& frame_id);
@@ -111,6 +115,8 @@ class DdsPublisher {
   // on the same domain and prefix), by their instance; empty when this is the only one.
   std::vector<std::string> other_publishers();
 
+  // The participant, for other endpoints of this process (the joint-state reader).
+  dds_entity_t participant() const;
   dds_entity_t detections_writer() const;
   dds_entity_t status_writer() const;
 
