@@ -98,7 +98,8 @@ for target in $targets; do
       run_ctest aarch64 || status=1
       ;;
     tsan)
-      # The ring and the daemon's threads (earshotd itself is built with TSan here).
+      # The ring and the daemon's threads (earshotd itself is built with TSan here): the
+      # build preset builds only the suites that hold tests labelled threads.
       configure_and_build tsan
       # Cyclone's libddsc is not instrumented: its own lock-free internals look like races
       # to TSan (tests/tsan.supp, named in the tsan test preset); our code is still checked.

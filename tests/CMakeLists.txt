@@ -107,6 +107,10 @@ if(EARSHOT_BUILD_TESTS)
     target_link_libraries(earshot_sim_tests PRIVATE earshot_test_support earshot::sim
                                                     GTest::gtest_main)
     earshot_target_defaults(earshot_sim_tests)
+    # The heaviest statistics of the simulator run on the host only (a minute each under
+    # qemu, CI time): EARSHOT_EMULATED says when the binary is built to be emulated.
+    target_compile_definitions(earshot_sim_tests PRIVATE
+      EARSHOT_EMULATED=$<IF:$<BOOL:${CMAKE_CROSSCOMPILING}>,1,0>)
     earshot_discover(earshot_sim_tests sim "")
   endif()
 

@@ -47,9 +47,11 @@ std::vector<float> repeated(const std::vector<float>& clip, std::size_t times) {
 CliRun replay(const testing::TempDir& dir, const std::string& name,
               const std::vector<float>& audio) {
   io::write_wav16(dir / name, audio, kChannels, 48000);
-  testing::write_text(dir / "defaults.toml", "");
+  // The channels' health does not depend on the method: SRP-PHAT, cheap under qemu (the
+  // shipped network took 27 s a test on Pepper's emulated build).
+  testing::write_text(dir / "srp-phat.toml", testing::kSrpPhatConfig);
   return testing::run_program(EARSHOT_CLI,
-                              "--config " + (dir / "defaults.toml").string() +
+                              "--config " + (dir / "srp-phat.toml").string() +
                                   " --output none --replay " + (dir / name).string() +
                                   " --pace fast",
                               dir);

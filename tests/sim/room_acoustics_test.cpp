@@ -163,6 +163,9 @@ double energy(const std::vector<std::vector<float>>& h, std::size_t begin, std::
 }
 
 TEST(RoomAcoustics, TheLateTailContinuesTheImagesDecayLevelAndCoherence) {
+  // 50 s under qemu-i386; the tail's pieces (diffuse field, decay) are checked emulated by
+  // the scene's coherence test and SchroederRt60MatchesTheRequestedOne.
+  if (EARSHOT_EMULATED) GTEST_SKIP() << "host only: too slow emulated (CI time)";
   // The same responses with images throughout and with the statistical tail after 20 dB
   // of decay (0.12 s at RT60 0.4 s): identical before the transition, the same decay
   // (Schroeder T20), the same energy after it (within a dB over 10 placements), and the
