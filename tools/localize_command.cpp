@@ -1,5 +1,6 @@
 #include "localize_command.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <chrono>
@@ -16,12 +17,14 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/framing.hpp"
+#include "earshot/core/head_pose.hpp"
 #include "earshot/core/isa.hpp"
 #include "earshot/core/signal_gate.hpp"
 #include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/audio_windows.hpp"
+#include "earshot/io/evaluation_files.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/localization_methods.hpp"
 #include "progress_bar.hpp"
@@ -42,6 +45,36 @@ struct LocalizeOptions {
   std::vector<std::string> inputs;
   std::string out;     // empty: stdout
   bool track = false;  // rows are tracks (with a track_id column), not raw peaks
+  // A folder of <clip>.csv joint states (`earshot sim` with [motion]): azimuths in the
+  // robot's base frame. Empty: the array's.
+  std::string joints;
+};
+
+// The head's pose at each frame's middle, from a clip's joint-state file.
+class ClipHeadPoses {
+ public:
+  ClipHeadPoses(const std::filesystem::path& file)
+      : file_(file), history_({.capacity = 2, .max_age_s = 0.5}) {
+    const std::vector<io::JointStateRow> rows = io::read_joint_states(file);
+    history_ =
+        HeadPoseHistory({.capacity = std::max<std::size_t>(rows.size(), 2), .max_age_s = 0.5});
+    for (const io::JointStateRow& row : rows) history_.add(row.time_s, row.pose);
+  }
+  HeadPose at(std::size_t frame, const FeatureConfig& framing) const {
+    const double middle_s =
+        (static_cast<double>(frame * framing.hop) + 0.5 * static_cast<double>(framing.window - 1)) /
+        framing.sample_rate_hz;
+    const std::optional<HeadPose> pose = history_.at(middle_s);
+    if (!pose) {
+      throw io::FileError(io::quoted(file_) + ": no joint state within 0.5 s of frame " +
+                          std::to_string(frame) + " (" + std::to_string(middle_s) + " s)");
+    }
+    return *pose;
+  }
+
+ private:
+  std::filesystem::path file_;
+  HeadPoseHistory history_;
 };
 
 io::MethodOptions method_options(const LocalizeOptions& options) {
@@ -67,10 +100,11 @@ struct GateCounts {
 
 // With --track, `tracker` (reset here: every file starts with no speaker) turns each
 // frame's peaks into tracks, and the rows are the tracks heard in the frame.
+// With `poses`, every peak is turned into the robot's base frame first.
 void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer& localizer,
-                   const LocalizeOptions& options, SpeakerTracker* tracker, std::ostream& out,
-                   const std::string& output, ProgressBar& progress, std::size_t& done,
-                   GateCounts& gated) {
+                   const LocalizeOptions& options, SpeakerTracker* tracker,
+                   const ClipHeadPoses* poses, std::ostream& out, const std::string& output,
+                   ProgressBar& progress, std::size_t& done, GateCounts& gated) {
   DecodeOptions decode;
   // By default list every local maximum (baseline scores are not calibrated
   // likelihoods) and let `earshot eval` sweep the threshold.
@@ -94,6 +128,12 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
     } else {
       localizer.localize(window, scores);
       n = decode_likelihood(scores, decode, found);
+    }
+    if (poses != nullptr) {
+      const HeadPose pose = poses->at(f, framing);
+      for (std::size_t k = 0; k < n; ++k) {
+        found[k].azimuth_deg = head_to_base_azimuth_deg(found[k].azimuth_deg, pose);
+      }
     }
     if (tracker == nullptr) {
       for (std::size_t k = 0; k < n; ++k) {
@@ -130,6 +170,7 @@ void run_localize(const LocalizeOptions& options) {
   required.min_frames = framing.window;
   std::vector<io::AudioWindows> files;
   std::vector<std::string> names;
+  std::vector<ClipHeadPoses> poses;  // with --joints, one per file (all read up front)
   std::set<std::string> seen;
   std::size_t total_frames = 0;
   for (const std::string& input : options.inputs) {
@@ -140,6 +181,9 @@ void run_localize(const LocalizeOptions& options) {
     }
     files.emplace_back(io::AudioFileReader(input, required), framing);
     names.push_back(name);
+    if (!options.joints.empty()) {
+      poses.emplace_back(std::filesystem::path(options.joints) / (name + ".csv"));
+    }
     total_frames += files.back().frames();
   }
 
@@ -155,8 +199,8 @@ void run_localize(const LocalizeOptions& options) {
     out << (options.track ? "clip,frame,azimuth_deg,score,track_id\n"
                           : "clip,frame,azimuth_deg,score\n");
     for (std::size_t c = 0; c < files.size(); ++c) {
-      localize_file(files[c], names[c], *localizer, options, tracker ? &*tracker : nullptr, out,
-                    output, progress, done, gated);
+      localize_file(files[c], names[c], *localizer, options, tracker ? &*tracker : nullptr,
+                    poses.empty() ? nullptr : &poses[c], out, output, progress, done, gated);
     }
   };
   if (options.out.empty()) {
@@ -220,6 +264,9 @@ void add_localize_command(CLI::App& app) {
   cmd->add_flag("--track", options->track,
                 "Rows are speakers tracked across frames (earshotd's [tracking] defaults, "
                 "reset at each file), with a fifth column track_id");
+  cmd->add_option("--joints", options->joints,
+                  "Folder of <clip>.csv head joint states (time_s,HeadYaw,HeadPitch, as `earshot "
+                  "sim` writes them): azimuths in the robot's base frame");
   cmd->add_option("--out", options->out,
                   "Write the CSV to this file (whole or not at all) instead of stdout");
   cmd->add_option("files", options->inputs, "Audio files (48 kHz, one channel per microphone)")

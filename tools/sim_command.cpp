@@ -12,6 +12,7 @@
 #include <fstream>
 #include <mutex>
 #include <new>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -19,6 +20,7 @@
 #include <system_error>
 #include <thread>
 
+#include "earshot/core/doa_coding.hpp"
 #include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/error.hpp"
@@ -41,6 +43,8 @@ struct SimOptions {
 // What one clip contributes to the CSV files.
 struct ClipRows {
   std::string sources, frames, clip;
+  // Specs with [motion] only: frames in the base frame, the walkers, the joint states.
+  std::string frames_base, motion, joints;
   double seconds = 0;
   std::size_t frame_count = 0;
   std::vector<std::string> voices;  // voice_of() each source
@@ -77,6 +81,19 @@ std::string ego_noise_text(const std::vector<Vec3>& positions) {
   return text;
 }
 
+// frames.csv's rows of one clip.
+std::string frames_text(const std::string& clip, const std::vector<sim::FrameTruthRow>& truth) {
+  std::string text;
+  for (const sim::FrameTruthRow& row : truth) {
+    std::string azimuths, ids;
+    for (double a : row.azimuths_deg) azimuths += (azimuths.empty() ? "" : ";") + format("%.1f", a);
+    for (std::size_t id : row.speaker_ids) ids += (ids.empty() ? "" : ";") + std::to_string(id);
+    text += clip + "," + std::to_string(row.frame) + "," + std::to_string(row.azimuths_deg.size()) +
+            "," + azimuths + "," + ids + "\n";
+  }
+  return text;
+}
+
 ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   ClipRows rows;
   std::vector<sim::SourceActivity> activity;
@@ -94,16 +111,31 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
                     "," + format("%.3f", s.elevation_deg) + "," + format("%.3f", s.distance_m) +
                     "," + format("%.3f", start) + "," + format("%.3f", end) + "," + intervals +
                     "," + s.signal + "\n";
-    activity.push_back({s.id, s.azimuth_deg, s.active});
+    const bool moves = s.moving() || clip.head.turns();
+    activity.push_back(
+        {s.id, s.azimuth_deg, s.active,
+         moves ? clip.tracks[activity.size()].head_azimuth_deg : std::vector<double>{}});
+    if (s.moving()) {
+      const double heading = std::atan2(s.velocity.y, s.velocity.x) - clip.base_yaw_rad;
+      rows.motion += clip.name + "," + std::to_string(s.id) + "," +
+                     format("%.3f", std::hypot(s.velocity.x, s.velocity.y)) + "," +
+                     format("%.3f", s.walk_s) + "," +
+                     format("%.1f", wrap_azimuth_deg(heading * 180.0 / std::numbers::pi)) + "\n";
+    }
   }
   const FeatureConfig framing;
-  for (const sim::FrameTruthRow& row : sim::frame_truth(activity, clip.samples, framing)) {
-    std::string azimuths, ids;
-    for (double a : row.azimuths_deg) azimuths += (azimuths.empty() ? "" : ";") + format("%.1f", a);
-    for (std::size_t id : row.speaker_ids) ids += (ids.empty() ? "" : ";") + std::to_string(id);
-    rows.frames += clip.name + "," + std::to_string(row.frame) + "," +
-                   std::to_string(row.azimuths_deg.size()) + "," + azimuths + "," + ids + "\n";
-    ++rows.frame_count;
+  const std::vector<sim::FrameTruthRow> truth = sim::frame_truth(activity, clip.samples, framing);
+  rows.frames = frames_text(clip.name, truth);
+  rows.frame_count = truth.size();
+  // The same truth in the robot base's frame: the head's turns taken out.
+  for (std::size_t k = 0; k < activity.size(); ++k) {
+    activity[k].azimuth_per_frame_deg = clip.tracks[k].base_azimuth_deg;
+  }
+  rows.frames_base = frames_text(clip.name, sim::frame_truth(activity, clip.samples, framing));
+  // The head's yaw as the joint states it implies, at 100 Hz (HeadPitch stays 0).
+  for (std::size_t n = 0; n * 480 < clip.samples; ++n) {
+    const double t = static_cast<double>(n) / 100.0;
+    rows.joints += format("%.2f", t) + "," + format("%.6f", clip.head.yaw_at(t)) + ",0\n";
   }
   rows.seconds = static_cast<double>(clip.samples) / fs;
   rows.clip = clip.name + "," + format("%.3f", rows.seconds) + "," + format("%.3f", clip.rt60_s) +
@@ -173,6 +205,10 @@ void run_sim(const SimOptions& options) {
                         "folder or pass --force to replace it");
   }
   std::filesystem::create_directories(out / "audio");
+  // A spec with motion also writes the truth in the robot base's frame, the walkers, and
+  // the head's joint states of each clip (docs/SIMULATION.md).
+  const bool moving = spec.moving_fraction > 0 || spec.head_turn_fraction > 0;
+  if (moving) std::filesystem::create_directories(out / "joints");
   const std::filesystem::path scratch = out / ".scratch";
   std::filesystem::create_directories(scratch);
   // The scratch folder goes on every way out, a failure included.
@@ -210,6 +246,12 @@ void run_sim(const SimOptions& options) {
         io::write_wav16(out / "audio" / (clip.name + ".wav"), clip.audio,
                         static_cast<int>(generator.array().size()), 48000);
         rows[k] = rows_of(clip, 48000.0);
+        if (moving) {
+          io::write_file_atomically(out / "joints" / (clip.name + ".csv"), [&](std::ostream& o) {
+            o << "time_s,HeadYaw,HeadPitch\n" << rows[k].joints;
+          });
+          rows[k].joints.clear();
+        }
       } catch (const std::bad_alloc&) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) {
@@ -256,6 +298,12 @@ void run_sim(const SimOptions& options) {
                         "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources,kind,"
                         "level_dbfs,clipped,point_noises,ego_noise_m,ego_recording",
                         rows, &ClipRows::clip);
+  if (moving) {
+    write_text_atomically(out / "frames_base.csv", "clip,frame,n_sources,azimuths_deg,speaker_ids",
+                          rows, &ClipRows::frames_base);
+    write_text_atomically(out / "motion.csv", "clip,source_id,speed_m_s,walk_s,heading_deg", rows,
+                          &ClipRows::motion);
+  }
   // frames.csv last: its presence marks a complete data set.
   write_text_atomically(out / "frames.csv", "clip,frame,n_sources,azimuths_deg,speaker_ids", rows,
                         &ClipRows::frames);

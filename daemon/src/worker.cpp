@@ -78,7 +78,11 @@ void Worker::process_frame(const io::ChunkStamp& stamp) {
   const double now_s =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const auto start = std::chrono::steady_clock::now();
-  pipeline_.process(result_, options_.head_pose ? options_.head_pose->pose_at(time_s)
+  // The head's pose in the middle of the window: the audio the frame is computed from
+  // spans the window, and a head turning at 60 deg/s moves 5 deg from its middle to its end.
+  const double middle_s =
+      time_s - 0.5 * static_cast<double>(pipeline_.window_frames() - 1) / options_.sample_rate_hz;
+  pipeline_.process(result_, options_.head_pose ? options_.head_pose->pose_at(middle_s)
                                                 : std::optional<HeadPose>());
   if (result_.gate.verdict == GateVerdict::quiet) stats_.frames_quiet.fetch_add(1);
   if (result_.gate.verdict == GateVerdict::dead_channel) {

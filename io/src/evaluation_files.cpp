@@ -225,6 +225,28 @@ std::map<FrameKey, std::vector<TrackedPrediction>> read_tracked_predictions(
   return read_prediction_rows(path, truth, true);
 }
 
+std::vector<JointStateRow> read_joint_states(const std::filesystem::path& path) {
+  CsvReader csv(path, "time_s,HeadYaw,HeadPitch");
+  std::vector<JointStateRow> rows;
+  std::vector<std::string> fields;
+  constexpr double kTurn = 2 * 3.14159265358979323846;
+  while (csv.next_row(fields, 3)) {
+    JointStateRow row;
+    row.time_s = csv.to_number(fields[0], "time_s");
+    row.pose.yaw_rad = csv.to_number(fields[1], "HeadYaw");
+    row.pose.pitch_rad = csv.to_number(fields[2], "HeadPitch");
+    if (std::abs(row.pose.yaw_rad) > kTurn || std::abs(row.pose.pitch_rad) > kTurn) {
+      csv.fail("a joint angle beyond a full turn: radians expected");
+    }
+    if (!rows.empty() && row.time_s <= rows.back().time_s) {
+      csv.fail("time_s " + fields[0] + " does not follow the previous row's");
+    }
+    rows.push_back(row);
+  }
+  if (rows.empty()) throw FileError(quoted(path) + ": no joint state, expected at least one row");
+  return rows;
+}
+
 std::vector<EvaluatedFrame> join(
     const GroundTruth& truth, const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions) {
   std::vector<EvaluatedFrame> frames;

@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "earshot/core/feature_config.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/sim/normal_noise.hpp"
@@ -34,6 +35,18 @@ std::uint64_t clip_seed(std::uint64_t seed, std::uint64_t index) {
 }
 
 }  // namespace
+
+double HeadTrajectory::yaw_at(double time_s) const {
+  if (time_s <= knots.front().time_s) return knots.front().yaw_rad;
+  for (std::size_t k = 1; k < knots.size(); ++k) {
+    if (time_s < knots[k].time_s) {
+      const Knot& a = knots[k - 1];
+      const Knot& b = knots[k];
+      return a.yaw_rad + (b.yaw_rad - a.yaw_rad) * (time_s - a.time_s) / (b.time_s - a.time_s);
+    }
+  }
+  return knots.back().yaw_rad;
+}
 
 // Every random choice of a clip, in order, from the clip's own seed.
 class Draw {
@@ -190,7 +203,13 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   const Vec3 position{draw.uniform(spec_.wall_margin, room.size.x - spec_.wall_margin),
                       draw.uniform(spec_.wall_margin, room.size.y - spec_.wall_margin),
                       draw.uniform(spec_.height)};
-  const PlacedArray placed(array_, position, draw.uniform(-std::numbers::pi, std::numbers::pi));
+  clip.array_position = position;
+  clip.base_yaw_rad = draw.uniform(-std::numbers::pi, std::numbers::pi);
+  // Drawn only when the spec asks for head turns: a still spec makes the clips it always made.
+  if (spec_.head_turn_fraction > 0 && draw.uniform(0, 1) < spec_.head_turn_fraction) {
+    clip.head = draw_head_turns(draw, static_cast<double>(clip.samples) / kFs);
+  }
+  const PlacedArray placed(array_, position, clip.base_yaw_rad + clip.head.yaw_at(0));
   std::vector<float> speech(channels * clip.samples, 0.0f);
   std::vector<std::uint8_t> speech_active(clip.samples, 0);
   render_sources(draw, room, placed, clip, speech, speech_active);
@@ -210,7 +229,103 @@ GeneratedClip DatasetGenerator::generate(std::size_t index) const {
   }
   const double level = bring_to_level(draw, clip);
   if (!clip.ego_recording.empty()) clip.ego_recording_gain *= noise_gain * level;
+  clip.tracks = source_tracks(clip);
   return clip;
+}
+
+HeadTrajectory DatasetGenerator::draw_head_turns(Draw& draw, double clip_s) const {
+  // From a yaw drawn in head_yaw: hold a while, turn to the next drawn yaw at a drawn
+  // speed, hold, ... until the clip ends.
+  HeadTrajectory head;
+  double yaw = draw.uniform(spec_.head_yaw_deg) * kRad;
+  double t = draw.uniform(0.2, 1.0);
+  head.knots = {{0.0, yaw}, {t, yaw}};
+  while (t < clip_s) {
+    const double target = draw.uniform(spec_.head_yaw_deg) * kRad;
+    const double speed = draw.uniform(spec_.head_speed_deg_s) * kRad;
+    t += std::abs(target - yaw) / speed;
+    yaw = target;
+    head.knots.push_back({t, yaw});
+    t += draw.uniform(0.3, 1.5);
+    head.knots.push_back({t, yaw});
+  }
+  return head;
+}
+
+void DatasetGenerator::draw_walk(Draw& draw, const Room& room, const GeneratedClip& clip,
+                                 GeneratedSource& source) const {
+  // A straight, level path at a drawn speed, in the heading (of twelve, 30 degrees apart
+  // from a drawn one) that walks longest inside the room and out of the robot's reach;
+  // the walker then stands. Shorter than a second: it stands throughout.
+  const double clip_s = static_cast<double>(clip.samples) / kFs;
+  const double speed = draw.uniform(spec_.walk_speed);
+  const double heading = draw.uniform(-std::numbers::pi, std::numbers::pi);
+  constexpr double kStep = 0.05;
+  double best_s = 0;
+  Vec3 best_velocity;
+  for (int k = 0; k < 12; ++k) {
+    const double h = heading + k * std::numbers::pi / 6;
+    const Vec3 v{speed * std::cos(h), speed * std::sin(h), 0.0};
+    double walked = 0;
+    while (walked < clip_s) {
+      const double t = std::min(clip_s, walked + kStep);
+      const Vec3 p{source.start_in_room.x + v.x * t, source.start_in_room.y + v.y * t,
+                   source.start_in_room.z};
+      const Vec3 from_array = p - clip.array_position;
+      if (!inside_with_margin(p, room.size, 0.2) ||
+          std::sqrt(dot(from_array, from_array)) < spec_.distance.min) {
+        break;
+      }
+      walked = t;
+    }
+    if (walked > best_s) {
+      best_s = walked;
+      best_velocity = v;
+    }
+  }
+  if (best_s < 1.0 || speed <= 0) return;
+  source.velocity = best_velocity;
+  source.walk_s = best_s;
+}
+
+std::vector<float> DatasetGenerator::render(const Room& room, const GeneratedClip& clip,
+                                            const Directivity& pattern,
+                                            const GeneratedSource& source,
+                                            std::span<const float> dry, std::size_t start,
+                                            Draw& draw) const {
+  if (!source.moving() && !clip.head.turns()) {
+    const PlacedArray placed(array_, clip.array_position, clip.base_yaw_rad + clip.head.yaw_at(0));
+    return render_in_room(room, placed, pattern, source.start_in_room, dry, start, clip.samples,
+                          draw.rng);
+  }
+  const auto update = static_cast<std::size_t>(std::lround(spec_.motion_update_s * kFs));
+  return render_moving_in_room(
+      room, array_, clip.array_position, pattern,
+      [&](double sample) {
+        const double t = sample / kFs;
+        return ScenePose{source.position_at(t), clip.base_yaw_rad + clip.head.yaw_at(t)};
+      },
+      dry, start, clip.samples, draw.rng, std::max<std::size_t>(update, 1));
+}
+
+std::vector<SourceTrack> DatasetGenerator::source_tracks(const GeneratedClip& clip) const {
+  const FeatureConfig framing;
+  std::vector<SourceTrack> tracks(clip.sources.size());
+  if (clip.samples < framing.window) return tracks;
+  const std::size_t frames = (clip.samples - framing.window) / framing.hop + 1;
+  const PlacedArray base(array_, clip.array_position, clip.base_yaw_rad);
+  for (std::size_t s = 0; s < clip.sources.size(); ++s) {
+    for (std::size_t k = 0; k < frames; ++k) {
+      const double t =
+          (static_cast<double>(k * framing.hop) + 0.5 * static_cast<double>(framing.window - 1)) /
+          kFs;
+      const Vec3 p = clip.sources[s].position_at(t);
+      const PlacedArray head(array_, clip.array_position, clip.base_yaw_rad + clip.head.yaw_at(t));
+      tracks[s].head_azimuth_deg.push_back(head.direction_of(p).azimuth_deg);
+      tracks[s].base_azimuth_deg.push_back(base.direction_of(p).azimuth_deg);
+    }
+  }
+  return tracks;
 }
 
 std::vector<float> DatasetGenerator::recorded_ego_noise(Draw& draw, GeneratedClip& clip) const {
@@ -238,7 +353,10 @@ void DatasetGenerator::render_sources(Draw& draw, const Room& room, const Placed
   for (std::size_t s = 0; s < count; ++s) {
     GeneratedSource source;
     source.id = s;
-    const Vec3 room_point = place_source(draw, room, placed, clip, source);
+    source.start_in_room = place_source(draw, room, placed, clip, source);
+    if (spec_.moving_fraction > 0 && draw.uniform(0, 1) < spec_.moving_fraction) {
+      draw_walk(draw, room, clip, source);
+    }
     // Its signal: recorded or synthetic speech, a random stretch of it placed at a
     // random time, so that sources overlap partly or fully.
     std::vector<float> dry = source_signal(draw, source);
@@ -256,9 +374,7 @@ void DatasetGenerator::render_sources(Draw& draw, const Room& room, const Placed
       source.active.push_back(i);
       for (std::size_t t = i.start; t < i.end && t < clip.samples; ++t) speech_active[t] = 1;
     }
-    add_to(speech,
-           render_in_room(room, placed, pattern, room_point, dry, start, clip.samples, draw.rng),
-           1.0);
+    add_to(speech, render(room, clip, pattern, source, dry, start, draw), 1.0);
     clip.sources.push_back(std::move(source));
   }
 }
@@ -357,8 +473,10 @@ std::vector<float> DatasetGenerator::render_noise(Draw& draw, const Room& room,
     const Vec3 where{draw.uniform(0.3, room.size.x - 0.3), draw.uniform(0.3, room.size.y - 0.3),
                      draw.uniform(0.3, room.size.z - 0.3)};
     const std::vector<float> dry = fan_noise(clip.samples, kFs, {}, draw.rng);
+    GeneratedSource noise_source;  // still in the room; the head may turn
+    noise_source.start_in_room = where;
     const std::vector<float> wet =
-        render_in_room(room, placed, Directivity::omni(), where, dry, 0, clip.samples, draw.rng);
+        render(room, clip, Directivity::omni(), noise_source, dry, 0, draw);
     const double gain = std::sqrt(reference / std::max(mean_power(wet, channels), 1e-30) *
                                   std::pow(10.0, draw.uniform(spec_.point_noise_db) / 10.0));
     add_to(noise, wet, gain);

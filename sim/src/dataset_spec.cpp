@@ -36,7 +36,9 @@ class SpecReader {
           "recordings"}},
         {"levels",
          {"silence_fraction", "near_silence_fraction", "near_silence_dbfs", "level_dbfs",
-          "channel_mismatch_db", "clipping_fraction"}}};
+          "channel_mismatch_db", "clipping_fraction"}},
+        {"motion",
+         {"moving_fraction", "speed", "head_turn_fraction", "head_speed", "head_yaw", "update_s"}}};
     for (const auto& [section, node] : root) {
       if (section.str() == "noise" && node.is_table() &&
           node.as_table()->contains("fan_distance")) {
@@ -49,7 +51,7 @@ class SpecReader {
       if (it == known.end() || !node.is_table()) {
         fail(std::string(section.str()),
              "unknown section (expected [dataset], [room], [array], "
-             "[sources], [noise], [levels])",
+             "[sources], [noise], [levels], [motion])",
              node);
       }
       for (const auto& [key, value] : *node.as_table()) {
@@ -179,10 +181,23 @@ class SpecReader {
     s.level_dbfs = range("levels", "level_dbfs", s.level_dbfs, -80, 0);
     s.channel_mismatch_db = number("levels", "channel_mismatch_db", s.channel_mismatch_db, 0, 6);
     s.clipping_fraction = number("levels", "clipping_fraction", s.clipping_fraction, 0, 1);
+    read_motion(s);
     return s;
   }
 
  private:
+  void read_motion(DatasetSpec& s) const {
+    s.moving_fraction = number("motion", "moving_fraction", s.moving_fraction, 0, 1);
+    // People walk at up to 1.5 m/s; faster is not a speaker the array is for.
+    s.walk_speed = range("motion", "speed", s.walk_speed, 0.0, 1.5);
+    s.head_turn_fraction = number("motion", "head_turn_fraction", s.head_turn_fraction, 0, 1);
+    s.head_speed_deg_s = range("motion", "head_speed", s.head_speed_deg_s, 1.0, 360.0);
+    // Pepper's HeadYaw spans +-119.5 degrees.
+    s.head_yaw_deg = range("motion", "head_yaw", s.head_yaw_deg, -119.5, 119.5);
+    // One impulse response per block: a walker at 1.5 m/s moves 3 cm in 20 ms.
+    s.motion_update_s = number("motion", "update_s", s.motion_update_s, 0.002, 0.1);
+  }
+
   [[noreturn]] void fail(const std::string& key, const std::string& what,
                          const toml::node& node) const {
     throw io::FileError(io::quoted(path_) + ":" + std::to_string(node.source().begin.line) +

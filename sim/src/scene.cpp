@@ -1,5 +1,6 @@
 #include "earshot/sim/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <numbers>
@@ -66,6 +67,49 @@ std::vector<float> render_in_room(const Room& room, const PlacedArray& placed,
   for (std::size_t m = 0; m < channels; ++m) {
     for (std::size_t t = 0; t < wet[m].size() && start + t < length; ++t) {
       out[(start + t) * channels + m] = wet[m][t];
+    }
+  }
+  return out;
+}
+
+std::vector<float> render_moving_in_room(const Room& room, const ArrayGeometry& array,
+                                         const Vec3& position, const Directivity& pattern,
+                                         const std::function<ScenePose(double sample)>& scene_at,
+                                         std::span<const float> dry, std::size_t start,
+                                         std::size_t length, std::mt19937_64& rng,
+                                         std::size_t update, const RirOptions& options) {
+  if (update == 0) throw std::invalid_argument("render_moving_in_room: a block of 0 samples");
+  const std::size_t channels = array.size();
+  std::vector<float> out(channels * length, 0.0f);
+  const std::size_t end = std::min(length, start + dry.size());  // clip samples with signal
+  if (end <= start) return out;
+  const std::mt19937_64 tail_rng(rng());  // every block's tail from the same stream
+  std::vector<float> segment;
+  // Block b is centred on sample b * update, its window spans [(b-1) update, (b+1) update).
+  const std::size_t first = start / update, last = (end - 1) / update + 1;
+  for (std::size_t b = first; b <= last; ++b) {
+    const std::size_t from = std::max(start, b == 0 ? 0 : (b - 1) * update);
+    const std::size_t to = std::min(end, (b + 1) * update);
+    if (to <= from) continue;
+    segment.assign(to - from, 0.0f);
+    for (std::size_t n = from; n < to; ++n) {
+      // Hann over two blocks: w(n) + w(n + update) = 1.
+      const double block = static_cast<double>(update);
+      const double phase =
+          std::numbers::pi * (static_cast<double>(n) - static_cast<double>(b) * block) / block;
+      segment[n - from] = static_cast<float>(0.5 + 0.5 * std::cos(phase)) * dry[n - start];
+    }
+    const ScenePose pose = scene_at(static_cast<double>(b * update));
+    const PlacedArray placed(array, position, pose.array_yaw);
+    std::vector<Microphone> mics;
+    for (std::size_t m = 0; m < channels; ++m) mics.push_back(placed.microphone_in_room(m));
+    std::mt19937_64 block_rng = tail_rng;
+    const std::vector<std::vector<float>> wet = fft_convolve_each(
+        segment, room_impulse_responses(room, pose.source, mics, pattern, options, block_rng));
+    for (std::size_t m = 0; m < channels; ++m) {
+      for (std::size_t t = 0; t < wet[m].size() && from + t < length; ++t) {
+        out[(from + t) * channels + m] += wet[m][t];
+      }
     }
   }
   return out;

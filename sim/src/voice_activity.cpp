@@ -51,7 +51,9 @@ std::vector<FrameTruthRow> frame_truth(const std::vector<SourceActivity>& source
         if (b > a) covered += b - a;
       }
       if (2 * covered >= framing.window) {
-        row.azimuths_deg.push_back(s.azimuth_deg);
+        const std::vector<double>& moving = s.azimuth_per_frame_deg;
+        row.azimuths_deg.push_back(moving.empty() ? s.azimuth_deg
+                                                  : moving[std::min(k, moving.size() - 1)]);
         row.speaker_ids.push_back(s.id);
       }
     }

@@ -56,7 +56,12 @@ Received receive_until_exit(io::DdsSubscriber& subscriber, testing::BackgroundPr
   return got;
 }
 
+// The frame's arithmetic is core's (tests/core/head_pose_test.cpp runs on every target);
+// these run on the host and under TSan, not under qemu (CI time).
+bool emulated() { return std::string(EARSHOT_EMULATOR).size() > 0; }
+
 TEST(EarshotdFrame, WithTheHeadTurnedTheDetectionsAreInTheBaseFrame) {
+  if (emulated()) GTEST_SKIP() << "host and TSan only (CI time)";
   testing::isolate_dds();
   testing::TempDir dir;
   const auto clip = testing::write_source_clip(dir);
@@ -116,6 +121,7 @@ TEST(EarshotdFrame, WithTheHeadTurnedTheDetectionsAreInTheBaseFrame) {
 }
 
 TEST(EarshotdFrame, WithoutJointStatesItStaysInTheHeadFrameAndSaysSo) {
+  if (emulated()) GTEST_SKIP() << "host and TSan only (CI time)";
   testing::isolate_dds();
   testing::TempDir dir;
   const auto clip = testing::write_source_clip(dir);

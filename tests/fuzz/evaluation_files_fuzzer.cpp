@@ -1,6 +1,7 @@
-// libFuzzer target: the ground-truth and prediction CSVs of `earshot eval`. The input is
-// read as ground truth, then as predictions and as tracks against a fixed truth of clips
-// a and b (with speaker ids).
+// libFuzzer target: the ground-truth and prediction CSVs of `earshot eval` and the joint
+// states of `earshot localize --joints`. The input is read as ground truth, then as
+// predictions and as tracks against a fixed truth of clips a and b (with speaker ids),
+// then as joint states.
 #include "earshot/io/evaluation_files.hpp"
 #include "fuzz_input.hpp"
 
@@ -23,5 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::parse_input(data, size, ".csv", [](const std::filesystem::path& path) {
     (void)io::read_tracked_predictions(path, truth);
   });
+  fuzz::parse_input(data, size, ".csv",
+                    [](const std::filesystem::path& path) { (void)io::read_joint_states(path); });
   return 0;
 }

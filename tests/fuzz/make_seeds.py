@@ -85,6 +85,8 @@ def main():
           b"clip,frame,n_sources,azimuths_deg,speaker_ids\na,0,1,10,0\na,1,2,10;-170,0;1\nb,0,0,,\n")
     write("evaluation_files", "tracks.csv",
           b"clip,frame,azimuth_deg,score,track_id\na,0,12.0,0.9,1\na,1,-168.5,0.4,2\na,1,9.0,0.8,1\n")
+    write("evaluation_files", "joints.csv",
+          b"time_s,HeadYaw,HeadPitch\n0.00,0.100000,0\n0.01,0.110000,0\n0.02,0.120000,-0.05\n")
     write("audio_file", "pcm16-4ch-9000.wav", wav16(9000))
     write("audio_file", "pcm16-4ch-100.wav", wav16(100))
     write("audio_file", "pcm16-2ch-100.wav", wav16(100, channels=2))

@@ -9,9 +9,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <random>
 #include <vector>
 
+#include "earshot/core/doa_coding.hpp"
 #include "earshot/core/feature_extractor.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/error.hpp"
@@ -272,6 +274,96 @@ TEST(DatasetGenerator, RecordingsOfOtherRatesAreResampledAndWrongOnesNamed) {
   } catch (const io::FileError& e) {
     EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("stereo.wav"));
   }
+}
+
+}  // namespace
+}  // namespace earshot::sim
+
+namespace earshot::sim {
+namespace {
+
+// Walkers and head turns, checked against the geometry of the clip's own record: a walker
+// keeps to its speed, stays in the room and out of the robot's reach, and its azimuth
+// moves no faster than its speed allows; a still speaker stays put in the base frame
+// while the head turns; the head frame differs from the base's by the head's yaw.
+TEST(DatasetGenerator, WalkersAndHeadTurnsFollowTheirPathsInBothFrames) {
+  // Geometry only (the same on any machine), rendered through a minute of qemu: host only;
+  // the moving renderer itself runs emulated in the scene's tests.
+  if (EARSHOT_EMULATED) GTEST_SKIP() << "host only: too slow emulated (CI time)";
+  testing::TempDir dir;
+  DatasetSpec spec = fan_only_spec();
+  spec.clips = 3;
+  spec.clip_seconds = {1.5, 1.5};
+  spec.size_min = {4.0, 4.0, 2.6};
+  spec.size_max = {5.0, 5.0, 2.8};
+  spec.rt60 = {0.1, 0.15};
+  spec.count_weights = {0, 0, 1};  // two speakers
+  spec.speech_dir = testing::source_tree("data/speech");
+  spec.speech_files = {"vctk_p287_004.flac"};
+  spec.moving_fraction = 0.5;
+  spec.walk_speed = {1.0, 1.5};
+  spec.head_turn_fraction = 1.0;
+  spec.motion_update_s = 0.05;
+  const DatasetGenerator generator(spec, dir.path());
+  const FeatureConfig framing;
+  std::size_t walkers = 0, still = 0;
+  for (std::size_t c = 0; c < spec.clips; ++c) {
+    const GeneratedClip clip = generator.generate(c);
+    ASSERT_TRUE(clip.head.turns());
+    ASSERT_EQ(clip.tracks.size(), clip.sources.size());
+    for (std::size_t s = 0; s < clip.sources.size(); ++s) {
+      const GeneratedSource& source = clip.sources[s];
+      const SourceTrack& track = clip.tracks[s];
+      ASSERT_EQ(track.head_azimuth_deg.size(), (clip.samples - framing.window) / framing.hop + 1);
+      double previous = track.base_azimuth_deg.front();
+      for (std::size_t k = 0; k < track.head_azimuth_deg.size(); ++k) {
+        const double t = (static_cast<double>(k * framing.hop) + 4095.5) / kFs;
+        // Head = base - yaw (a turn about z), whatever the elevation.
+        const double yaw_deg = clip.head.yaw_at(t) * 180.0 / std::numbers::pi;
+        EXPECT_NEAR(
+            angular_distance_deg(track.head_azimuth_deg[k] + yaw_deg, track.base_azimuth_deg[k]),
+            0.0, 1e-6);
+        const Vec3 p = source.position_at(t);
+        EXPECT_GT(p.x, 0.2);
+        EXPECT_LT(p.x, clip.room_size.x - 0.2);
+        EXPECT_GT(p.y, 0.2);
+        EXPECT_LT(p.y, clip.room_size.y - 0.2);
+        EXPECT_GE(distance(p, clip.array_position), spec.distance.min - 1e-9);
+        // An azimuth moves at most speed / horizontal distance radians per second.
+        const Vec3 d = p - clip.array_position;
+        const double bound_deg = std::hypot(source.velocity.x, source.velocity.y) /
+                                 std::hypot(d.x, d.y) * (4096.0 / kFs) * 180.0 / std::numbers::pi;
+        if (k > 0) {
+          EXPECT_LE(angular_distance_deg(track.base_azimuth_deg[k], previous),
+                    1.1 * bound_deg + 1e-9);
+        }
+        previous = track.base_azimuth_deg[k];
+      }
+      if (source.moving()) {
+        ++walkers;
+        const double speed = std::hypot(source.velocity.x, source.velocity.y);
+        EXPECT_GE(speed, 1.0);
+        EXPECT_LE(speed, 1.5);
+        EXPECT_EQ(source.velocity.z, 0.0);
+        EXPECT_GE(source.walk_s, 1.0);
+      } else {
+        ++still;
+        for (double a : track.base_azimuth_deg) {
+          EXPECT_NEAR(angular_distance_deg(a, track.base_azimuth_deg.front()), 0.0, 1e-9);
+        }
+      }
+    }
+    // The head's turns keep to the spec: at most 60 deg/s, within +-60 deg.
+    for (std::size_t k = 1; k < clip.head.knots.size(); ++k) {
+      const auto& a = clip.head.knots[k - 1];
+      const auto& b = clip.head.knots[k];
+      EXPECT_LE(std::abs(b.yaw_rad - a.yaw_rad) / (b.time_s - a.time_s) * 180 / std::numbers::pi,
+                60.0 + 1e-9);
+      EXPECT_LE(std::abs(b.yaw_rad) * 180 / std::numbers::pi, 60.0 + 1e-9);
+    }
+  }
+  EXPECT_GT(walkers, 0u);
+  EXPECT_GT(still, 0u);
 }
 
 }  // namespace

@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <numbers>
 
+#include "earshot/core/baselines.hpp"
+#include "earshot/core/doa_coding.hpp"
 #include "earshot/core/feature_extractor.hpp"
 #include "support/test_support.hpp"
 
@@ -64,6 +67,73 @@ TEST(Scene, ATurnedArrayMeasuresTheTdoaOfItsOwnFrame) {
         testing::argmax(gcc.data() + p * config.delay_count(), config.delay_count());
     EXPECT_NEAR(static_cast<double>(lag) - config.max_delay, tdoa, 1.0) << "pair " << p;
   }
+}
+
+TEST(Scene, AStillSceneRendersBlockByBlockAsAtOnce) {
+  // The cross-fade windows sum to one: with nothing moving, the blocks add up to the
+  // one-shot render (images only: no random tail to differ).
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  Room room{{5, 4, 3}, {}};
+  room.absorption.fill(0.5);
+  RirOptions options;
+  options.late_tail_after_db = 0;
+  options.length = 3000;
+  const Vec3 at{2.5, 2.0, 1.2}, source{3.8, 2.7, 1.5};
+  const double yaw = 0.3;
+  const std::vector<float> dry = testing::white_noise(30000, 3);
+  std::mt19937_64 rng_once(1), rng_blocks(1);
+  const std::vector<float> once =
+      render_in_room(room, PlacedArray(pepper, at, yaw), Directivity::cardioid(), source, dry, 1234,
+                     40000, rng_once, options);
+  const std::vector<float> blocks = render_moving_in_room(
+      room, pepper, at, Directivity::cardioid(),
+      [&](double) {
+        return ScenePose{source, yaw};
+      },
+      dry, 1234, 40000, rng_blocks, 1000, options);
+  ASSERT_EQ(blocks.size(), once.size());
+  float peak = 0, worst = 0;
+  for (std::size_t k = 0; k < once.size(); ++k) {
+    peak = std::max(peak, std::abs(once[k]));
+    worst = std::max(worst, std::abs(once[k] - blocks[k]));
+  }
+  EXPECT_GT(peak, 0.1f);
+  EXPECT_LT(worst, 1e-5f * peak);
+}
+
+TEST(Scene, AHeadTurningPastAStillSourceHearsItMoveTheOtherWay) {
+  // Anechoic: a source 3 m straight ahead of the base while the head turns left at
+  // 60 deg/s; in each frame the array hears it at minus the head's yaw at the frame's middle.
+  const ArrayGeometry pepper = ArrayGeometry::pepper();
+  const Vec3 at{20, 20, 5};
+  const double base_yaw = 0.4;
+  const Vec3 source{at.x + 3 * std::cos(base_yaw), at.y + 3 * std::sin(base_yaw), at.z};
+  const auto head_yaw = [](double t_s) { return 60.0 * kDeg * t_s; };
+  RirOptions options;
+  options.length = 2048;
+  const std::size_t length = 72000;  // 1.5 s
+  const std::vector<float> dry = testing::white_noise(length, 11);
+  std::mt19937_64 rng(2);
+  const std::vector<float> wet = render_moving_in_room(
+      anechoic({40, 40, 10}), pepper, at, Directivity::omni(),
+      [&](double sample) {
+        return ScenePose{source, base_yaw + head_yaw(sample / kFs)};
+      },
+      dry, 0, length, rng, 960, options);
+  const FeatureConfig config;
+  auto srp = make_baseline(BaselineMethod::srp_phat, pepper);
+  std::vector<float> scores(kAzimuthBins);
+  int frames = 0;
+  for (std::size_t start = 0; start + config.window <= length; start += config.hop) {
+    srp->localize({wet.data() + start * pepper.size(), config.window * pepper.size()}, scores);
+    const double heard = static_cast<double>(testing::argmax(scores.data(), scores.size()));
+    const double middle_s =
+        (static_cast<double>(start) + 0.5 * static_cast<double>(config.window - 1)) / kFs;
+    EXPECT_LE(angular_distance_deg(heard, -head_yaw(middle_s) / kDeg), 3.0)
+        << "frame at " << middle_s << " s";
+    ++frames;
+  }
+  EXPECT_EQ(frames, 16);
 }
 
 TEST(Scene, MicrophonesLookWhereTheArrayLooks) {

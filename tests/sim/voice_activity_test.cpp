@@ -38,8 +38,8 @@ TEST(FrameTruth, ASourceCountsWhenActiveForHalfTheFrame) {
   // Active from 10000 to 20000: frame 1 covers [4096, 12288) -> 2288 samples, no;
   // frame 2 [8192, 16384) -> 6384, yes; frame 3 [12288, 20480) -> 7712, yes;
   // frame 4 [16384, 24576) -> 3616, no.
-  const std::vector<SourceActivity> sources = {{0, 45.0, {{10000, 20000}}},
-                                               {1, -90.0, {{0, 40000}}}};
+  const std::vector<SourceActivity> sources = {{0, 45.0, {{10000, 20000}}, {}},
+                                               {1, -90.0, {{0, 40000}}, {}}};
   const auto rows = frame_truth(sources, 40000, framing);
   ASSERT_EQ(rows.size(), (40000 - 8192) / 4096 + 1);
   EXPECT_EQ(rows[1].azimuths_deg, (std::vector<double>{-90.0}));
@@ -49,6 +49,20 @@ TEST(FrameTruth, ASourceCountsWhenActiveForHalfTheFrame) {
   EXPECT_EQ(rows[3].azimuths_deg, (std::vector<double>{45.0, -90.0}));
   EXPECT_EQ(rows[4].azimuths_deg, (std::vector<double>{-90.0}));
   EXPECT_TRUE(frame_truth(sources, 8000, framing).empty());
+}
+
+TEST(FrameTruth, AMovingSourceHasItsAzimuthOfEachFrame) {
+  const FeatureConfig framing;
+  // Active throughout, walking 10 deg per frame; the table is one frame short: the last
+  // frame keeps its last azimuth.
+  const std::vector<SourceActivity> sources = {{3, 0.0, {{0, 40000}}, {10, 20, 30, 40, 50, 60}}};
+  const auto rows = frame_truth(sources, 40000, framing);
+  ASSERT_EQ(rows.size(), 8u);
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(rows[k].azimuths_deg, (std::vector<double>{10.0 * static_cast<double>(k + 1)}));
+  }
+  EXPECT_EQ(rows[7].azimuths_deg, (std::vector<double>{60.0}));
+  EXPECT_EQ(rows[7].speaker_ids, (std::vector<std::size_t>{3}));
 }
 
 }  // namespace

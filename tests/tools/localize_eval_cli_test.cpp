@@ -171,6 +171,51 @@ TEST(LocalizeCli, TrackGivesTheSpeakerOneIdentityPerFileAndEvalReadsIt) {
   EXPECT_THAT(bad.err, HasSubstr("bad.csv':2: track_id 'x', expected a non-negative integer"));
 }
 
+// --joints turns every peak into the robot's base frame by the head's pose at the frame's
+// middle: a level head held at yaw 30 deg adds 30 deg to every azimuth (the pitched case is
+// tests/core/head_pose_test.cpp's, on every target).
+TEST(LocalizeCli, JointsTurnThePeaksIntoTheBaseFrame) {
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "too slow emulated (CI time)";
+  testing::TempDir dir;
+  const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  std::filesystem::create_directories(dir / "joints");
+  std::string held = "time_s,HeadYaw,HeadPitch\n";
+  for (int k = 0; k <= 400; ++k) held += std::to_string(k * 0.01) + ",0.523598776,0\n";
+  testing::write_text(dir / "joints" / "ref_one_speaker.csv", held);
+  const CliRun head = run_cli("localize --method srp-phat " + clip, dir);
+  const CliRun base =
+      run_cli("localize --method srp-phat --joints " + (dir / "joints").string() + " " + clip, dir);
+  ASSERT_EQ(head.exit_code, 0) << head.err;
+  ASSERT_EQ(base.exit_code, 0) << base.err;
+  const std::vector<Row> in_head = parse_rows(head.out), in_base = parse_rows(base.out);
+  ASSERT_EQ(in_head.size(), in_base.size());
+  ASSERT_GT(in_head.size(), 30u);
+  for (std::size_t k = 0; k < in_head.size(); ++k) {
+    EXPECT_EQ(in_head[k].frame, in_base[k].frame);
+    EXPECT_EQ(in_head[k].score, in_base[k].score);
+    EXPECT_NEAR(angular_distance_deg(in_head[k].azimuth + 30.0, in_base[k].azimuth), 0.0, 0.051);
+  }
+  // Joints that end before the clip does, or no joint file for a clip: refused, named.
+  testing::write_text(dir / "joints" / "ref_one_speaker.csv",
+                      "time_s,HeadYaw,HeadPitch\n0,0,0\n0.5,0,0\n");
+  const CliRun short_joints =
+      run_cli("localize --joints " + (dir / "joints").string() + " " + clip, dir);
+  EXPECT_EQ(short_joints.exit_code, 1);
+  EXPECT_THAT(short_joints.err, HasSubstr("ref_one_speaker.csv': no joint state within 0.5 s of "
+                                          "frame"));
+  std::filesystem::remove(dir / "joints" / "ref_one_speaker.csv");
+  const CliRun missing =
+      run_cli("localize --joints " + (dir / "joints").string() + " " + clip, dir);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("ref_one_speaker.csv': no such file"));
+  testing::write_text(dir / "joints" / "ref_one_speaker.csv",
+                      "time_s,HeadYaw,HeadPitch\n0,0,0\n0,0.1,0\n");
+  const CliRun backwards =
+      run_cli("localize --joints " + (dir / "joints").string() + " " + clip, dir);
+  EXPECT_EQ(backwards.exit_code, 1);
+  EXPECT_THAT(backwards.err, HasSubstr(":3: time_s 0 does not follow the previous row's"));
+}
+
 TEST(LocalizeCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   const std::string clip = testing::test_data("ref_one_speaker.wav").string();

@@ -5,7 +5,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -160,6 +162,104 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
   EXPECT_THAT(plan.out, HasSubstr(", " + std::to_string(frames.size() - 1) + " frames"));
 }
 
+// One frames.csv row: its clip, frame and (speaker id -> azimuth).
+struct TruthRow {
+  std::string clip;
+  int frame = 0;
+  std::map<std::string, double> azimuth_of;
+};
+std::vector<TruthRow> truth_rows(const std::filesystem::path& file) {
+  std::vector<TruthRow> rows;
+  const auto lines = lines_of(testing::slurp(file));
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    std::istringstream row(lines[k]);
+    TruthRow r;
+    std::string frame, n, azimuths, ids;
+    std::getline(row, r.clip, ',');
+    std::getline(row, frame, ',');
+    std::getline(row, n, ',');
+    std::getline(row, azimuths, ',');
+    std::getline(row, ids);
+    r.frame = std::stoi(frame);
+    std::istringstream az_list(azimuths), id_list(ids);
+    for (std::string a, id; std::getline(az_list, a, ';') && std::getline(id_list, id, ';');) {
+      r.azimuth_of[id] = std::stod(a);
+    }
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+// Walking speakers and a turning head: the truth in the head's frame and the base's differ
+// by the head's yaw of the joint states written beside each clip, at every frame's middle;
+// walkers keep to the spec's speed.
+TEST(SimCli, MotionWritesTheTruthInBothFramesAndTheJointStates) {
+  SKIP_UNDER_EMULATION();
+  testing::TempDir dir;
+  testing::write_text(dir / "m.toml", tiny_spec(4) +
+                                          "[motion]\nmoving_fraction = 1.0\nspeed = [1.0, 1.5]\n"
+                                          "head_turn_fraction = 1.0\nhead_speed = [50.0, 60.0]\n"
+                                          "update_s = 0.04\n");
+  const auto run = testing::run_cli(
+      "sim --spec " + (dir / "m.toml").string() + " --out " + (dir / "set").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto head = truth_rows(dir / "set" / "frames.csv");
+  const auto base = truth_rows(dir / "set" / "frames_base.csv");
+  ASSERT_EQ(head.size(), base.size());
+  std::map<std::string, std::vector<std::pair<double, double>>> joints;  // clip -> (t, yaw deg)
+  std::size_t compared = 0;
+  double largest_turn_deg = 0;
+  for (std::size_t k = 0; k < head.size(); ++k) {
+    ASSERT_EQ(head[k].clip, base[k].clip);
+    ASSERT_EQ(head[k].frame, base[k].frame);
+    auto& samples = joints[head[k].clip];
+    if (samples.empty()) {
+      const auto lines = lines_of(testing::slurp(dir / "set" / "joints" / (head[k].clip + ".csv")));
+      ASSERT_EQ(lines[0], "time_s,HeadYaw,HeadPitch");
+      for (std::size_t j = 1; j < lines.size(); ++j) {
+        const double t = std::stod(lines[j]);
+        const double yaw_deg = std::stod(lines[j].substr(lines[j].find(',') + 1)) * 180 / M_PI;
+        EXPECT_NEAR(t, 0.01 * static_cast<double>(j - 1), 1e-9);  // 100 Hz from 0
+        if (!samples.empty()) {  // at most 60 deg/s, within +-60 deg
+          EXPECT_LE(std::abs(yaw_deg - samples.back().second), 0.6 + 1e-3);
+        }
+        EXPECT_LE(std::abs(yaw_deg), 60.0 + 1e-3);
+        samples.emplace_back(t, yaw_deg);
+      }
+    }
+    // The frame's middle, and the yaw there between the 100 Hz samples.
+    const double middle = (head[k].frame * 4096.0 + 4095.5) / 48000.0;
+    const std::size_t j = static_cast<std::size_t>(middle * 100.0);
+    ASSERT_LT(j + 1, samples.size());
+    const double f = middle * 100.0 - static_cast<double>(j);
+    const double yaw = samples[j].second * (1 - f) + samples[j + 1].second * f;
+    largest_turn_deg = std::max(largest_turn_deg, std::abs(yaw - samples[0].second));
+    ASSERT_EQ(head[k].azimuth_of.size(), base[k].azimuth_of.size());
+    for (const auto& [id, azimuth] : head[k].azimuth_of) {
+      ASSERT_TRUE(base[k].azimuth_of.count(id)) << head[k].clip << " frame " << head[k].frame;
+      double d = std::fmod(base[k].azimuth_of.at(id) - azimuth - yaw + 540.0, 360.0) - 180.0;
+      EXPECT_LE(std::abs(d), 0.11) << head[k].clip << " frame " << head[k].frame;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 20u);
+  EXPECT_GT(largest_turn_deg, 10.0) << "the heads must turn";
+  const auto motion = lines_of(testing::slurp(dir / "set" / "motion.csv"));
+  ASSERT_GE(motion.size(), 2u) << "some speaker must walk";
+  EXPECT_EQ(motion[0], "clip,source_id,speed_m_s,walk_s,heading_deg");
+  for (std::size_t k = 1; k < motion.size(); ++k) {
+    std::istringstream row(motion[k]);
+    std::string clip, id, speed, walk;
+    std::getline(row, clip, ',');
+    std::getline(row, id, ',');
+    std::getline(row, speed, ',');
+    std::getline(row, walk, ',');
+    EXPECT_GE(std::stod(speed), 1.0 - 1e-3);
+    EXPECT_LE(std::stod(speed), 1.5 + 1e-3);
+    EXPECT_GE(std::stod(walk), 1.0 - 1e-3);
+  }
+}
+
 // Synthetic speakers from espeak-ng's voice variants and from flite, named in sources.csv,
 // and the run's summary counts the distinct voices.
 TEST(SimCli, SyntheticVoicesComeFromEspeakVariantsAndFlite) {
@@ -236,6 +336,12 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
        "key 'levels.near_silence_fraction'"},
       {tiny_spec(1) + "recordings = [\"robot_idle.wav\"]\n",
        "key 'noise.recordings': no such recording"},
+      {tiny_spec(1) + "[motion]\nspeed = [0.5, 3.0]\n",
+       "key 'motion.speed': outside [0.000000, 1.500000]"},
+      {tiny_spec(1) + "[motion]\nhead_yaw = [-150.0, 0.0]\n", "key 'motion.head_yaw': outside"},
+      {tiny_spec(1) + "[motion]\nmoving_fraction = nan\n",
+       "key 'motion.moving_fraction': nan out of range"},
+      {tiny_spec(1) + "[motion]\nwalk = true\n", "key 'motion.walk': unknown key"},
   };
   for (const Case& c : cases) {
     testing::write_text(dir / "bad.toml", c.spec);

@@ -26,8 +26,9 @@ class FrameSink {
   virtual void publish(const FrameResult& frame, double time_s) = 0;
 };
 
-// Where the head was at a frame's time (daemon/head_frame.hpp); asked on the worker
-// thread, once per frame. None: the frame stays in the array's (head's) frame.
+// Where the head was at a frame's time (daemon/head_frame.hpp): the middle of its
+// window; asked on the worker thread, once per frame. None: the frame stays in the
+// array's (head's) frame.
 class HeadPoseSource {
  public:
   virtual ~HeadPoseSource() = default;

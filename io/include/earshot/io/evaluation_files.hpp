@@ -3,7 +3,8 @@
 //   clip,frame,n_sources,azimuths_deg        (azimuths separated by ';')
 // and predictions, as `earshot localize` prints them
 //   clip,frame,azimuth_deg,score
-// Malformed rows are errors naming the file and line, never skipped.
+// and the head's joint states of a simulated clip. Malformed rows are errors naming the
+// file and line, never skipped.
 
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "earshot/core/evaluation.hpp"
+#include "earshot/core/head_pose.hpp"
 #include "earshot/io/error.hpp"
 
 namespace earshot::io {
@@ -47,6 +49,15 @@ struct TrackedPrediction {
 };
 std::map<FrameKey, std::vector<TrackedPrediction>> read_tracked_predictions(
     const std::filesystem::path& path, const GroundTruth& truth);
+
+// The head's joint states beside a simulated clip (`earshot sim` with [motion] writes
+// joints/<clip>.csv): CSV time_s,HeadYaw,HeadPitch, seconds from the clip's start
+// (strictly increasing) and radians (within +-2 pi). At least one row.
+struct JointStateRow {
+  double time_s = 0;
+  HeadPose pose;
+};
+std::vector<JointStateRow> read_joint_states(const std::filesystem::path& path);
 
 // Every frame of the ground truth with its predictions (none where the file has none).
 std::vector<EvaluatedFrame> join(const GroundTruth& truth,

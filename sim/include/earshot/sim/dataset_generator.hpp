@@ -7,7 +7,9 @@
 // and optional point noises, mixed at a drawn SNR and brought to a drawn level, with
 // the ground truth of every source. Some clips are digital silence or near-silence.
 
+#include <algorithm>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,9 +23,40 @@ namespace earshot::sim {
 
 struct GeneratedSource {
   std::size_t id = 0;
-  double azimuth_deg = 0, elevation_deg = 0, distance_m = 0;  // seen from the array
-  std::vector<Interval> active;                               // clip samples
-  std::string signal;  // the speech file, or "espeak:<voice>:<pitch>:<speed>" (or flite:)
+  // Seen from the array at the clip's start (a walker: where it starts).
+  double azimuth_deg = 0, elevation_deg = 0, distance_m = 0;
+  std::vector<Interval> active;  // clip samples
+  std::string signal;            // the speech file, or "espeak:<voice>:<pitch>:<speed>" (or flite:)
+  // Room coordinates at the clip's start; a walker goes at `velocity` (m/s) for the
+  // first walk_s seconds of the clip, then stands (zero velocity: it stands throughout).
+  Vec3 start_in_room;
+  Vec3 velocity;
+  double walk_s = 0;
+  Vec3 position_at(double time_s) const {
+    const double t = std::clamp(time_s, 0.0, walk_s);
+    return {start_in_room.x + velocity.x * t, start_in_room.y + velocity.y * t,
+            start_in_room.z + velocity.z * t};
+  }
+  bool moving() const { return velocity.x != 0 || velocity.y != 0 || velocity.z != 0; }
+};
+
+// The head's yaw over a clip (radians, relative to the robot's base): linear between
+// knots, held before the first and after the last. One knot: the head stays still.
+struct HeadTrajectory {
+  struct Knot {
+    double time_s;
+    double yaw_rad;
+  };
+  std::vector<Knot> knots{{0.0, 0.0}};
+  double yaw_at(double time_s) const;
+  bool turns() const { return knots.size() > 1; }
+};
+
+// Where each source is, frame by frame, in the array's (head's) frame and in the robot
+// base's: azimuths at the middle of each frame's window (docs/DESIGN.md's framing).
+struct SourceTrack {
+  std::vector<double> head_azimuth_deg;
+  std::vector<double> base_azimuth_deg;
 };
 
 struct GeneratedClip {
@@ -47,6 +80,13 @@ struct GeneratedClip {
   std::size_t ego_recording_offset = 0;
   double ego_recording_gain = 0;
   std::size_t point_noises = 0;
+  // The robot: the array's place in the room, its base's heading (radians about the
+  // room's z), and its head's yaw over the clip.
+  Vec3 array_position;
+  double base_yaw_rad = 0;
+  HeadTrajectory head;
+  // One per source, in the order of `sources` (empty for clips without sources).
+  std::vector<SourceTrack> tracks;
 };
 
 class Draw;  // the clip's random draws (dataset_generator.cpp)
@@ -76,6 +116,15 @@ class DatasetGenerator {
   // Returns the gain it applied to every sample (before the channel mismatch).
   double bring_to_level(Draw& draw, GeneratedClip& clip) const;
   std::vector<float> recorded_ego_noise(Draw& draw, GeneratedClip& clip) const;
+  HeadTrajectory draw_head_turns(Draw& draw, double clip_s) const;
+  void draw_walk(Draw& draw, const Room& room, const GeneratedClip& clip,
+                 GeneratedSource& source) const;
+  // Renders `source` (a noise: a still GeneratedSource) through the room: at once when
+  // neither it nor the head moves, else block by block (render_moving_in_room).
+  std::vector<float> render(const Room& room, const GeneratedClip& clip, const Directivity& pattern,
+                            const GeneratedSource& source, std::span<const float> dry,
+                            std::size_t start, Draw& draw) const;
+  std::vector<SourceTrack> source_tracks(const GeneratedClip& clip) const;
 
   DatasetSpec spec_;
   std::filesystem::path scratch_;

@@ -74,6 +74,18 @@ struct DatasetSpec {
   Range level_dbfs{-6.0, -6.0};
   double channel_mismatch_db = 0;
   double clipping_fraction = 0;
+  // [motion]: the share of speakers who walk (a straight path at a speed drawn from
+  // walk_speed, m/s, inside the room and never nearer the array than sources.distance's
+  // minimum) and the share of clips in which the robot turns its head (from one yaw in
+  // head_yaw to the next at a speed drawn from head_speed, deg/s, holding in between),
+  // rendered by impulse responses updated every motion_update_s and cross-faded. Both 0:
+  // every clip is still, and made exactly as without the section.
+  double moving_fraction = 0;
+  Range walk_speed{0.3, 1.5};
+  double head_turn_fraction = 0;
+  Range head_speed_deg_s{20.0, 60.0};
+  Range head_yaw_deg{-60.0, 60.0};
+  double motion_update_s = 0.02;
 };
 
 // Reads and checks a spec; throws FileError naming the file and key.

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <span>
 #include <vector>
@@ -53,6 +54,27 @@ std::vector<float> render_in_room(const Room& room, const PlacedArray& placed,
                                   const Directivity& pattern, const Vec3& source,
                                   std::span<const float> dry, std::size_t start, std::size_t length,
                                   std::mt19937_64& rng, const RirOptions& options = {});
+
+// Where a moving scene is at a clip sample: the source (room coordinates) and the
+// array's heading (radians, as PlacedArray's yaw: the robot's base turned by its head).
+struct ScenePose {
+  Vec3 source;
+  double array_yaw = 0;
+};
+
+// As render_in_room, while the source walks and the head turns: the signal is cut into
+// blocks of `update` samples, each rendered through the impulse responses of the scene
+// at the block's centre, and each block cross-faded into the next by complementary Hann
+// windows two blocks long (they sum to one, so a still scene renders as render_in_room
+// does). Every block's late tail is drawn from the same copy of `rng`, so the tails of
+// neighbouring blocks are alike and cross-fade without a dip. `scene_at(n)` gives the
+// scene at clip sample n; the array stays at `position`.
+std::vector<float> render_moving_in_room(const Room& room, const ArrayGeometry& array,
+                                         const Vec3& position, const Directivity& pattern,
+                                         const std::function<ScenePose(double sample)>& scene_at,
+                                         std::span<const float> dry, std::size_t start,
+                                         std::size_t length, std::mt19937_64& rng,
+                                         std::size_t update = 1024, const RirOptions& options = {});
 
 struct FanNoiseOptions {
   double hum_hz_min = 90.0, hum_hz_max = 250.0;  // fundamental of the fan's hum

@@ -32,6 +32,9 @@ struct SourceActivity {
   std::size_t id = 0;  // the source's id in the clip (sources.csv)
   double azimuth_deg = 0;
   std::vector<Interval> active;  // in clip samples
+  // A source that moves (or a head that turns): its azimuth in each frame, which then
+  // replaces azimuth_deg (frames past its end keep the last).
+  std::vector<double> azimuth_per_frame_deg;
 };
 struct FrameTruthRow {
   std::size_t frame = 0;
