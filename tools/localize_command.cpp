@@ -137,8 +137,8 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
     }
     if (tracker == nullptr) {
       for (std::size_t k = 0; k < n; ++k) {
-        std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f\n", f, found[k].azimuth_deg,
-                      static_cast<double>(found[k].score));
+        std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f\n", f,
+                      azimuth_to_tenths(found[k].azimuth_deg), static_cast<double>(found[k].score));
         write_row(row);
       }
     } else {
@@ -147,7 +147,7 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
           static_cast<double>(f * framing.hop + framing.window - 1) / framing.sample_rate_hz;
       for (const TrackedSource& t : tracker->update({found.data(), n}, time_s)) {
         if (t.state != TrackState::active) continue;
-        std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f,%u\n", f, t.azimuth_deg,
+        std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f,%u\n", f, azimuth_to_tenths(t.azimuth_deg),
                       static_cast<double>(t.score), t.id);
         write_row(row);
       }

@@ -81,12 +81,22 @@ std::string ego_noise_text(const std::vector<Vec3>& positions) {
   return text;
 }
 
+// An azimuth in (-180, 180] printed with `decimals`: a value that rounds to -180 is
+// printed as 180 (-179.96 as "-180.0" was refused by every reader of the truth).
+std::string azimuth_text(double azimuth_deg, int decimals) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, azimuth_deg);
+  const std::string printed = text;
+  return printed.starts_with("-180") && std::stod(printed) <= -180.0 ? printed.substr(1) : printed;
+}
+
 // frames.csv's rows of one clip.
 std::string frames_text(const std::string& clip, const std::vector<sim::FrameTruthRow>& truth) {
   std::string text;
   for (const sim::FrameTruthRow& row : truth) {
     std::string azimuths, ids;
-    for (double a : row.azimuths_deg) azimuths += (azimuths.empty() ? "" : ";") + format("%.1f", a);
+    for (double a : row.azimuths_deg)
+      azimuths += (azimuths.empty() ? "" : ";") + azimuth_text(a, 1);
     for (std::size_t id : row.speaker_ids) ids += (ids.empty() ? "" : ";") + std::to_string(id);
     text += clip + "," + std::to_string(row.frame) + "," + std::to_string(row.azimuths_deg.size()) +
             "," + azimuths + "," + ids + "\n";
@@ -107,7 +117,7 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
     }
     const double start = s.active.empty() ? 0 : static_cast<double>(s.active.front().start) / fs;
     const double end = s.active.empty() ? 0 : static_cast<double>(s.active.back().end) / fs;
-    rows.sources += clip.name + "," + std::to_string(s.id) + "," + format("%.3f", s.azimuth_deg) +
+    rows.sources += clip.name + "," + std::to_string(s.id) + "," + azimuth_text(s.azimuth_deg, 3) +
                     "," + format("%.3f", s.elevation_deg) + "," + format("%.3f", s.distance_m) +
                     "," + format("%.3f", start) + "," + format("%.3f", end) + "," + intervals +
                     "," + s.signal + "\n";

@@ -17,6 +17,12 @@ double wrap_azimuth_deg(double azimuth_deg) {
   return a;
 }
 
+double azimuth_to_tenths(double azimuth_deg) {
+  double tenths = std::round(wrap_azimuth_deg(azimuth_deg) * 10.0) / 10.0;
+  if (tenths <= -180.0) tenths += 360.0;
+  return tenths;
+}
+
 void encode_likelihood(std::span<const double> source_azimuths_deg, std::span<float> out,
                        double sigma_deg) {
   const double bin_deg = 360.0 / static_cast<double>(out.size());

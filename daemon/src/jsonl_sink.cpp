@@ -15,7 +15,7 @@ void JsonlSink::publish(const FrameResult& frame, double time_s) {
   for (std::size_t k = 0; k < count; ++k) {
     const ReportedSource s = reported_source(frame, k);
     std::fprintf(out_, "%s{\"azimuth_deg\": %.1f, \"likelihood\": %.4f", k == 0 ? "" : ", ",
-                 s.azimuth_deg, static_cast<double>(s.score));
+                 azimuth_to_tenths(s.azimuth_deg), static_cast<double>(s.score));
     if (frame.tracked) {
       std::fprintf(out_, ", \"track_id\": %" PRIu32 ", \"state\": \"%s\", \"velocity_deg_s\": %.1f",
                    s.track_id, s.state, s.velocity_deg_s);

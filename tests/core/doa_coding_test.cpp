@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -34,6 +36,19 @@ TEST(AngularDistance, WrapsAroundTheCircle) {
   EXPECT_DOUBLE_EQ(wrap_azimuth_deg(181.0), -179.0);
   EXPECT_DOUBLE_EQ(wrap_azimuth_deg(359.0), -1.0);
   EXPECT_DOUBLE_EQ(wrap_azimuth_deg(-541.0), 179.0);
+}
+
+TEST(AngularDistance, TenthsOfADegreeStayInTheHalfOpenRange) {
+  // "%.1f" of -179.96 is "-180.0", outside (-180, 180]; rounded here it is 180.0.
+  EXPECT_EQ(azimuth_to_tenths(-179.96), 180.0);
+  EXPECT_EQ(azimuth_to_tenths(-179.94), -179.9);
+  EXPECT_EQ(azimuth_to_tenths(179.96), 180.0);
+  EXPECT_EQ(azimuth_to_tenths(-180.0), 180.0);
+  EXPECT_EQ(azimuth_to_tenths(12.34), 12.3);
+  EXPECT_EQ(azimuth_to_tenths(372.36), 12.4);
+  char text[16];
+  std::snprintf(text, sizeof text, "%.1f", azimuth_to_tenths(-179.96));
+  EXPECT_STREQ(text, "180.0");
 }
 
 TEST(EncodeLikelihood, NoSourceIsAllZeros) {

@@ -184,6 +184,8 @@ std::vector<TruthRow> truth_rows(const std::filesystem::path& file) {
     std::istringstream az_list(azimuths), id_list(ids);
     for (std::string a, id; std::getline(az_list, a, ';') && std::getline(id_list, id, ';');) {
       r.azimuth_of[id] = std::stod(a);
+      EXPECT_GT(r.azimuth_of[id], -180.0) << lines[k];  // (-180, 180], rounding included
+      EXPECT_LE(r.azimuth_of[id], 180.0) << lines[k];
     }
     rows.push_back(std::move(r));
   }

@@ -14,6 +14,10 @@ inline constexpr std::size_t kAzimuthBins = 360;  // bin i is azimuth i * 360/n 
 double angular_distance_deg(double a_deg, double b_deg);
 // The same azimuth in (-180, 180] degrees.
 double wrap_azimuth_deg(double azimuth_deg);
+// The azimuth rounded to a tenth of a degree and still in (-180, 180]: -179.96 becomes
+// 180.0, where "%.1f" would print -180.0, which every reader of azimuths refuses. For
+// the text outputs that print one decimal (CSV, JSON lines).
+double azimuth_to_tenths(double azimuth_deg);
 
 // out[i] = max over sources j of exp(-d(theta_i, theta_j)^2 / sigma^2), 0 without sources.
 void encode_likelihood(std::span<const double> source_azimuths_deg, std::span<float> out,

@@ -1,0 +1,165 @@
+#!/usr/bin/python3
+"""docs/TRACKING.md: the tracker's figures (issue 18's goals) on the simulated static test
+split and on the moving-speaker test set, with a plot of one moving clip's tracks. One
+command:
+
+    /usr/bin/python3 scripts/tracking_report.py
+
+It generates both data sets when --work has none (data/specs/test.toml and
+data/specs/moving.toml: about 2 minutes on two cores), runs `earshot localize` raw (every
+peak, for the threshold sweep) and with --track (earshotd's [tracking] defaults at the
+networks' threshold 0.5, SRP-PHAT's 0.7), in the array's frame and, on the moving set, in
+the robot base's (--joints), then `earshot eval` and scripts/motion_report.py on them.
+"""
+
+import argparse
+import datetime
+import pathlib
+import re
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PYTHON = "/usr/bin/python3"
+
+
+def run(command):
+    result = subprocess.run([str(c) for c in command], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    if result.returncode != 0:
+        sys.exit(f"tracking_report: {' '.join(map(str, command))} failed:\n{result.stderr}")
+    return result.stdout
+
+
+def data_set(earshot, spec, out):
+    if not (out / "frames.csv").exists():
+        print(f"tracking_report: generating {out} from {spec}", file=sys.stderr)
+        run([earshot, "sim", "--spec", spec, "--out", out, "--force"])
+    return out
+
+
+def localize(earshot, method, clips, out, extra):
+    if not out.exists():
+        run([earshot, "localize", "--method", method, *extra, "--out", out, *clips])
+    return out
+
+
+def best_f1(eval_text):
+    """(AP, best F1) of the only method in an `earshot eval` report."""
+    block = eval_text.split("Unknown number of sources", 1)[1]
+    row = block.splitlines()[2].split()
+    return float(row[1]), float(row[2])
+
+
+def track_row(eval_text):
+    """MOTA, MOTP, IDF1, IDSW, FM, tracks, false, missed, speakers, median switches."""
+    block = eval_text.split("Tracks (", 1)[1].splitlines()
+    f = block[2].split()
+    median = re.search(r"median identity switches per speaker and clip: ([0-9.]+)",
+                       eval_text).group(1)
+    return {"MOTA": float(f[1]), "MOTP": float(f[2]), "IDF1": float(f[3]), "IDSW": int(f[6]),
+            "FM": int(f[7]), "tracks": int(f[8]), "false": int(f[9]), "missed": int(f[10]),
+            "speakers": int(f[12]), "median": median}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--earshot", default=ROOT / "build/host/tools/earshot", type=pathlib.Path)
+    parser.add_argument("--work", default=ROOT / "out/tracking", type=pathlib.Path)
+    parser.add_argument("--out", default=ROOT / "docs/TRACKING.md", type=pathlib.Path)
+    args = parser.parse_args()
+    if not args.earshot.exists():
+        sys.exit(f"tracking_report: {args.earshot}: no such file; build first (cmake --preset host)")
+    work = args.work
+    work.mkdir(parents=True, exist_ok=True)
+    static = data_set(args.earshot, ROOT / "data/specs/test.toml", work / "test")
+    moving = data_set(args.earshot, ROOT / "data/specs/moving.toml", work / "moving")
+    static_clips = sorted((static / "audio").glob("*.wav"))
+    moving_clips = sorted((moving / "audio").glob("*.wav"))
+    joints = ["--joints", moving / "joints"]
+
+    rows = []  # (set, method, frame, raw AP, raw F1, tracked F1, track figures)
+    for name, clips, truth, frames in [
+            ("static test split", static_clips, static / "frames.csv", [("array", [])]),
+            ("moving set", moving_clips, None, [("base", joints), ("array", [])])]:
+        for method, threshold in [("tsnn", "0.5"), ("srp-phat", "0.7")]:
+            for frame, extra in frames:
+                gt = truth or (moving / ("frames_base.csv" if frame == "base" else "frames.csv"))
+                tag = f"{name.split()[0]}-{method}-{frame}"
+                raw = localize(args.earshot, method, clips, work / f"{tag}-raw.csv", extra)
+                tracked = localize(args.earshot, method, clips, work / f"{tag}-tracks.csv",
+                                   [*extra, "--threshold", threshold, "--track"])
+                raw_eval = run([args.earshot, "eval", "--gt", gt, raw])
+                plot = []
+                if name == "moving set" and method == "tsnn" and frame == "base":
+                    plot = ["--track-plot", ROOT / "docs/tracking-moving.svg"]
+                track_eval = run([args.earshot, "eval", "--gt", gt, "--tracks", *plot, tracked])
+                rows.append((name, method, frame, *best_f1(raw_eval), best_f1(track_eval)[1],
+                             track_row(track_eval), threshold))
+
+    motion = {}
+    for kind in ("raw", "tracks"):
+        motion[kind] = run([PYTHON, ROOT / "scripts/motion_report.py", "--set", moving,
+                            "--base", work / f"moving-tsnn-base-{kind}.csv",
+                            "--head", work / f"moving-tsnn-array-{kind}.csv"])
+
+    lines = [
+        "# Tracking",
+        "",
+        f"Generated by `/usr/bin/python3 scripts/tracking_report.py` on "
+        f"{datetime.date.today().isoformat()} (do not edit by hand). Data: the simulated test "
+        "split (`data/specs/test.toml`, still speakers and head) and the moving-speaker test "
+        "set (`data/specs/moving.toml`: the test split's speakers and rooms, 60 % of speakers "
+        "walking at 0.3-1.5 m/s, the head turning at 20-60 deg/s in 60 % of clips). Tracks: "
+        "`earshot localize --track` (earshotd's `[tracking]` defaults, reset at each clip) "
+        "at the method's detection threshold; raw: every peak, the threshold swept. On the "
+        "moving set `base` takes the head's turns out with the clip's joint states "
+        "(`--joints`, as earshotd's `output.frame = \"base\"`), `array` leaves them in. A track "
+        "and a speaker correspond within 20 deg (`earshot eval --tracks`).",
+        "",
+        "## Raw peaks and tracks",
+        "",
+        "| data | method | frame | raw AP | raw best F1 | tracked best F1 | tracked >= raw | MOTA | "
+        "MOTP | IDF1 | ID switches | fragmentations | tracks / speakers | false tracks | "
+        "missed speakers | median switches per speaker and clip |",
+        "| --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: "
+        "| ---: | ---: | ---: |",
+    ]
+    for name, method, frame, ap, raw_f1, tracked_f1, t, threshold in rows:
+        lines.append(
+            f"| {name} | {method} (xi {threshold}) | {frame} | {ap:.3f} | {raw_f1:.3f} | "
+            f"{tracked_f1:.3f} | {'yes' if tracked_f1 >= raw_f1 else 'no'} | {t['MOTA']:.3f} | "
+            f"{t['MOTP']:.2f} | {t['IDF1']:.3f} | {t['IDSW']} | {t['FM']} | "
+            f"{t['tracks']} / {t['speakers']} | {t['false']} | {t['missed']} of {t['speakers']} | "
+            f"{t['median']} |")
+    lines += [
+        "",
+        "`tracks / speakers` near 1 with few fragmentations is ODAS's behaviour (SST: a track "
+        "per speaker, kept through pauses shorter than the configured silence, here 3 s); "
+        "an identity switch is a speaker taken over by another track, a fragmentation a "
+        "speaker's track lost and found again (CLEAR-MOT).",
+        "",
+        "![one moving clip's tracks against its speakers, base frame](tracking-moving.svg)",
+        "",
+        "## What moves: one-speaker frames of the moving set (TSNN-GCCFB)",
+        "",
+        "The best peak (raw) or the strongest track (tracks) of each frame with one speaker, "
+        "by what moves in it (scripts/motion_report.py); MAE over the frames with a peak, ACC "
+        "over all. In the base frame the truth and the peaks are turned alike, so a raw "
+        "peak's error is the same in both frames; a track's is not, since it lives in one.",
+        "",
+        "Raw peaks:",
+        "",
+        motion["raw"].rstrip(),
+        "",
+        "Tracks:",
+        "",
+        motion["tracks"].rstrip(),
+        "",
+    ]
+    args.out.write_text("\n".join(lines) + "\n")
+    print(f"tracking_report: wrote {args.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
