@@ -34,30 +34,21 @@ PublicationWatch::PublicationWatch(dds_entity_t participant, std::string topic_n
 }
 
 std::vector<std::string> PublicationWatch::others() {
-  constexpr std::size_t kBatch = 16;
-  void* samples[kBatch] = {};
-  dds_sample_info_t infos[kBatch];
-  while (true) {
-    const dds_return_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
-    if (n <= 0) break;
-    for (dds_return_t k = 0; k < n; ++k) {
-      const auto& endpoint = *static_cast<const dds_builtintopic_endpoint_t*>(samples[k]);
-      const std::string writer = guid_text(endpoint.key);  // set in invalid samples too
-      if (infos[k].instance_state != DDS_IST_ALIVE) {
-        others_.erase(writer);  // the writer or its participant has gone
-        continue;
-      }
-      if (!infos[k].valid_data || endpoint.topic_name == nullptr || endpoint.topic_name != topic_ ||
-          std::memcmp(endpoint.participant_key.v, own_.v, sizeof own_.v) == 0) {
-        continue;
-      }
-      const std::string user = user_data_text(endpoint.qos);
-      others_[writer] =
-          user.empty() ? "a writer of participant " + guid_text(endpoint.participant_key) : user;
+  dds::take_each(reader_.get(), [&](const void* sample, const dds_sample_info_t& info) {
+    const auto& endpoint = *static_cast<const dds_builtintopic_endpoint_t*>(sample);
+    const std::string writer = guid_text(endpoint.key);  // set in invalid samples too
+    if (info.instance_state != DDS_IST_ALIVE) {
+      others_.erase(writer);  // the writer or its participant has gone
+      return;
     }
-    dds_return_loan(reader_.get(), samples, n);
-    if (static_cast<std::size_t>(n) < kBatch) break;
-  }
+    if (!info.valid_data || endpoint.topic_name == nullptr || endpoint.topic_name != topic_ ||
+        std::memcmp(endpoint.participant_key.v, own_.v, sizeof own_.v) == 0) {
+      return;
+    }
+    const std::string user = user_data_text(endpoint.qos);
+    others_[writer] =
+        user.empty() ? "a writer of participant " + guid_text(endpoint.participant_key) : user;
+  });
   std::vector<std::string> out;
   for (const auto& [writer, description] : others_) out.push_back(description);
   std::sort(out.begin(), out.end());

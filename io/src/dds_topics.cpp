@@ -295,20 +295,9 @@ namespace {
 template <typename Msg, typename Out, typename Convert>
 std::vector<Out> take_all(dds_entity_t reader, Convert convert) {
   std::vector<Out> out;
-  constexpr std::size_t kBatch = 32;
-  void* samples[kBatch] = {};
-  dds_sample_info_t infos[kBatch];
-  while (true) {
-    const dds_return_t n = dds_take(reader, samples, infos, kBatch, kBatch);
-    if (n <= 0) break;
-    for (dds_return_t k = 0; k < n; ++k) {
-      if (infos[k].valid_data) {
-        out.push_back(convert(*static_cast<const Msg*>(samples[k]), infos[k]));
-      }
-    }
-    dds_return_loan(reader, samples, n);
-    if (static_cast<std::size_t>(n) < kBatch) break;
-  }
+  dds::take_each(reader, [&](const void* sample, const dds_sample_info_t& info) {
+    if (info.valid_data) out.push_back(convert(*static_cast<const Msg*>(sample), info));
+  });
   return out;
 }
 

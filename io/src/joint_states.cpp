@@ -47,29 +47,20 @@ JointStateReader::JointStateReader(dds_entity_t participant, const JointStateSet
 }
 
 void JointStateReader::poll(HeadPoseHistory& history) {
-  constexpr std::size_t kBatch = 16;
-  void* samples[kBatch] = {};
-  dds_sample_info_t infos[kBatch];
-  while (true) {
-    const dds_return_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
-    if (n <= 0) break;
-    for (dds_return_t k = 0; k < n; ++k) {
-      if (!infos[k].valid_data) continue;
-      ++counts_.received;
-      const auto& msg = *static_cast<const JointStateMsg*>(samples[k]);
-      HeadPose pose;
-      const bool pitch_ok = settings_.pitch_joint.empty() ||
-                            joint_position(msg, settings_.pitch_joint, pose.pitch_rad);
-      if (!pitch_ok || !joint_position(msg, settings_.yaw_joint, pose.yaw_rad)) {
-        ++counts_.without_head;  // another robot part's joints (publishers may split them)
-        continue;
-      }
-      const double time_s = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9;
-      if (!history.add(time_s, pose)) ++counts_.refused;
+  dds::take_each(reader_.get(), [&](const void* sample, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    ++counts_.received;
+    const auto& msg = *static_cast<const JointStateMsg*>(sample);
+    HeadPose pose;
+    const bool pitch_ok =
+        settings_.pitch_joint.empty() || joint_position(msg, settings_.pitch_joint, pose.pitch_rad);
+    if (!pitch_ok || !joint_position(msg, settings_.yaw_joint, pose.yaw_rad)) {
+      ++counts_.without_head;  // another robot part's joints (publishers may split them)
+      return;
     }
-    dds_return_loan(reader_.get(), samples, n);
-    if (static_cast<std::size_t>(n) < kBatch) break;
-  }
+    const double time_s = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9;
+    if (!history.add(time_s, pose)) ++counts_.refused;
+  });
 }
 
 JointStateWriter::JointStateWriter(int domain_id, const std::string& topic)

@@ -5,6 +5,7 @@
 
 #include <dds/dds.h>
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -74,6 +75,27 @@ class Qos {
  private:
   dds_qos_t* qos_;
 };
+
+// Takes every sample waiting on `reader` (loaned, in batches; never blocks) and calls
+// visit(sample, info) on each, valid data or not; the loans go back even if visit throws.
+template <typename Visit>
+void take_each(dds_entity_t reader, Visit&& visit) {
+  constexpr std::size_t kBatch = 32;
+  void* samples[kBatch] = {};
+  dds_sample_info_t infos[kBatch];
+  while (true) {
+    const dds_return_t n = dds_take(reader, samples, infos, kBatch, kBatch);
+    if (n <= 0) return;
+    struct Loan {
+      dds_entity_t reader;
+      void** samples;
+      dds_return_t n;
+      ~Loan() { dds_return_loan(reader, samples, n); }
+    } loan{reader, samples, n};
+    for (dds_return_t k = 0; k < n; ++k) visit(samples[k], infos[k]);
+    if (static_cast<std::size_t>(n) < kBatch) return;
+  }
+}
 
 // Waits until `writer` has at least `count` matched readers, or `timeout`; true if so.
 bool wait_for_readers(dds_entity_t writer, std::uint32_t count, dds_duration_t timeout);
