@@ -88,14 +88,19 @@ TEST(EarshotdFrame, WithTheHeadTurnedTheDetectionsAreInTheBaseFrame) {
   const testing::CliRun run = daemon.wait(std::chrono::seconds(10));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.err, HasSubstr("azimuths in the base frame 'base_link'"));
-  // Discovery of the joint writer races the replay's first frames (a best-effort reader
-  // gets no sample from before it matched): nearly all frames, not necessarily every one.
+  // A real-time replay on a slow build (TSan: 140 ms a frame against an 85 ms hop) drops
+  // hops to keep up, so the frames are counted, not assumed: every frame processed is
+  // published. Discovery of the joint writer races the replay's first frames (a
+  // best-effort reader gets no sample from before it matched): nearly all are in the base.
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
       run.err, m, std::regex(R"(frames in the base frame (\d+), in the head frame (\d+))")))
       << run.err;
-  EXPECT_GE(std::stoi(m[1]), 30) << run.err;
-  EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[2]), 34);
+  const std::size_t in_base = std::stoul(m[1]), frames = in_base + std::stoul(m[2]);
+  ASSERT_GE(frames, 10u) << run.err;
+  EXPECT_LE(frames, 34u);
+  EXPECT_GE(in_base + 4, frames) << run.err;
+  ASSERT_EQ(got.detections.size(), frames) << run.err;
 
   // Pitch 10 deg: the array hears a level speaker at base azimuth b at
   // atan(tan(b - yaw) / cos 10); 60 deg heard is 59.6 deg turned, 99.6 deg in the base.
@@ -103,7 +108,6 @@ TEST(EarshotdFrame, WithTheHeadTurnedTheDetectionsAreInTheBaseFrame) {
       kYawDeg +
       std::atan(std::tan(testing::kSourceAzimuth * std::numbers::pi / 180.0) * std::cos(0.1745)) *
           180.0 / std::numbers::pi;
-  ASSERT_EQ(got.detections.size(), 34u) << run.err;
   std::size_t on_target = 0;
   for (const io::DdsDetections& d : got.detections) {
     if (d.sources.empty()) continue;
@@ -112,7 +116,11 @@ TEST(EarshotdFrame, WithTheHeadTurnedTheDetectionsAreInTheBaseFrame) {
     ++on_target;
     EXPECT_EQ(d.header.frame_id, "base_link") << "frame " << d.frame_index;
   }
-  EXPECT_GE(on_target, 27u) << "expected " << expected << " deg in the base frame";
+  // All but the frames before a speaker is confirmed (two, and two more after a change of
+  // frame) and those still in the head frame.
+  EXPECT_GE(on_target + 4 + (frames - in_base), frames)
+      << "expected " << expected << " deg in the base frame";
+  EXPECT_GE(on_target, frames / 2);
   EXPECT_EQ(got.detections.back().header.frame_id, "base_link");
   ASSERT_FALSE(got.status.empty());
   bool said_base = false;
