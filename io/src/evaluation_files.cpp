@@ -195,11 +195,11 @@ std::map<FrameKey, std::vector<TrackedPrediction>> read_prediction_rows(
       const std::size_t id = csv.to_index(f[4], "track_id");
       if (id > 0xffffffffu) csv.fail("track_id " + f[4] + " beyond 4294967295");
       p.track_id = static_cast<std::uint32_t>(id);
-      if (require_tracks) {
-        for (const TrackedPrediction& other : predictions[key]) {
-          if (other.track_id == p.track_id) {
-            csv.fail("track " + f[4] + " twice in frame " + f[1] + " of clip " + f[0]);
-          }
+      // One speaker cannot be two places in a frame: refused for the per-frame metrics
+      // too, which would otherwise count the copy as a detection.
+      for (const TrackedPrediction& other : predictions[key]) {
+        if (other.track_id == p.track_id) {
+          csv.fail("track " + f[4] + " twice in frame " + f[1] + " of clip " + f[0]);
         }
       }
     }

@@ -129,6 +129,8 @@ TEST(EvaluationFiles, SpeakerIdsAndTracksAreReadAndChecked) {
   // The per-frame metrics read both forms alike.
   EXPECT_EQ(read_predictions(dir / "tracks.csv", truth).at({"a", 0}).size(), 2u);
   EXPECT_EQ(read_predictions(dir / "plain.csv", truth).at({"a", 0}).size(), 1u);
+  // ... and refuse a track given twice in a frame, as the track metrics do.
+  EXPECT_THROW(read_predictions(dir / "twice.csv", truth), FileError);
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ GroundTruth read_ground_truth(const std::filesystem::path& path);
 
 // Predictions for frames of `truth` (CSV clip,frame,azimuth_deg,score, or `localize
 // --track`'s with a fifth column track_id, checked and not kept); a clip or frame it does
-// not know is an error.
+// not know, or a track id given twice in one frame, is an error.
 std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
                                                                 const GroundTruth& truth);
 
