@@ -214,9 +214,18 @@ void run_sim(const SimOptions& options) {
                         ": already holds a data set (frames.csv); choose another "
                         "folder or pass --force to replace it");
   }
+  // --force replaces the data set whole: frames.csv first (it marks a complete set), then
+  // everything else it wrote, so that no clip or truth of the old set (a bigger one, or
+  // one with motion) is left beside the new.
+  if (std::filesystem::exists(out / "frames.csv")) {
+    for (const char* name : {"frames.csv", "frames_base.csv", "motion.csv", "sources.csv",
+                             "clips.csv", "audio", "joints"}) {
+      std::filesystem::remove_all(out / name);
+    }
+  }
   std::filesystem::create_directories(out / "audio");
   // A spec with motion also writes the truth in the robot base's frame, the walkers, and
-  // the head's joint states of each clip (docs/SIMULATION.md).
+  // the head's joint states of each clip (README, "Moving speakers and a turning head").
   const bool moving = spec.moving_fraction > 0 || spec.head_turn_fraction > 0;
   if (moving) std::filesystem::create_directories(out / "joints");
   const std::filesystem::path scratch = out / ".scratch";

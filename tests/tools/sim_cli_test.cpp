@@ -246,7 +246,22 @@ TEST(SimCli, MotionWritesTheTruthInBothFramesAndTheJointStates) {
   }
   EXPECT_GT(compared, 20u);
   EXPECT_GT(largest_turn_deg, 10.0) << "the heads must turn";
-  const auto motion = lines_of(testing::slurp(dir / "set" / "motion.csv"));
+  // Replaced (--force) by a still data set of fewer clips: nothing of the moving one stays.
+  std::string still = tiny_spec(4);
+  still.replace(still.find("clips = 3"), 9, "clips = 2");
+  testing::write_text(dir / "still.toml", still);
+  const std::string motion_text = testing::slurp(dir / "set" / "motion.csv");
+  const auto replaced = testing::run_cli(
+      "sim --force --spec " + (dir / "still.toml").string() + " --out " + (dir / "set").string(),
+      dir);
+  ASSERT_EQ(replaced.exit_code, 0) << replaced.err;
+  for (const char* gone : {"frames_base.csv", "motion.csv", "joints"}) {
+    EXPECT_FALSE(std::filesystem::exists(dir / "set" / gone)) << gone;
+  }
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "set" / "audio"),
+                          std::filesystem::directory_iterator()),
+            2);
+  const auto motion = lines_of(motion_text);
   ASSERT_GE(motion.size(), 2u) << "some speaker must walk";
   EXPECT_EQ(motion[0], "clip,source_id,speed_m_s,walk_s,heading_deg");
   for (std::size_t k = 1; k < motion.size(); ++k) {
