@@ -104,7 +104,8 @@ std::string frames_text(const std::string& clip, const std::vector<sim::FrameTru
   return text;
 }
 
-ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
+// `moving`: the spec has [motion], and the base-frame truth and joint states are written.
+ClipRows rows_of(const sim::GeneratedClip& clip, double fs, bool moving) {
   ClipRows rows;
   std::vector<sim::SourceActivity> activity;
   for (const sim::GeneratedSource& s : clip.sources) {
@@ -137,15 +138,17 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs) {
   const std::vector<sim::FrameTruthRow> truth = sim::frame_truth(activity, clip.samples, framing);
   rows.frames = frames_text(clip.name, truth);
   rows.frame_count = truth.size();
-  // The same truth in the robot base's frame: the head's turns taken out.
-  for (std::size_t k = 0; k < activity.size(); ++k) {
-    activity[k].azimuth_per_frame_deg = clip.tracks[k].base_azimuth_deg;
-  }
-  rows.frames_base = frames_text(clip.name, sim::frame_truth(activity, clip.samples, framing));
-  // The head's yaw as the joint states it implies, at 100 Hz (HeadPitch stays 0).
-  for (std::size_t n = 0; n * 480 < clip.samples; ++n) {
-    const double t = static_cast<double>(n) / 100.0;
-    rows.joints += format("%.2f", t) + "," + format("%.6f", clip.head.yaw_at(t)) + ",0\n";
+  if (moving) {
+    // The same truth in the robot base's frame: the head's turns taken out.
+    for (std::size_t k = 0; k < activity.size(); ++k) {
+      activity[k].azimuth_per_frame_deg = clip.tracks[k].base_azimuth_deg;
+    }
+    rows.frames_base = frames_text(clip.name, sim::frame_truth(activity, clip.samples, framing));
+    // The head's yaw as the joint states it implies, at 100 Hz (HeadPitch stays 0).
+    for (std::size_t n = 0; n * 480 < clip.samples; ++n) {
+      const double t = static_cast<double>(n) / 100.0;
+      rows.joints += format("%.2f", t) + "," + format("%.6f", clip.head.yaw_at(t)) + ",0\n";
+    }
   }
   rows.seconds = static_cast<double>(clip.samples) / fs;
   rows.clip = clip.name + "," + format("%.3f", rows.seconds) + "," + format("%.3f", clip.rt60_s) +
@@ -264,7 +267,7 @@ void run_sim(const SimOptions& options) {
         const sim::GeneratedClip clip = generator.generate(k);
         io::write_wav16(out / "audio" / (clip.name + ".wav"), clip.audio,
                         static_cast<int>(generator.array().size()), 48000);
-        rows[k] = rows_of(clip, 48000.0);
+        rows[k] = rows_of(clip, 48000.0, moving);
         if (moving) {
           io::write_file_atomically(out / "joints" / (clip.name + ".csv"), [&](std::ostream& o) {
             o << "time_s,HeadYaw,HeadPitch\n" << rows[k].joints;
