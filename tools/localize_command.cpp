@@ -53,17 +53,10 @@ struct LocalizeOptions {
 // The head's pose at each frame's middle, from a clip's joint-state file.
 class ClipHeadPoses {
  public:
-  ClipHeadPoses(const std::filesystem::path& file)
-      : file_(file), history_({.capacity = 2, .max_age_s = 0.5}) {
-    const std::vector<io::JointStateRow> rows = io::read_joint_states(file);
-    history_ =
-        HeadPoseHistory({.capacity = std::max<std::size_t>(rows.size(), 2), .max_age_s = 0.5});
-    for (const io::JointStateRow& row : rows) history_.add(row.time_s, row.pose);
-  }
+  explicit ClipHeadPoses(const std::filesystem::path& file)
+      : file_(file), history_(history_of(io::read_joint_states(file))) {}
   HeadPose at(std::size_t frame, const FeatureConfig& framing) const {
-    const double middle_s =
-        (static_cast<double>(frame * framing.hop) + 0.5 * static_cast<double>(framing.window - 1)) /
-        framing.sample_rate_hz;
+    const double middle_s = frame_middle_s(frame, framing);
     const std::optional<HeadPose> pose = history_.at(middle_s);
     if (!pose) {
       throw io::FileError(io::quoted(file_) + ": no joint state within 0.5 s of frame " +
@@ -73,6 +66,13 @@ class ClipHeadPoses {
   }
 
  private:
+  // Every row kept (read_joint_states checked their order).
+  static HeadPoseHistory history_of(const std::vector<io::JointStateRow>& rows) {
+    HeadPoseHistory history({.capacity = std::max<std::size_t>(rows.size(), 2), .max_age_s = 0.5});
+    for (const io::JointStateRow& row : rows) history.add(row.time_s, row.pose);
+    return history;
+  }
+
   std::filesystem::path file_;
   HeadPoseHistory history_;
 };
@@ -143,8 +143,7 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
       }
     } else {
       // The frame's time is its last sample's, as in earshotd.
-      const double time_s =
-          static_cast<double>(f * framing.hop + framing.window - 1) / framing.sample_rate_hz;
+      const double time_s = frame_time_s(f, framing);
       for (const TrackedSource& t : tracker->update({found.data(), n}, time_s)) {
         if (t.state != TrackState::active) continue;
         std::snprintf(row, sizeof row, ",%zu,%.1f,%.6f,%u\n", f, azimuth_to_tenths(t.azimuth_deg),

@@ -16,4 +16,10 @@ double frame_time_s(std::size_t frame, const FeatureConfig& config) {
          static_cast<double>(config.sample_rate_hz);
 }
 
+double frame_middle_s(std::size_t frame, const FeatureConfig& config) {
+  return (static_cast<double>(frame_start(frame, config)) +
+          0.5 * static_cast<double>(config.window - 1)) /
+         static_cast<double>(config.sample_rate_hz);
+}
+
 }  // namespace earshot

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "earshot/core/feature_config.hpp"
+#include "earshot/core/framing.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/sim/normal_noise.hpp"
@@ -311,14 +312,11 @@ std::vector<float> DatasetGenerator::render(const Room& room, const GeneratedCli
 std::vector<SourceTrack> DatasetGenerator::source_tracks(const GeneratedClip& clip) const {
   const FeatureConfig framing;
   std::vector<SourceTrack> tracks(clip.sources.size());
-  if (clip.samples < framing.window) return tracks;
-  const std::size_t frames = (clip.samples - framing.window) / framing.hop + 1;
+  const std::size_t frames = frame_count(clip.samples, framing);
   const PlacedArray base(array_, clip.array_position, clip.base_yaw_rad);
   for (std::size_t s = 0; s < clip.sources.size(); ++s) {
     for (std::size_t k = 0; k < frames; ++k) {
-      const double t =
-          (static_cast<double>(k * framing.hop) + 0.5 * static_cast<double>(framing.window - 1)) /
-          kFs;
+      const double t = frame_middle_s(k, framing);
       const Vec3 p = clip.sources[s].position_at(t);
       const PlacedArray head(array_, clip.array_position, clip.base_yaw_rad + clip.head.yaw_at(t));
       tracks[s].head_azimuth_deg.push_back(head.direction_of(p).azimuth_deg);

@@ -21,6 +21,9 @@ TEST(Framing, FrameTimeIsItsLastSample) {
   EXPECT_EQ(frame_start(3, config), 3u * 4096u);
   EXPECT_DOUBLE_EQ(frame_time_s(0, config), 8191.0 / 48000.0);
   EXPECT_DOUBLE_EQ(frame_time_s(2, config), (2.0 * 4096.0 + 8191.0) / 48000.0);
+  // The middle of the window: halfway between its first and last samples.
+  EXPECT_DOUBLE_EQ(frame_middle_s(0, config), 4095.5 / 48000.0);
+  EXPECT_DOUBLE_EQ(frame_middle_s(2, config), (2.0 * 4096.0 + 4095.5) / 48000.0);
 }
 
 TEST(FeatureConfig, BinsAndValidation) {
