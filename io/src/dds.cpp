@@ -18,6 +18,12 @@ dds_entity_t create_participant(int domain_id) {
                    " (check CYCLONEDDS_URI)");
 }
 
+Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* type,
+                    const std::string& name) {
+  return Entity(check(dds_create_topic(participant, type, name.c_str(), nullptr, nullptr),
+                      "DDS: cannot create topic '" + name + "'"));
+}
+
 Qos& Qos::reliable(dds_duration_t max_blocking) {
   dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, max_blocking);
   return *this;

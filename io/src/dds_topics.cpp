@@ -21,12 +21,6 @@ using HeaderMsg = std_msgs_msg_dds__Header_;
 
 constexpr float kRadiansPerDegree = static_cast<float>(std::numbers::pi / 180.0);
 
-dds::Entity make_topic(dds_entity_t participant, const dds_topic_descriptor_t* type,
-                       const std::string& name) {
-  return dds::Entity(dds::check(dds_create_topic(participant, type, name.c_str(), nullptr, nullptr),
-                                "DDS: cannot create topic '" + name + "'"));
-}
-
 // The header fields point into `frame_id` (not copied: dds_write serializes at once).
 void fill_header(HeaderMsg& msg, const DdsHeader& header) {
   msg.stamp.sec = header.sec;
@@ -89,10 +83,10 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
   s.participant = dds::Entity(dds::create_participant(settings.domain_id));
   const dds_entity_t pp = s.participant.get();
   const std::string prefix = settings.topic_prefix;
-  s.detections_topic =
-      make_topic(pp, &earshot_msgs_msg_dds__Detections__desc, dds_topic_name(prefix, "detections"));
+  s.detections_topic = dds::create_topic(pp, &earshot_msgs_msg_dds__Detections__desc,
+                                         dds_topic_name(prefix, "detections"));
   s.status_topic =
-      make_topic(pp, &earshot_msgs_msg_dds__Status__desc, dds_topic_name(prefix, "status"));
+      dds::create_topic(pp, &earshot_msgs_msg_dds__Status__desc, dds_topic_name(prefix, "status"));
 
   dds::Qos detections_qos;
   detections_qos.reliable()
@@ -108,8 +102,8 @@ DdsPublisher::DdsPublisher(const DdsSettings& settings) : impl_(std::make_unique
       dds::Entity(dds::check(dds_create_writer(pp, s.status_topic.get(), status_qos.get(), nullptr),
                              "DDS: cannot create the status writer"));
   if (settings.likelihood) {
-    s.likelihood_topic = make_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
-                                    dds_topic_name(prefix, "likelihood"));
+    s.likelihood_topic = dds::create_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
+                                           dds_topic_name(prefix, "likelihood"));
     dds::Qos likelihood_qos;
     likelihood_qos.best_effort().keep_last(1).user_data(settings.instance);
     s.likelihood_writer = dds::Entity(
@@ -244,12 +238,12 @@ DdsSubscriber::DdsSubscriber(const DdsSettings& settings, int queue_depth)
   s.participant = dds::Entity(dds::create_participant(settings.domain_id));
   const dds_entity_t pp = s.participant.get();
   const std::string& prefix = settings.topic_prefix;
-  s.detections_topic =
-      make_topic(pp, &earshot_msgs_msg_dds__Detections__desc, dds_topic_name(prefix, "detections"));
-  s.likelihood_topic = make_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
-                                  dds_topic_name(prefix, "likelihood"));
+  s.detections_topic = dds::create_topic(pp, &earshot_msgs_msg_dds__Detections__desc,
+                                         dds_topic_name(prefix, "detections"));
+  s.likelihood_topic = dds::create_topic(pp, &earshot_msgs_msg_dds__LikelihoodMap__desc,
+                                         dds_topic_name(prefix, "likelihood"));
   s.status_topic =
-      make_topic(pp, &earshot_msgs_msg_dds__Status__desc, dds_topic_name(prefix, "status"));
+      dds::create_topic(pp, &earshot_msgs_msg_dds__Status__desc, dds_topic_name(prefix, "status"));
 
   dds::Qos detections_qos;
   detections_qos.reliable().keep_last(queue_depth);

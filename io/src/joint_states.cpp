@@ -26,11 +26,7 @@ bool joint_position(const JointStateMsg& msg, const std::string& name, double& p
 }
 
 dds::Entity make_joint_topic(dds_entity_t participant, const std::string& topic) {
-  const std::string name = "rt/" + topic;
-  return dds::Entity(
-      dds::check(dds_create_topic(participant, &sensor_msgs_msg_dds__JointState__desc, name.c_str(),
-                                  nullptr, nullptr),
-                 "DDS: cannot create topic '" + name + "'"));
+  return dds::create_topic(participant, &sensor_msgs_msg_dds__JointState__desc, "rt/" + topic);
 }
 
 }  // namespace

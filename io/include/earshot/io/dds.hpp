@@ -97,6 +97,10 @@ void take_each(dds_entity_t reader, Visit&& visit) {
   }
 }
 
+// A topic `name` of `type` on `participant`; throws DdsError naming the topic.
+Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* type,
+                    const std::string& name);
+
 // Waits until `writer` has at least `count` matched readers, or `timeout`; true if so.
 bool wait_for_readers(dds_entity_t writer, std::uint32_t count, dds_duration_t timeout);
 
