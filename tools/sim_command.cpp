@@ -38,6 +38,8 @@ struct SimOptions {
   unsigned jobs = 0;
   bool force = false;
   bool plan = false;
+  std::optional<std::uint64_t> seed;  // instead of the spec's [dataset] seed
+  std::optional<std::size_t> clips;   // instead of its clip count
 };
 
 // What one clip contributes to the CSV files.
@@ -206,7 +208,11 @@ void print_plan(const sim::DatasetSpec& spec) {
 }
 
 void run_sim(const SimOptions& options) {
-  const sim::DatasetSpec spec = sim::read_dataset_spec(options.spec);
+  sim::DatasetSpec spec = sim::read_dataset_spec(options.spec);
+  // Clip k is a function of (seed, k) alone: --clips N makes the spec's first N clips, and
+  // --seed S the clips of the same spec seeded S (a fresh set per training epoch).
+  if (options.seed) spec.seed = *options.seed;
+  if (options.clips) spec.clips = *options.clips;
   if (options.plan) {
     print_plan(spec);
     return;
@@ -344,9 +350,11 @@ void run_sim(const SimOptions& options) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf(
       "%s: %zu clips, %.1f s of audio, %zu frames, %zu distinct voices (%zu recorded "
-      "speakers, %zu synthetic) in %.1f s (%.2f s of audio per second on %u threads)\n",
+      "speakers, %zu synthetic), seed %llu, in %.1f s (%.2f s of audio per second on %u "
+      "threads)\n",
       spec.name.c_str(), spec.clips, seconds, frames, voices.size(),
-      voices.size() - synthetic.size(), synthetic.size(), elapsed, seconds / elapsed, jobs);
+      voices.size() - synthetic.size(), synthetic.size(),
+      static_cast<unsigned long long>(spec.seed), elapsed, seconds / elapsed, jobs);
 }
 
 }  // namespace
@@ -366,6 +374,11 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--jobs", options->jobs,
                   "Threads (default and most: one per core, and no more than clips)");
   cmd->add_flag("--force", options->force, "Replace a data set already in --out");
+  cmd->add_option("--seed", options->seed,
+                  "Seed instead of the spec's [dataset] seed (the same spec, other clips)");
+  cmd->add_option("--clips", options->clips,
+                  "Number of clips instead of the spec's (its first N: the same bytes)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10'000'000}));
   cmd->add_flag("--plan", options->plan,
                 "Only print the data set's size (clips, seconds, frames); render nothing");
 }

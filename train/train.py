@@ -10,7 +10,10 @@ The learning rate halves when the validation loss has not improved for --lr-pati
 epochs; training stops early after --patience end-to-end epochs without improvement.
 A checkpoint is written after every epoch to --checkpoints; --resume continues from the
 last one. The exported model is the end-to-end epoch with the lowest validation loss.
-Features are memory-mapped, not loaded: a split of any size streams from disk. On a CPU
+Features are memory-mapped, not loaded: a split of any size streams from disk. With
+--train-spec instead of --train, every epoch trains on clips of its own, simulated from the
+spec with the epoch's seed and prepared in --scratch (--epoch-clips clips, --passes passes
+over them); --init starts from a checkpoint's weights. On a CPU
 with bf16 units the matrix products run in bf16 (--precision; weights, Adam and the loss
 stay fp32). The run is seeded: the same data, seed, precision and thread count give the
 same model.
@@ -38,6 +41,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from earshot_train import benchmark, dataset, export, metrics, networks, training  # noqa: E402
+from earshot_train.fresh_data import FreshData  # noqa: E402
 from earshot_train.progress import ProgressBar  # noqa: E402
 
 
@@ -91,8 +95,9 @@ def run_benchmark(args):
     print(f"{fps:.1f} frames/s")
 
 
-def check_same_data(checkpoint, recorded, data, args):
-    """Refuse to resume on other data than the checkpoint's (dataset.fingerprint)."""
+def check_same_data(checkpoint, recorded, data, names):
+    """Refuse to resume on other data than the checkpoint's (dataset.fingerprint, or
+    FreshData.fingerprint); names: {split: what the user gave for it}."""
     if recorded is None:
         print(f"train.py: {checkpoint} predates data fingerprints: the data it was trained on "
               f"cannot be checked", file=sys.stderr)
@@ -100,9 +105,22 @@ def check_same_data(checkpoint, recorded, data, args):
     for split in ("train", "valid"):
         if recorded.get(split) != data[split]:
             sys.exit(f"train.py: {checkpoint} was trained with other {split} data than "
-                     f"{getattr(args, split)} (fingerprint {recorded.get(split)}, now "
+                     f"{names[split]} (fingerprint {recorded.get(split)}, now "
                      f"{data[split]}): regenerate the data from its spec, or start afresh "
                      f"without --resume")
+
+
+def init_from(model, checkpoint):
+    """Weights from a checkpoint of the same architecture (its best end-to-end epoch, else
+    its last); the optimizer starts afresh."""
+    try:
+        state = torch.load(checkpoint)
+        weights = state["best"][1] if state.get("best") else state["model"]
+        model.load_state_dict(weights)
+    except (OSError, KeyError, RuntimeError) as error:
+        sys.exit(f"train.py: --init {checkpoint}: not a checkpoint of {model.architecture} "
+                 f"({error})")
+    print(f"train.py: starting from {checkpoint}", file=sys.stderr)
 
 
 def main():
@@ -110,6 +128,23 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--arch", choices=sorted(networks.SHORT_NAMES))
     parser.add_argument("--train", help="prepared features (train/prepare.py)")
+    parser.add_argument("--train-spec", help="instead of --train: a data-set spec (TOML); "
+                                             "every epoch simulates and prepares clips of "
+                                             "its own from it")
+    parser.add_argument("--epoch-clips", type=int, default=1000,
+                        help="with --train-spec: clips simulated for each epoch")
+    parser.add_argument("--passes", type=int, default=1,
+                        help="with --train-spec: passes over each epoch's clips")
+    parser.add_argument("--fresh-seed", type=int, default=1000,
+                        help="with --train-spec: epoch k's clips are seeded this + k "
+                             "(keep it apart from the valid and test specs' seeds)")
+    parser.add_argument("--scratch", default="out/fresh",
+                        help="with --train-spec: folder for the epoch's clips and features "
+                             "(replaced every epoch, removed at the end)")
+    parser.add_argument("--earshot", default="build/host/tools/earshot",
+                        help="with --train-spec: the earshot CLI (default: %(default)s)")
+    parser.add_argument("--init", help="start from this checkpoint's weights (its best "
+                                       "end-to-end epoch, else its last): fine-tuning")
     parser.add_argument("--valid", help="prepared validation features")
     parser.add_argument("--out", help="model file to write (.eshm)")
     parser.add_argument("--epochs", type=int, default=10, help="(end-to-end) epochs")
@@ -148,10 +183,14 @@ def main():
     if args.benchmark:
         run_benchmark(args)
         return
-    missing = [f"--{name}" for name in ("arch", "train", "valid", "out")
-               if getattr(args, name) is None]
+    missing = [f"--{name}" for name in ("arch", "valid", "out") if getattr(args, name) is None]
+    if (args.train is None) == (args.train_spec is None):
+        missing.append("exactly one of --train and --train-spec")
     if missing:
         parser.error(f"the following arguments are required: {', '.join(missing)}")
+    for name in ("epoch_clips", "passes"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')} must be at least 1")
     precision = training.resolve_precision(args.precision)
     training.warn_about_slow_blas(lambda line: print(line, file=sys.stderr))
     print(f"train.py: {precision} on {args.threads} threads, BLAS: {training.blas_in_use()}, "
@@ -159,10 +198,19 @@ def main():
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.threads)
     model = networks.make(args.arch)
+    fresh = None
     try:
-        features, targets, _ = dataset.load(args.train, model.feature_kind)
+        if args.train_spec:
+            fresh = FreshData(args.train_spec, args.epoch_clips, args.fresh_seed, args.scratch,
+                              args.earshot, args.array, model.feature_kind, args.threads)
+            features = targets = None  # made by every epoch
+            train_fingerprint, train_name = fresh.fingerprint(), fresh.describe()
+        else:
+            features, targets, _ = dataset.load(args.train, model.feature_kind)
+            train_fingerprint = dataset.fingerprint(args.train, model.feature_kind)
+            train_name = args.train
         valid_x, valid_y, valid_azimuths = dataset.load(args.valid, model.feature_kind)
-        data = {"train": dataset.fingerprint(args.train, model.feature_kind),
+        data = {"train": train_fingerprint,
                 "valid": dataset.fingerprint(args.valid, model.feature_kind)}
     except dataset.DataError as error:
         sys.exit(f"train.py: {error}")
@@ -181,7 +229,8 @@ def main():
         last = checkpoints / f"{model.architecture}-last.pt"
         if args.resume and last.exists():
             state = torch.load(last)
-            check_same_data(last, state.get("data"), data, args)
+            check_same_data(last, state.get("data"), data,
+                            {"train": train_name, "valid": args.valid})
             model.load_state_dict(state["model"])
             if state["phase"] == schedule[state["done"] - 1][0]:
                 optimizer.load_state_dict(state["optimizer"])
@@ -190,6 +239,8 @@ def main():
             done, history, best = state["done"], state["history"], state.get("best")
             stale = state.get("stale", 0)
             print(f"resumed after {done} of {len(schedule)} epochs", file=sys.stderr)
+    if args.init and done == 0:
+        init_from(model, args.init)
     started = time.monotonic()
     if args.export_only:
         if not checkpoints or not args.resume:
@@ -208,11 +259,22 @@ def main():
         if step > 0 and phase != schedule[step - 1][0]:
             optimizer = torch.optim.Adam(model.parameters(), lr=args.lr)  # new objective
             scheduler = plateau(optimizer, args.lr_patience)
-        rng = np.random.default_rng([args.seed, step])
         epoch_started = time.monotonic()
-        loss = run_epoch(model, optimizer, features, targets, rng, args.batch,
-                         phase == "stage1", f"{args.arch} {phase} {epoch + 1}",
-                         args.max_batches, precision)
+        passes = 1
+        if fresh:
+            try:
+                features, targets = fresh.data_for(step)
+            except dataset.DataError as error:
+                sys.exit(f"train.py: epoch {step + 1}'s data: {error}")
+            passes = args.passes
+        losses = []
+        for p in range(passes):
+            # The first pass's order is the one a run without --passes had.
+            rng = np.random.default_rng([args.seed, step] + ([p] if p else []))
+            label = f"{args.arch} {phase} {epoch + 1}" + (f" pass {p + 1}" if passes > 1 else "")
+            losses.append(run_epoch(model, optimizer, features, targets, rng, args.batch,
+                                    phase == "stage1", label, args.max_batches, precision))
+        loss = float(np.mean(losses))
         epoch_seconds = time.monotonic() - epoch_started
         prediction = predict(model, valid_x, stage1=phase == "stage1", precision=precision)
         valid_loss = float(np.mean((prediction - valid_y) ** 2))
@@ -220,7 +282,8 @@ def main():
         numbers = metrics.summary(prediction, valid_azimuths)
         history.append({"phase": phase, "epoch": epoch + 1, "train_loss": loss,
                         "valid_loss": valid_loss, "lr": optimizer.param_groups[0]["lr"],
-                        "seconds": round(epoch_seconds, 1), **numbers})
+                        "seconds": round(epoch_seconds, 1), "frames": len(features),
+                        **({"seed": fresh.seed_of(step)} if fresh else {}), **numbers})
         print(f"{args.arch} {phase} epoch {epoch + 1}: train loss {loss:.5f}, valid loss "
               f"{valid_loss:.5f}, MAE {numbers['mae']:.2f} deg, ACC {numbers['acc']:.3f}, "
               f"P {numbers['precision']:.3f} R {numbers['recall']:.3f} (xi 0.5), "
@@ -241,20 +304,31 @@ def main():
                         "precision": precision, "data": data}, partial)
             partial.replace(last)
     seconds = time.monotonic() - started
+    if fresh:
+        fresh.remove()
+        # Distinct frames over every epoch of the run (each epoch's are new).
+        train_frames = sum(h.get("frames", 0) for h in history)
+        train_data = ("/".join(pathlib.Path(args.train_spec).resolve().parts[-2:]) +
+                      f", seeds {args.fresh_seed}+, {args.epoch_clips} clips an epoch")
+    else:
+        train_frames = len(features)
+        # The set by the last two parts of its path ("features/train"): the model file
+        # holds no path of the machine that trained it.
+        train_data = "/".join(pathlib.Path(args.train).resolve().parts[-2:])
 
     name, positions = export.array_positions(args.array)
     # The epochs this model has been through (fewer than asked when it stopped early or
     # was exported from an unfinished run).
-    record = {"date": datetime.date.today().isoformat(), "train_frames": len(features),
+    record = {"date": datetime.date.today().isoformat(), "train_frames": train_frames,
                 "valid_frames": len(valid_x),
                 "epochs": sum(1 for h in history if h["phase"] == "full"),
                 "stage1_epochs": sum(1 for h in history if h["phase"] == "stage1"),
                 "batch": args.batch, "learning_rate": args.lr,
                 "seed": args.seed, "precision": precision,
-                # The set by the last two parts of its path ("features/train"): the model
-                # file holds no path of the machine that trained it.
-                "train_data": "/".join(pathlib.Path(args.train).resolve().parts[-2:]),
+                "train_data": train_data,
                 "seconds_this_run": round(seconds, 1)}
+    if args.init:
+        record["initialized_from"] = pathlib.Path(args.init).name  # a name, not a path
     # Early stopping on the validation split: the end-to-end epoch with the lowest loss.
     if best is not None:
         model.load_state_dict(best[1])

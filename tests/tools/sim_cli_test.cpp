@@ -88,6 +88,30 @@ TEST(SimCli, SameSeedSameBytesOnAnyNumberOfThreadsAndAnotherSeedDiffers) {
     EXPECT_NE(a, slurp_binary(dir / "other" / f)) << f;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "one" / ".scratch"));
+  // --seed and --clips: spec a seeded 6 and cut to 2 clips is spec b's first two clips.
+  const auto reseeded = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
+                                             (dir / "reseeded").string() + " --seed 6 --clips 2",
+                                         dir);
+  ASSERT_EQ(reseeded.exit_code, 0) << reseeded.err;
+  EXPECT_THAT(reseeded.out, HasSubstr("tiny: 2 clips"));
+  EXPECT_THAT(reseeded.out, HasSubstr("seed 6,"));
+  for (const std::string f : {"audio/tiny_00000.wav", "audio/tiny_00001.wav"}) {
+    EXPECT_EQ(slurp_binary(dir / "reseeded" / f), slurp_binary(dir / "other" / f)) << f;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "reseeded" / "audio" / "tiny_00002.wav"));
+  for (const std::string f : {"frames.csv", "clips.csv", "sources.csv"}) {
+    const std::vector<std::string> cut = lines_of(slurp_binary(dir / "reseeded" / f));
+    std::vector<std::string> expected;
+    for (const std::string& line : lines_of(slurp_binary(dir / "other" / f))) {
+      if (!line.starts_with("tiny_00002")) expected.push_back(line);
+    }
+    EXPECT_EQ(cut, expected) << f;
+  }
+  const auto no_clips = testing::run_cli("sim --spec " + (dir / "a.toml").string() + " --out " +
+                                             (dir / "none").string() + " --clips 0",
+                                         dir);
+  EXPECT_NE(no_clips.exit_code, 0);
+  EXPECT_THAT(no_clips.err, HasSubstr("--clips"));
   // An existing data set is not overwritten without --force.
   const auto again = testing::run_cli(
       "sim --spec " + (dir / "a.toml").string() + " --out " + (dir / "one").string(), dir);

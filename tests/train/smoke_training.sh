@@ -79,6 +79,32 @@ test ! -e "$tmp/mlp-other.eshm"
   --checkpoints "$tmp/checkpoints" --resume --export-only 2>"$tmp/export.log"
 grep "exporting after 2 of 6 epochs" "$tmp/export.log"
 "$earshot" model "$tmp/tsnn-early.eshm" --golden "$tmp/tsnn"
+# Fresh clips every epoch (--train-spec), fine-tuning a checkpoint (--init): epoch k
+# trains on `earshot sim --seed 1000+k --clips 2`, and the scratch folder goes at the end.
+fresh=(--arch mlp --train-spec "$tmp/spec.toml" --epoch-clips 2 --valid "$tmp/features"
+  --out "$tmp/mlp-fresh.eshm" --epochs 2 --passes 2 --batch 16 --max-batches 2
+  --scratch "$tmp/scratch" --earshot "$earshot" --checkpoints "$tmp/fresh-checkpoints")
+"$python" "$src/train/train.py" "${fresh[@]}" --init "$tmp/checkpoints/mlp-gcc-last.pt" \
+  2>"$tmp/fresh.log"
+grep "starting from $tmp/checkpoints/mlp-gcc-last.pt" "$tmp/fresh.log"
+grep "mlp full 2 pass 2" "$tmp/fresh.log" >/dev/null
+test ! -e "$tmp/scratch"
+"$earshot" sim --spec "$tmp/spec.toml" --out "$tmp/seed1001" --seed 1001 --clips 2
+"$python" - "$tmp/fresh-checkpoints/mlp-gcc-last.pt" "$tmp/seed1001/frames.csv" <<'PY'
+import sys, torch
+history = torch.load(sys.argv[1])["history"]
+frames = sum(1 for _ in open(sys.argv[2])) - 1
+assert [h["seed"] for h in history] == [1000, 1001], history
+assert history[1]["frames"] == frames, (history[1]["frames"], frames)
+PY
+"$earshot" model "$tmp/mlp-fresh.eshm" | grep -F 'initialized_from = "mlp-gcc-last.pt"'
+# Resuming after the spec changed is refused: its clips would not be the same.
+echo "# changed" >>"$tmp/spec.toml"
+if "$python" "$src/train/train.py" "${fresh[@]}" --epochs 3 --resume 2>"$tmp/fresh-other.log"; then
+  echo "smoke_training: resuming on a changed spec was accepted" >&2
+  exit 1
+fi
+grep "was trained with other train data than $tmp/spec.toml" "$tmp/fresh-other.log"
 "$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.svg"
 grep -q "<svg" "$tmp/curves.svg"
 echo "smoke training: all three architectures trained, exported, quantized, loaded and run"
