@@ -1,11 +1,14 @@
 #include "earshot/io/model_file.hpp"
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "earshot/core/network_localizer.hpp"
@@ -23,45 +26,66 @@ constexpr std::size_t kChecksumBytes = 4;
 constexpr std::uint32_t kTypeFloat32 = static_cast<std::uint32_t>(TensorType::float32);
 constexpr std::uint32_t kTypeInt8 = static_cast<std::uint32_t>(TensorType::int8);
 
-// A little-endian unsigned integer of `width` bytes at `at`.
-std::uint64_t le(const std::vector<unsigned char>& b, std::size_t at, std::size_t width) {
+// A little-endian unsigned integer of `width` bytes at `b`.
+std::uint64_t le(const unsigned char* b, std::size_t width) {
   std::uint64_t v = 0;
-  for (std::size_t i = 0; i < width; ++i) v |= std::uint64_t{b[at + i]} << (8 * i);
+  for (std::size_t i = 0; i < width; ++i) v |= std::uint64_t{b[i]} << (8 * i);
   return v;
 }
 
-// Little-endian fields in order; every read is bounds-checked against the body's end.
+// Reads exactly `size` bytes or throws naming the file: a file that shrinks while it is
+// read is an error, not a short model.
+void read_exactly(std::istream& in, const std::filesystem::path& path, void* to, std::size_t size) {
+  in.read(static_cast<char*>(to), static_cast<std::streamsize>(size));
+  if (static_cast<std::size_t>(in.gcount()) != size) {
+    throw FileError(quoted(path) + ": read error (the file ended early or cannot be read)");
+  }
+}
+
+// Little-endian fields in order from a stream; every read is bounds-checked against the
+// body's end. It streams, so that loading a model never holds the whole file (7 MB for
+// TSNN-GCCFB) beside its tensors, and skipped tensors are never in memory at all.
 class Reader {
  public:
-  Reader(const std::filesystem::path& path, const std::vector<unsigned char>& bytes,
-         std::size_t begin, std::size_t end)
-      : path_(path), bytes_(bytes), at_(begin), end_(end) {}
+  Reader(const std::filesystem::path& path, std::istream& in, std::size_t begin, std::size_t end)
+      : path_(path), in_(in), at_(begin), end_(end) {
+    in_.seekg(static_cast<std::streamoff>(begin));
+  }
 
   std::uint64_t uint(std::size_t width, const std::string& what) {
     need(width, what);
-    const std::uint64_t value = le(bytes_, at_, width);
-    at_ += width;
-    return value;
+    unsigned char b[8];
+    read(b, width);
+    return le(b, width);
   }
   std::string text(std::size_t size, const std::string& what) {
     need(size, what);
-    std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), size);
-    at_ += size;
+    std::string s(size, '\0');
+    read(s.data(), size);
     return s;
   }
   void floats(std::vector<float>& out, std::size_t count, const std::string& what) {
     if (count > (end_ - at_) / 4) fail(what);
     out.resize(count);
-    for (std::size_t i = 0; i < count; ++i) {
-      const std::uint32_t bits = static_cast<std::uint32_t>(uint(4, what));
-      std::memcpy(&out[i], &bits, 4);
+    read(out.data(), 4 * count);
+    if constexpr (std::endian::native == std::endian::big) {
+      for (float& v : out) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &v, 4);
+        bits = __builtin_bswap32(bits);
+        std::memcpy(&v, &bits, 4);
+      }
     }
   }
   void int8s(std::vector<std::int8_t>& out, std::size_t count, const std::string& what) {
     need(count, what);
     out.resize(count);
-    std::memcpy(out.data(), bytes_.data() + at_, count);
-    at_ += count;
+    read(out.data(), count);
+  }
+  void skip(std::size_t size, const std::string& what) {
+    need(size, what);
+    at_ += size;
+    in_.seekg(static_cast<std::streamoff>(at_));
   }
   std::size_t remaining() const { return end_ - at_; }
 
@@ -69,24 +93,45 @@ class Reader {
   void need(std::size_t size, const std::string& what) {
     if (size > end_ - at_) fail(what);
   }
+  void read(void* to, std::size_t size) {
+    read_exactly(in_, path_, to, size);
+    at_ += size;
+  }
   [[noreturn]] void fail(const std::string& what) {
     throw FileError(quoted(path_) + ": corrupt model file: " + what +
                     " runs past the end "
                     "of the tensor data");
   }
   const std::filesystem::path& path_;
-  const std::vector<unsigned char>& bytes_;
+  std::istream& in_;
   std::size_t at_, end_;
 };
 
-std::vector<unsigned char> read_bytes(const std::filesystem::path& path) {
-  require_file(path, "a model file (.eshm)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(quoted(path) + ": cannot open the model file");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad()) throw FileError(quoted(path) + ": read error");
-  return bytes;
+// Whether a network of `selection` reads a tensor: an int8 network reads no float
+// weights (`.weight` beside `.weight_int8`), a float network no quantization tensors.
+bool selected(const std::string& name, TensorType type, TensorSelection selection) {
+  switch (selection) {
+    case TensorSelection::int8_network:
+      return !(type == TensorType::float32 && name.ends_with(".weight"));
+    case TensorSelection::float_network: return !is_quantization_tensor(name);
+    case TensorSelection::all: break;
+  }
+  return true;
+}
+
+// The checksum of the first `size` bytes of `in`, read in blocks.
+std::uint32_t crc32_of_stream(std::istream& in, const std::filesystem::path& path,
+                              std::size_t size) {
+  std::vector<unsigned char> block(1 << 16);
+  std::uint32_t crc = 0;
+  in.seekg(0);
+  for (std::size_t done = 0; done < size;) {
+    const std::size_t n = std::min(block.size(), size - done);
+    read_exactly(in, path, block.data(), n);
+    crc = crc32_update(crc, block.data(), n);
+    done += n;
+  }
+  return crc;
 }
 
 template <typename T>
@@ -158,7 +203,7 @@ std::string position_text(const Vec3& p) {
 
 }  // namespace
 
-std::uint32_t crc32(const unsigned char* data, std::size_t size) {
+std::uint32_t crc32_update(std::uint32_t crc, const unsigned char* data, std::size_t size) {
   static const std::array<std::uint32_t, 256> table = [] {
     std::array<std::uint32_t, 256> t{};
     for (std::uint32_t n = 0; n < 256; ++n) {
@@ -168,38 +213,51 @@ std::uint32_t crc32(const unsigned char* data, std::size_t size) {
     }
     return t;
   }();
-  std::uint32_t crc = 0xFFFFFFFFu;
+  crc ^= 0xFFFFFFFFu;
   for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
   return crc ^ 0xFFFFFFFFu;
 }
 
-ModelFile read_model_file(const std::filesystem::path& path) {
-  const std::vector<unsigned char> bytes = read_bytes(path);
-  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+std::uint32_t crc32(const unsigned char* data, std::size_t size) {
+  return crc32_update(0, data, size);
+}
+
+ModelFile read_model_file(const std::filesystem::path& path, TensorSelection selection) {
+  require_file(path, "a model file (.eshm)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(quoted(path) + ": cannot open the model file");
+  std::error_code error;
+  const auto file_size = static_cast<std::size_t>(std::filesystem::file_size(path, error));
+  if (error) throw FileError(quoted(path) + ": cannot read its size: " + error.message());
+  unsigned char header[kHeaderBytes] = {};
+  read_exactly(in, path, header, std::min(file_size, kHeaderBytes));
+  if (file_size < sizeof kMagic || std::memcmp(header, kMagic, sizeof kMagic) != 0) {
     throw FileError(quoted(path) +
                     ": not an earshot model file (it does not start with "
                     "\"EARSHOTM\"; models are written by train/train.py)");
   }
-  if (bytes.size() < kHeaderBytes + kChecksumBytes) {
-    throw FileError(quoted(path) + ": truncated model file: " + std::to_string(bytes.size()) +
+  if (file_size < kHeaderBytes + kChecksumBytes) {
+    throw FileError(quoted(path) + ": truncated model file: " + std::to_string(file_size) +
                     " bytes, shorter than the header");
   }
-  const std::uint64_t version = le(bytes, 8, 4);
+  const std::uint64_t version = le(header + 8, 4);
   if (version < 1 || version > kModelFormatVersion) {
     throw FileError(quoted(path) + ": model format version " + std::to_string(version) +
                     ", this earshot reads versions 1 to " + std::to_string(kModelFormatVersion) +
                     " (docs/MODEL_FORMAT.md)");
   }
-  const std::uint64_t declared = le(bytes, 16, 8);
-  if (declared != bytes.size()) {
+  const std::uint64_t declared = le(header + 16, 8);
+  if (declared != file_size) {
     throw FileError(
         quoted(path) +
-        (declared > bytes.size() ? ": truncated model file: " : ": model file too long: ") +
-        std::to_string(bytes.size()) + " bytes, its header says " + std::to_string(declared));
+        (declared > file_size ? ": truncated model file: " : ": model file too long: ") +
+        std::to_string(file_size) + " bytes, its header says " + std::to_string(declared));
   }
-  const std::size_t body_end = bytes.size() - kChecksumBytes;
-  const auto stored = static_cast<std::uint32_t>(le(bytes, body_end, 4));
-  const std::uint32_t computed = crc32(bytes.data(), body_end);
+  const std::size_t body_end = file_size - kChecksumBytes;
+  const std::uint32_t computed = crc32_of_stream(in, path, body_end);
+  unsigned char trailer[kChecksumBytes];
+  read_exactly(in, path, trailer, kChecksumBytes);
+  const auto stored = static_cast<std::uint32_t>(le(trailer, kChecksumBytes));
   if (stored != computed) {
     char text[96];
     std::snprintf(text, sizeof text, "CRC-32 %08x of the content, %08x stored", computed, stored);
@@ -207,11 +265,12 @@ ModelFile read_model_file(const std::filesystem::path& path) {
   }
 
   ModelFile model;
-  Reader reader(path, bytes, kHeaderBytes, body_end);
+  Reader reader(path, in, kHeaderBytes, body_end);
   model.metadata =
       reader.text(static_cast<std::size_t>(reader.uint(4, "the metadata length")), "the metadata");
   parse_metadata(model, path);
   const std::uint64_t count = reader.uint(4, "the tensor count");
+  std::set<std::string> skipped;  // names not kept, still checked for duplicates
   for (std::uint64_t t = 0; t < count; ++t) {
     const std::string label = "tensor " + std::to_string(t);
     std::string name = reader.text(static_cast<std::size_t>(reader.uint(4, label)), label);
@@ -238,12 +297,21 @@ ModelFile read_model_file(const std::filesystem::path& path) {
       }
       tensor.shape.push_back(static_cast<std::size_t>(dim));
     }
-    if (tensor.type == TensorType::int8) {
-      reader.int8s(tensor.int8s, static_cast<std::size_t>(elements), "tensor '" + name + "'");
-    } else {
-      reader.floats(tensor.values, static_cast<std::size_t>(elements), "tensor '" + name + "'");
+    const auto values = static_cast<std::size_t>(elements);
+    const std::string what = "tensor '" + name + "'";
+    if (!selected(name, tensor.type, selection)) {
+      reader.skip(tensor.type == TensorType::int8 ? values : 4 * values, what);
+      if (!skipped.insert(name).second) {
+        throw FileError(quoted(path) + ": tensor '" + name + "' appears twice");
+      }
+      continue;
     }
-    if (!model.tensors.emplace(name, std::move(tensor)).second) {
+    if (tensor.type == TensorType::int8) {
+      reader.int8s(tensor.int8s, values, what);
+    } else {
+      reader.floats(tensor.values, values, what);
+    }
+    if (skipped.contains(name) || !model.tensors.emplace(name, std::move(tensor)).second) {
       throw FileError(quoted(path) + ": tensor '" + name + "' appears twice");
     }
   }
@@ -354,7 +422,9 @@ std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& p
                                                   const ArrayGeometry& array,
                                                   const NetworkOptions& options,
                                                   const FeatureConfig& features) {
-  const ModelFile model = read_model_file(path);
+  const ModelFile model =
+      read_model_file(path, options.precision == Precision::int8 ? TensorSelection::int8_network
+                                                                 : TensorSelection::float_network);
   check_model_matches(model, path, array, features);
   if (options.precision == Precision::int8 &&
       !has_int8_tensors(model.architecture, model.tensors)) {

@@ -140,6 +140,10 @@ TEST(EarshotdSoak, AnHourOfAudioGrowsNoMemoryFilesOrThreadsAndLosesNoFrame) {
   }
   EXPECT_LE(late_rss - early_rss, 1024)
       << "RSS grew from " << early_rss << " kB to " << late_rss << " kB over an hour of audio";
+  // Issue 17's budget for the default daemon (TSNN-GCCFB int8) over an hour: 20 MB at its
+  // largest, start-up included (18.5 MB measured on 2026-12-22; 23.4 MB before the model
+  // file was streamed and its float weights left unread).
+  EXPECT_LE(samples.back().peak_rss_kb, 20 * 1024);
   std::printf(
       "soak: %ld frames in %.1f s; RSS %ld kB after warm-up, %ld kB at the end, peak %ld kB; "
       "%ld threads, %ld descriptors\n",

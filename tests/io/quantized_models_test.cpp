@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -108,6 +110,80 @@ TEST(QuantizedModelFile, WritesAndReadsBackEveryTensor) {
     EXPECT_EQ(t.shape, tensor.shape) << name;
     EXPECT_EQ(t.values, tensor.values) << name;
     EXPECT_EQ(t.int8s, tensor.int8s) << name;
+  }
+}
+
+// What a daemon keeps of a model file: only the tensors its network reads (an int8
+// TSNN-GCCFB without its 5.6 MB of float weights), each exactly as `all` reads it, and a
+// network from them that computes the same; the skipped tensors are still checksummed.
+TEST(QuantizedModelFile, ReadingForOneNetworkKeepsOnlyItsTensors) {
+  for (const std::string arch : {"mlp-gcc", "tsnn-gccfb"}) {
+    const std::filesystem::path shipped = testing::source_tree("models/" + arch + ".eshm");
+    const io::ModelFile all = io::read_model_file(shipped);
+    const io::ModelFile int8 = io::read_model_file(shipped, io::TensorSelection::int8_network);
+    const io::ModelFile fp32 = io::read_model_file(shipped, io::TensorSelection::float_network);
+    EXPECT_EQ(int8.metadata, all.metadata);
+    std::size_t float_weights = 0, quantization = 0;
+    for (const auto& [name, tensor] : all.tensors) {
+      const bool float_weight = tensor.type == TensorType::float32 && name.ends_with(".weight");
+      float_weights += float_weight;
+      quantization += is_quantization_tensor(name);
+      EXPECT_EQ(int8.tensors.contains(name), !float_weight) << arch << " " << name;
+      EXPECT_EQ(fp32.tensors.contains(name), !is_quantization_tensor(name)) << arch << " " << name;
+      for (const io::ModelFile* kept : {&int8, &fp32}) {
+        if (!kept->tensors.contains(name)) continue;
+        const Tensor& t = kept->tensors.at(name);
+        EXPECT_EQ(t.shape, tensor.shape) << name;
+        EXPECT_EQ(t.values, tensor.values) << name;
+        EXPECT_EQ(t.int8s, tensor.int8s) << name;
+      }
+    }
+    EXPECT_GT(float_weights, 0u);
+    EXPECT_GT(quantization, 0u);
+    const std::unique_ptr<Network> reference = make_int8_network(all.architecture, all.tensors);
+    std::vector<float> x(reference->input_size()), from_all(360), from_kept(360);
+    std::mt19937 rng = testing::seeded_rng(7);
+    std::uniform_real_distribution<float> uniform(-0.3f, 0.3f);
+    for (float& v : x) v = uniform(rng);
+    reference->forward(x, from_all);
+    make_int8_network(int8.architecture, int8.tensors)->forward(x, from_kept);
+    EXPECT_EQ(from_kept, from_all) << arch;
+    make_network(all.architecture, all.tensors)->forward(x, from_all);
+    make_network(fp32.architecture, fp32.tensors)->forward(x, from_kept);
+    EXPECT_EQ(from_kept, from_all) << arch;
+  }
+  // A flipped byte in a float weight, which an int8 network never reads.
+  testing::TempDir dir;
+  const std::filesystem::path shipped = testing::source_tree("models/mlp-gcc.eshm");
+  io::ModelFile model = io::read_model_file(shipped);
+  io::write_model_file(dir / "m.eshm", model);
+  {
+    std::fstream f(dir / "m.eshm", std::ios::in | std::ios::out | std::ios::binary);
+    const auto size = static_cast<std::streamoff>(std::filesystem::file_size(dir / "m.eshm"));
+    // A third into the file is inside fc2.weight (tensors are written in name order:
+    // fc1's four take 1.5 of the 13.4 MB, fc2.weight the next 4 MB).
+    f.seekg(size / 3);
+    char byte = 0;
+    f.read(&byte, 1);
+    byte = static_cast<char>(byte ^ 0x10);
+    f.seekp(size / 3);
+    f.write(&byte, 1);
+  }
+  try {
+    io::read_model_file(dir / "m.eshm", io::TensorSelection::int8_network);
+    FAIL() << "a corrupt skipped tensor was accepted";
+  } catch (const io::FileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("m.eshm': corrupt model file: checksum mismatch"));
+  }
+}
+
+TEST(QuantizedModelFile, Crc32ContinuesOverMoreData) {
+  const std::string text = "earshot model files are checksummed in blocks";
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  for (std::size_t split : {std::size_t{0}, std::size_t{1}, std::size_t{17}, text.size()}) {
+    EXPECT_EQ(io::crc32_update(io::crc32(bytes, split), bytes + split, text.size() - split),
+              io::crc32(bytes, text.size()))
+        << split;
   }
 }
 

@@ -31,16 +31,24 @@ struct ModelFile {
   TensorMap tensors;
 };
 
+// Which tensors to keep: every one (to rewrite or inspect a model), or only those a float
+// or an int8 network reads (a daemon then never holds the weights it does not run).
+enum class TensorSelection { all, float_network, int8_network };
+
 // Throws FileError naming the file and what is wrong: not a model file, truncated, an
-// unknown format version, a checksum mismatch (corrupt), bad metadata or tensors.
-ModelFile read_model_file(const std::filesystem::path& path);
+// unknown format version, a checksum mismatch (corrupt), bad metadata or tensors. Every
+// tensor is checked (the checksum covers the whole file) whichever are kept.
+ModelFile read_model_file(const std::filesystem::path& path,
+                          TensorSelection selection = TensorSelection::all);
 
 // Writes `model` (metadata and tensors as they are) in the current format version, whole
 // or not at all. Throws FileError naming the file.
 void write_model_file(const std::filesystem::path& path, const ModelFile& model);
 
-// IEEE 802.3 CRC-32 (zlib's crc32), the checksum of model files.
+// IEEE 802.3 CRC-32 (zlib's crc32), the checksum of model files; crc32_update continues
+// a checksum over more data (crc32_update(crc32(a), b) == crc32(a then b)).
 std::uint32_t crc32(const unsigned char* data, std::size_t size);
+std::uint32_t crc32_update(std::uint32_t crc, const unsigned char* data, std::size_t size);
 
 // Throws FileError naming the file and the setting when the model was made for other
 // features or another array (positions compared to 0.1 mm).
