@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""Where localization fails: `earshot eval`'s known-number MAE and ACC on the clips of a
+simulated set split by condition (SNR, RT60, the farthest speaker's distance, speakers
+behind the robot, speakers per clip), one column per method. A markdown table on stdout.
+
+    /usr/bin/python3 scripts/accuracy_by_condition.py --set out/sim/test \\
+        out/tsnn.csv out/srp-phat.csv
+
+Prediction files are `earshot localize` CSVs of the set's clips, named by their file stem.
+Every number is `earshot eval`'s own (on the subset's frames), not recomputed here.
+"""
+
+import argparse
+import collections
+import csv
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def clip_conditions(set_dir):
+    """{clip: {condition: value}} from clips.csv and sources.csv."""
+    sources = collections.defaultdict(list)
+    with open(set_dir / "sources.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            sources[row["clip"]].append(row)
+    out = {}
+    with open(set_dir / "clips.csv", newline="") as f:
+        for row in csv.DictReader(f):
+            speakers = sources.get(row["clip"], [])
+            if not speakers:
+                continue  # no source: no known-number frame to score
+            out[row["clip"]] = {
+                "snr_db": float(row["snr_db"]),
+                "rt60_s": float(row["rt60_s"]),
+                "farthest_m": max(float(s["distance_m"]) for s in speakers),
+                "behind": any(abs(float(s["azimuth_deg"])) > 90.0 for s in speakers),
+                "speakers": len(speakers),
+            }
+    return out
+
+
+def bins():
+    """(group, label, predicate on a clip's conditions)."""
+    ranges = [("SNR", "snr_db", [5, 10, 15, 20, 25.01], "{:g}–{:g} dB"),
+              ("RT60", "rt60_s", [0.2, 0.3, 0.4, 0.5, 0.61], "{:g}–{:g} s"),
+              ("farthest speaker", "farthest_m", [0.5, 1.0, 1.5, 2.01], "{:g}–{:g} m")]
+    out = []
+    for group, key, edges, label in ranges:
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            shown = label.format(lo, round(hi, 1))
+            out.append((group, shown, lambda c, k=key, a=lo, b=hi: a <= c[k] < b))
+    out.append(("speakers", "all in front (azimuth within ±90°)", lambda c: not c["behind"]))
+    out.append(("speakers", "one or more behind", lambda c: c["behind"]))
+    out.append(("speakers", "one in the clip", lambda c: c["speakers"] == 1))
+    out.append(("speakers", "two in the clip", lambda c: c["speakers"] == 2))
+    return out
+
+
+def known_numbers(text, methods):
+    """{method: (MAE, ACC)} from `earshot eval`'s known-number table."""
+    numbers, section = {}, False
+    for line in text.splitlines():
+        if line.startswith("Known number"):
+            section = True
+        elif line.startswith("Unknown number"):
+            section = False
+        elif section:
+            parts = line.split()
+            if parts and parts[0] in methods and len(parts) >= 3:
+                numbers[parts[0]] = (float(parts[1]), float(parts[2]))
+    return numbers
+
+
+def subset(path, clips, out_path):
+    with open(path, newline="") as src, open(out_path, "w", newline="") as dst:
+        reader = csv.reader(src)
+        writer = csv.writer(dst)
+        writer.writerow(next(reader))
+        for row in reader:
+            if row and row[0] in clips:
+                writer.writerow(row)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--set", required=True, help="simulated set (clips.csv, sources.csv, "
+                                                      "frames.csv)")
+    parser.add_argument("--earshot", default=str(ROOT / "build/host/tools/earshot"))
+    parser.add_argument("predictions", nargs="+", help="earshot localize CSVs")
+    args = parser.parse_args()
+    set_dir = pathlib.Path(args.set)
+    for name in ("clips.csv", "sources.csv", "frames.csv"):
+        if not (set_dir / name).exists():
+            sys.exit(f"accuracy_by_condition: {set_dir / name}: no such file (a set made by "
+                     f"`earshot sim`)")
+    methods = [pathlib.Path(p).stem for p in args.predictions]
+    conditions = clip_conditions(set_dir)
+    print("| condition | clips | " + " | ".join(f"{m} MAE | {m} ACC" for m in methods) + " |")
+    print("| --- | ---: | " + " | ".join("---: | ---:" for _ in methods) + " |")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = pathlib.Path(tmp)
+        for group, label, keep in bins():
+            clips = {c for c, values in conditions.items() if keep(values)}
+            if not clips:
+                continue
+            subset(set_dir / "frames.csv", clips, tmp / "truth.csv")
+            files = []
+            for path, method in zip(args.predictions, methods):
+                files.append(tmp / f"{method}.csv")
+                subset(path, clips, files[-1])
+            result = subprocess.run([args.earshot, "eval", "--gt", str(tmp / "truth.csv")] +
+                                    [str(f) for f in files], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            if result.returncode != 0:
+                sys.exit(f"accuracy_by_condition: earshot eval failed on {group} {label}:\n"
+                         f"{result.stderr}")
+            numbers = known_numbers(result.stdout, methods)
+            missing = [m for m in methods if m not in numbers]
+            if missing:
+                sys.exit(f"accuracy_by_condition: no known-number row for {missing} in "
+                         f"earshot eval's output:\n{result.stdout}")
+            cells = " | ".join(f"{numbers[m][0]:.1f}° | {numbers[m][1]:.3f}" for m in methods)
+            print(f"| {group}: {label} | {len(clips)} | {cells} |")
+
+
+if __name__ == "__main__":
+    main()
