@@ -104,10 +104,12 @@ def check_same_data(checkpoint, recorded, data, names):
         return
     for split in ("train", "valid"):
         if recorded.get(split) != data[split]:
+            remedy = ("use the spec, --fresh-seed and --epoch-clips it was trained with"
+                      if str(data[split]).startswith("spec ") else
+                      "regenerate the data from its spec")
             sys.exit(f"train.py: {checkpoint} was trained with other {split} data than "
                      f"{names[split]} (fingerprint {recorded.get(split)}, now "
-                     f"{data[split]}): regenerate the data from its spec, or start afresh "
-                     f"without --resume")
+                     f"{data[split]}): {remedy}, or start afresh without --resume")
 
 
 def init_from(model, checkpoint):
