@@ -130,21 +130,6 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--arch", choices=sorted(networks.SHORT_NAMES))
     parser.add_argument("--train", help="prepared features (train/prepare.py)")
-    parser.add_argument("--train-spec", help="instead of --train: a data-set spec (TOML); "
-                                             "every epoch simulates and prepares clips of "
-                                             "its own from it")
-    parser.add_argument("--epoch-clips", type=int, default=1000,
-                        help="with --train-spec: clips simulated for each epoch")
-    parser.add_argument("--passes", type=int, default=1,
-                        help="with --train-spec: passes over each epoch's clips")
-    parser.add_argument("--fresh-seed", type=int, default=1000,
-                        help="with --train-spec: epoch k's clips are seeded this + k "
-                             "(keep it apart from the valid and test specs' seeds)")
-    parser.add_argument("--scratch", default="out/fresh",
-                        help="with --train-spec: folder for the epoch's clips and features "
-                             "(replaced every epoch, removed at the end)")
-    parser.add_argument("--earshot", default="build/host/tools/earshot",
-                        help="with --train-spec: the earshot CLI (default: %(default)s)")
     parser.add_argument("--init", help="start from this checkpoint's weights (its best "
                                        "end-to-end epoch, else its last): fine-tuning")
     parser.add_argument("--valid", help="prepared validation features")
@@ -171,6 +156,22 @@ def main():
     parser.add_argument("--patience", type=int, default=3,
                         help="stop after this many end-to-end epochs without a better "
                              "validation loss (0: never)")
+    fresh_options = parser.add_argument_group(
+        "fresh clips every epoch", "--train-spec SPEC instead of --train: every epoch "
+        "simulates and prepares clips of its own from the spec")
+    fresh_options.add_argument("--train-spec", help="a data-set spec (TOML)")
+    fresh_options.add_argument("--epoch-clips", type=int, default=1000,
+                               help="clips simulated for each epoch (default: %(default)s)")
+    fresh_options.add_argument("--passes", type=int, default=1,
+                               help="passes over each epoch's clips (default: %(default)s)")
+    fresh_options.add_argument("--fresh-seed", type=int, default=1000,
+                               help="epoch k's clips are seeded this + k; keep it apart from "
+                                    "the valid and test specs' seeds (default: %(default)s)")
+    fresh_options.add_argument("--scratch", default="out/fresh",
+                               help="folder for the epoch's clips and features, replaced every "
+                                    "epoch, removed at the end (default: %(default)s)")
+    fresh_options.add_argument("--earshot", default="build/host/tools/earshot",
+                               help="the earshot CLI (default: %(default)s)")
     parser.add_argument("--export-only", action="store_true",
                         help="with --checkpoints and --resume: export the best epoch so far "
                              "of an unfinished run, train nothing")
