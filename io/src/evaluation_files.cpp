@@ -212,10 +212,17 @@ std::map<FrameKey, std::vector<TrackedPrediction>> read_prediction_rows(
 
 std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::filesystem::path& path,
                                                                 const GroundTruth& truth) {
+  std::map<FrameKey, std::vector<TrackedPrediction>> rows =
+      read_prediction_rows(path, truth, false);
+  // Frame by frame, each frame's rows freed once converted: the file's predictions are in
+  // memory once, not twice.
   std::map<FrameKey, std::vector<ScoredAzimuth>> predictions;
-  for (const auto& [key, rows] : read_prediction_rows(path, truth, false)) {
-    auto& out = predictions[key];
-    for (const TrackedPrediction& p : rows) out.push_back({p.azimuth_deg, p.score});
+  while (!rows.empty()) {
+    auto node = rows.extract(rows.begin());
+    std::vector<ScoredAzimuth> out;
+    out.reserve(node.mapped().size());
+    for (const TrackedPrediction& p : node.mapped()) out.push_back({p.azimuth_deg, p.score});
+    predictions.emplace_hint(predictions.end(), std::move(node.key()), std::move(out));
   }
   return predictions;
 }
@@ -247,14 +254,14 @@ std::vector<JointStateRow> read_joint_states(const std::filesystem::path& path) 
   return rows;
 }
 
-std::vector<EvaluatedFrame> join(
-    const GroundTruth& truth, const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions) {
+std::vector<EvaluatedFrame> join(const GroundTruth& truth,
+                                 std::map<FrameKey, std::vector<ScoredAzimuth>>&& predictions) {
   std::vector<EvaluatedFrame> frames;
   frames.reserve(truth.frames.size());
   for (const auto& [key, azimuths] : truth.frames) {
     EvaluatedFrame frame{azimuths, {}};
     if (const auto it = predictions.find(key); it != predictions.end())
-      frame.predictions = it->second;
+      frame.predictions = std::move(it->second);  // moved, not copied
     frames.push_back(std::move(frame));
   }
   return frames;

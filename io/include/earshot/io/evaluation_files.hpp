@@ -59,8 +59,9 @@ struct JointStateRow {
 };
 std::vector<JointStateRow> read_joint_states(const std::filesystem::path& path);
 
-// Every frame of the ground truth with its predictions (none where the file has none).
+// Every frame of the ground truth with its predictions (none where the file has none),
+// moved out of `predictions`.
 std::vector<EvaluatedFrame> join(const GroundTruth& truth,
-                                 const std::map<FrameKey, std::vector<ScoredAzimuth>>& predictions);
+                                 std::map<FrameKey, std::vector<ScoredAzimuth>>&& predictions);
 
 }  // namespace earshot::io
