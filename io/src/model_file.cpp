@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -227,8 +228,14 @@ ModelFile read_model_file(const std::filesystem::path& path, TensorSelection sel
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(quoted(path) + ": cannot open the model file");
   std::error_code error;
-  const auto file_size = static_cast<std::size_t>(std::filesystem::file_size(path, error));
+  const std::uintmax_t size_on_disk = std::filesystem::file_size(path, error);
   if (error) throw FileError(quoted(path) + ": cannot read its size: " + error.message());
+  // On a 32-bit userland (Pepper) a size_t cannot hold a file over 4 GB: refused, not wrapped.
+  if (size_on_disk > std::numeric_limits<std::size_t>::max()) {
+    throw FileError(quoted(path) + ": " + std::to_string(size_on_disk) +
+                    " bytes, too large for a model file here");
+  }
+  const auto file_size = static_cast<std::size_t>(size_on_disk);
   unsigned char header[kHeaderBytes] = {};
   read_exactly(in, path, header, std::min(file_size, kHeaderBytes));
   if (file_size < sizeof kMagic || std::memcmp(header, kMagic, sizeof kMagic) != 0) {
