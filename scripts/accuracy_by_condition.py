@@ -13,6 +13,7 @@ Every number is `earshot eval`'s own (on the subset's frames), not recomputed he
 import argparse
 import collections
 import csv
+import math
 import pathlib
 import subprocess
 import sys
@@ -44,19 +45,26 @@ def clip_conditions(set_dir):
 
 
 def bins():
-    """(group, label, predicate on a clip's conditions)."""
-    ranges = [("SNR", "snr_db", [5, 10, 15, 20, 25.01], "{:g}–{:g} dB"),
-              ("RT60", "rt60_s", [0.2, 0.3, 0.4, 0.5, 0.61], "{:g}–{:g} s"),
-              ("farthest speaker", "farthest_m", [0.5, 1.0, 1.5, 2.01], "{:g}–{:g} m")]
+    """(group, label, predicate on a clip's conditions). Within a group the bins cover every
+    value (the first and last are open), so every clip is in exactly one."""
+    ranges = [("SNR", "snr_db", [10, 15, 20], "dB"),
+              ("RT60", "rt60_s", [0.3, 0.4, 0.5], "s"),
+              ("farthest speaker", "farthest_m", [1.0, 1.5], "m")]
     out = []
-    for group, key, edges, label in ranges:
-        for lo, hi in zip(edges[:-1], edges[1:]):
-            shown = label.format(lo, round(hi, 1))
-            out.append((group, shown, lambda c, k=key, a=lo, b=hi: a <= c[k] < b))
+    for group, key, edges, unit in ranges:
+        bounds = [-math.inf] + edges + [math.inf]
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            if lo == -math.inf:
+                label = f"below {hi:g} {unit}"
+            elif hi == math.inf:
+                label = f"{lo:g} {unit} and above"
+            else:
+                label = f"{lo:g}–{hi:g} {unit}"
+            out.append((group, label, lambda c, k=key, a=lo, b=hi: a <= c[k] < b))
     out.append(("speakers", "all in front (azimuth within ±90°)", lambda c: not c["behind"]))
     out.append(("speakers", "one or more behind", lambda c: c["behind"]))
     out.append(("speakers", "one in the clip", lambda c: c["speakers"] == 1))
-    out.append(("speakers", "two in the clip", lambda c: c["speakers"] == 2))
+    out.append(("speakers", "two or more in the clip", lambda c: c["speakers"] >= 2))
     return out
 
 

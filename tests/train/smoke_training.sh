@@ -105,6 +105,25 @@ if "$python" "$src/train/train.py" "${fresh[@]}" --epochs 3 --resume 2>"$tmp/fre
   exit 1
 fi
 grep "was trained with other train data than $tmp/spec.toml" "$tmp/fresh-other.log"
+# scripts/accuracy_by_condition.py on perfect predictions (the truth itself, score 1):
+# every condition's row says MAE 0 and ACC 1, and every group holds every clip with speech.
+{
+  echo "clip,frame,azimuth_deg,score"
+  tail -n +2 "$tmp/set/frames.csv" | while IFS=, read -r clip frame n azimuths ids; do
+    for a in ${azimuths//;/ }; do echo "$clip,$frame,$a,1.0"; done
+  done
+} >"$tmp/perfect.csv"
+"$python" "$src/scripts/accuracy_by_condition.py" --set "$tmp/set" --earshot "$earshot" \
+  "$tmp/perfect.csv" >"$tmp/conditions.md"
+cat "$tmp/conditions.md"
+rows=$(grep -c '^| SNR' "$tmp/conditions.md")
+test "$rows" -ge 1
+test "$(grep '^| ' "$tmp/conditions.md" | tail -n +3 | grep -vc '| 0.0° | 1.000 |$')" -eq 0
+speech_clips=$(tail -n +2 "$tmp/set/sources.csv" | cut -d, -f1 | sort -u | wc -l)
+for group in SNR RT60 "farthest speaker" "speakers: one in|speakers: two"; do
+  test "$(grep -E "^\| ($group)" "$tmp/conditions.md" | awk -F'|' '{s += $3} END {print s}')" \
+    -eq "$speech_clips"
+done
 "$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.svg"
 grep -q "<svg" "$tmp/curves.svg"
 echo "smoke training: all three architectures trained, exported, quantized, loaded and run"
