@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """docs/TRACKING.md: the tracker's figures (issue 18's goals) on the simulated static test
-split and on the moving-speaker test set, with a plot of one moving clip's tracks. One
-command:
+split, the moving-speaker test set and the head-turn test set, with a plot of one moving
+clip's tracks. One command:
 
     /usr/bin/python3 scripts/tracking_report.py
 
-It generates both data sets when --work has none (data/specs/test.toml and
-data/specs/moving.toml: about 2 minutes on two cores), runs `earshot localize` raw (every
+It generates the data sets when --work has none (data/specs/test.toml, moving.toml and
+turns.toml: about 12 minutes on two cores, most of it the head turns), runs `earshot localize` raw (every
 peak, for the threshold sweep) and with --track (earshotd's [tracking] defaults at the
 networks' threshold 0.5, SRP-PHAT's 0.7), in the array's frame and, on the moving set, in
 the robot base's (--joints), then `earshot eval` and scripts/motion_report.py on them.
@@ -75,6 +75,7 @@ def main():
     static = data_set(args.earshot, ROOT / "data/specs/test.toml", work / "test")
     moving = data_set(args.earshot, ROOT / "data/specs/moving.toml", work / "moving")
     static_clips = sorted((static / "audio").glob("*.wav"))
+    turns = data_set(args.earshot, ROOT / "data/specs/turns.toml", work / "turns")
     moving_clips = sorted((moving / "audio").glob("*.wav"))
     joints = ["--joints", moving / "joints"]
 
@@ -102,6 +103,16 @@ def main():
         motion[kind] = run([PYTHON, ROOT / "scripts/motion_report.py", "--set", moving,
                             "--base", work / f"moving-tsnn-base-{kind}.csv",
                             "--head", work / f"moving-tsnn-array-{kind}.csv"])
+
+    # The head-turn set: TSNN-GCCFB in the base frame only (what earshotd publishes).
+    turn_clips = sorted((turns / "audio").glob("*.wav"))
+    turn_joints = ["--joints", turns / "joints"]
+    head_turns = {}
+    for kind, extra in (("raw", []), ("tracks", ["--threshold", "0.5", "--track"])):
+        predictions = localize(args.earshot, "tsnn", turn_clips,
+                               work / f"turns-tsnn-base-{kind}.csv", [*turn_joints, *extra])
+        head_turns[kind] = run([PYTHON, ROOT / "scripts/motion_report.py", "--set", turns,
+                                "--base", predictions])
 
     lines = [
         "# Tracking",
@@ -155,6 +166,22 @@ def main():
         "Tracks:",
         "",
         motion["tracks"].rstrip(),
+        "",
+        "## Head turns: a still speaker while the head turns (TSNN-GCCFB, base frame)",
+        "",
+        "The head-turn test set (`data/specs/turns.toml`: the moving set's speakers, rooms "
+        "and noise, one still speaker per clip, the head turning at 20-60 deg/s in every "
+        "clip and holding between turns), one-speaker frames split as above: issue 18 asks "
+        "that a still speaker's base-frame azimuth stays within the static-head accuracy "
+        "while the head turns. (The moving set above has too few such frames to tell.)",
+        "",
+        "Raw peaks:",
+        "",
+        head_turns["raw"].rstrip(),
+        "",
+        "Tracks:",
+        "",
+        head_turns["tracks"].rstrip(),
         "",
     ]
     args.out.write_text("\n".join(lines) + "\n")
