@@ -194,6 +194,8 @@ def main():
     for name in ("epoch_clips", "passes"):
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be at least 1")
+    if args.train and args.passes != 1:
+        parser.error("--passes is for --train-spec: an epoch of --train is one pass")
     precision = training.resolve_precision(args.precision)
     training.warn_about_slow_blas(lambda line: print(line, file=sys.stderr))
     print(f"train.py: {precision} on {args.threads} threads, BLAS: {training.blas_in_use()}, "
