@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/core/framing.hpp"
 #include "earshot/io/atomic_file.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/error.hpp"
@@ -201,7 +202,7 @@ void print_plan(const sim::DatasetSpec& spec) {
   for (std::size_t k = 0; k < spec.clips; ++k) {
     const std::size_t samples = generator.clip_samples(k);
     seconds += static_cast<double>(samples) / 48000.0;
-    if (samples >= framing.window) frames += (samples - framing.window) / framing.hop + 1;
+    frames += frame_count(samples, framing);
   }
   std::printf("%s (plan): %zu clips, %.1f s of audio, %zu frames\n", spec.name.c_str(), spec.clips,
               seconds, frames);
@@ -378,7 +379,7 @@ void add_sim_command(CLI::App& app) {
                   "Seed instead of the spec's [dataset] seed (the same spec, other clips)");
   cmd->add_option("--clips", options->clips,
                   "Number of clips instead of the spec's (its first N: the same bytes)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{10'000'000}));
+      ->check(CLI::Range(std::size_t{1}, sim::kMaxClips));
   cmd->add_flag("--plan", options->plan,
                 "Only print the data set's size (clips, seconds, frames); render nothing");
 }

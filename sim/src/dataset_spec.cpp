@@ -64,7 +64,8 @@ class SpecReader {
     DatasetSpec s;
     s.name = text("dataset", "name", path_.stem().string());
     s.seed = static_cast<std::uint64_t>(integer("dataset", "seed", 1, 0, 1LL << 62));
-    s.clips = static_cast<std::size_t>(integer("dataset", "clips", 10, 1, 10'000'000));
+    s.clips = static_cast<std::size_t>(
+        integer("dataset", "clips", 10, 1, static_cast<long long>(kMaxClips)));
     s.clip_seconds = range("dataset", "clip_seconds", s.clip_seconds, 0.5, 600);
 
     s.size_min = vec3("room", "size_min", s.size_min);

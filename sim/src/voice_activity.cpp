@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "earshot/core/framing.hpp"
+
 namespace earshot::sim {
 
 std::vector<Interval> voice_activity(std::span<const float> signal, double fs,
@@ -39,10 +41,9 @@ std::vector<Interval> voice_activity(std::span<const float> signal, double fs,
 std::vector<FrameTruthRow> frame_truth(const std::vector<SourceActivity>& sources,
                                        std::size_t clip_samples, const FeatureConfig& framing) {
   std::vector<FrameTruthRow> rows;
-  if (clip_samples < framing.window) return rows;
-  const std::size_t frames = (clip_samples - framing.window) / framing.hop + 1;
+  const std::size_t frames = frame_count(clip_samples, framing);
   for (std::size_t k = 0; k < frames; ++k) {
-    const std::size_t begin = k * framing.hop, end = begin + framing.window;
+    const std::size_t begin = frame_start(k, framing), end = begin + framing.window;
     FrameTruthRow row{k, {}, {}};
     for (const SourceActivity& s : sources) {
       std::size_t covered = 0;

@@ -16,6 +16,9 @@ struct Range {
   double max = 0;
 };
 
+// The most clips a data set may hold, in a spec or on `earshot sim --clips`.
+inline constexpr std::size_t kMaxClips = 10'000'000;
+
 struct DatasetSpec {
   // [dataset]
   std::string name;
