@@ -265,13 +265,12 @@ def main():
             optimizer = torch.optim.Adam(model.parameters(), lr=args.lr)  # new objective
             scheduler = plateau(optimizer, args.lr_patience)
         epoch_started = time.monotonic()
-        passes = 1
         if fresh:
             try:
                 features, targets = fresh.data_for(step)
             except dataset.DataError as error:
                 sys.exit(f"train.py: epoch {step + 1}'s data: {error}")
-            passes = args.passes
+        passes = args.passes  # 1 with --train (checked above)
         losses = []
         for p in range(passes):
             # The first pass's order is the one a run without --passes had.
