@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "earshot/io/toml_number.hpp"
+
 namespace earshot::io {
 
 namespace {
@@ -95,7 +97,7 @@ class GeometryParser {
       }
       source.position = vec3(prefix + ".position", *position);
       if (const toml::node* jitter = table->get("jitter")) {
-        const std::optional<double> v = jitter->value<double>();
+        const std::optional<double> v = toml_number(*jitter);
         if (!v || !(*v >= 0.0 && *v <= 0.05)) {
           fail(prefix + ".jitter", "expected metres from 0 to 0.05", *jitter);
         }
@@ -123,7 +125,7 @@ class GeometryParser {
     }
     double xyz[3] = {};
     for (std::size_t c = 0; c < 3; ++c) {
-      std::optional<double> v = (*values)[c].value<double>();
+      std::optional<double> v = toml_number((*values)[c]);
       if (!v) fail(key, "expected an array of 3 numbers [x, y, z]", node);
       xyz[c] = *v;
     }

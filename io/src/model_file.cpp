@@ -16,6 +16,7 @@
 #include "earshot/core/quantization.hpp"
 #include "earshot/core/quantized_networks.hpp"
 #include "earshot/io/atomic_file.hpp"
+#include "earshot/io/toml_number.hpp"
 
 namespace earshot::io {
 
@@ -138,7 +139,12 @@ std::uint32_t crc32_of_stream(std::istream& in, const std::filesystem::path& pat
 template <typename T>
 T required(const toml::table& table, const std::string& key, const std::filesystem::path& path) {
   const toml::node* node = table.at_path(key).node();
-  std::optional<T> value = node ? node->value<T>() : std::nullopt;
+  std::optional<T> value;
+  if constexpr (std::is_same_v<T, double>) {
+    if (node) value = toml_number(*node);
+  } else {
+    if (node) value = node->value<T>();
+  }
   if (!value) {
     throw FileError(quoted(path) + ": model metadata: '" + key + "' is missing or not " +
                     (std::is_same_v<T, std::string> ? "a string" : "a number"));
@@ -183,7 +189,7 @@ void parse_metadata(ModelFile& model, const std::filesystem::path& path) {
     double c[3] = {0.0, 0.0, 0.0};
     bool ok = p && p->size() == 3;
     for (std::size_t k = 0; ok && k < 3; ++k) {
-      const std::optional<double> value = (*p)[k].value<double>();
+      const std::optional<double> value = toml_number((*p)[k]);
       ok = value.has_value();
       if (ok) c[k] = *value;
     }

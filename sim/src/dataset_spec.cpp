@@ -6,6 +6,7 @@
 #include <set>
 
 #include "earshot/io/error.hpp"
+#include "earshot/io/toml_number.hpp"
 
 namespace earshot::sim {
 
@@ -217,8 +218,9 @@ class SpecReader {
   double number(const char* sec, const char* key, double fallback, double lo, double hi) const {
     const toml::node* n = find(sec, key);
     if (!n) return fallback;
-    if (!n->is_number()) fail(full(sec, key), "expected a number", *n);
-    const double v = n->value<double>().value();
+    const std::optional<double> given = io::toml_number(*n);
+    if (!given) fail(full(sec, key), "expected a number", *n);
+    const double v = *given;
     if (!(v >= lo && v <= hi)) {
       fail(full(sec, key),
            std::to_string(v) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
@@ -250,8 +252,9 @@ class SpecReader {
     if (!a || a->empty()) fail(full(sec, key), "expected a non-empty array of numbers", *n);
     std::vector<double> out;
     for (const toml::node& e : *a) {
-      if (!e.is_number()) fail(full(sec, key), "expected numbers", e);
-      out.push_back(e.value<double>().value());
+      const std::optional<double> v = io::toml_number(e);
+      if (!v) fail(full(sec, key), "expected numbers", e);
+      out.push_back(*v);
     }
     return out;
   }

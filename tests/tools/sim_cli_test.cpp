@@ -371,6 +371,10 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
       {tiny_spec(1).replace(tiny_spec(1).find("vctk_p287_004.flac"), 18, "no_such_file.flac"),
        "key 'sources.speech_files': 'no_such_file.flac' is not in"},
       {tiny_spec(1, "distance = [nan, nan]\n"), "key 'sources.distance': expected finite numbers"},
+      // Found by the fuzzer: an integer a double cannot hold exactly crashed the reader
+      // ("bad optional access"); it is a number, refused by its size.
+      {tiny_spec(1, "", "size_min = [5.0, 300000000000000002, 0.6]\n"), "key 'room.size_min'"},
+      {tiny_spec(1, "distance = [1, 300000000000000002]\n"), "key 'sources.distance'"},
       {tiny_spec(1) + "fan_distance = [0.03, 0.08]\n",
        "key 'noise.fan_distance': the robot's fan is no longer placed at random"},
       {tiny_spec(1) + "[levels]\nsilence_fraction = 0.7\nnear_silence_fraction = 0.5\n",
