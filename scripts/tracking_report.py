@@ -13,6 +13,7 @@ the robot base's (--joints), then `earshot eval` and scripts/motion_report.py on
 """
 
 import argparse
+import csv
 import datetime
 import pathlib
 import re
@@ -62,6 +63,37 @@ def track_row(eval_text):
             "speakers": int(f[12]), "median": median}
 
 
+def frames_with_detection(predictions, threshold):
+    """The (clip, frame) pairs of a localize CSV with a row scoring >= threshold."""
+    with open(predictions, newline="") as f:
+        return {(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
+                if float(r["score"]) >= threshold}
+
+
+def phantom_rows(earshot, static, clips, work):
+    """Source-free frames of the static test split with a detection, raw peaks at the
+    method's threshold against its tracks (what earshotd publishes by default): in the
+    clips without a speaker, and in the pauses of clips with speakers."""
+    with open(static / "clips.csv", newline="") as f:
+        kind = {r["clip"]: r["kind"] for r in csv.DictReader(f)}
+    with open(static / "frames.csv", newline="") as f:
+        quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
+                 if int(r["n_sources"]) == 0]
+    no_speaker = {k for k in quiet if kind[k[0]] != "speech"}
+    pauses = set(quiet) - no_speaker
+    rows = []
+    for method, threshold in [("tsnn", 0.5), ("cnn", 0.5), ("mlp", 0.5), ("srp-phat", 0.7)]:
+        raw = localize(earshot, method, clips, work / f"static-{method}-array-raw.csv", [])
+        tracked = localize(earshot, method, clips, work / f"static-{method}-array-tracks.csv",
+                           ["--threshold", str(threshold), "--track"])
+        counts = []
+        for predictions, at in ((raw, threshold), (tracked, 0.0)):
+            hit = frames_with_detection(predictions, at)
+            counts.append((len(hit & no_speaker), len(hit & pauses)))
+        rows.append((method, threshold, counts))
+    return rows, len(no_speaker), len(pauses)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--earshot", default=ROOT / "build/host/tools/earshot", type=pathlib.Path)
@@ -97,6 +129,8 @@ def main():
                 track_eval = run([args.earshot, "eval", "--gt", gt, "--tracks", *plot, tracked])
                 rows.append((name, method, frame, *best_f1(raw_eval), best_f1(track_eval)[1],
                              track_row(track_eval), threshold))
+
+    phantoms = phantom_rows(args.earshot, static, static_clips, work)
 
     motion = {}
     for kind in ("raw", "tracks"):
@@ -151,6 +185,23 @@ def main():
         "speaker's track lost and found again (CLEAR-MOT).",
         "",
         "![one moving clip's tracks against its speakers, base frame](tracking-moving.svg)",
+        "",
+        "## Phantom speakers: source-free frames with a detection (static test split)",
+        "",
+        "Frames where nobody speaks but a speaker is reported: raw peaks at the method's "
+        "detection threshold, and its tracks heard in the frame (`localize --track`'s rows; "
+        "earshotd's default output, where a track is born only after enough evidence and "
+        "a track kept through a pause is published as coasting, not heard). In clips "
+        "without a speaker (the fan, the room, sensor noise, digital silence) any detection "
+        "is a phantom; in the pauses of clips with speakers most are the edges of speech "
+        "(a frame counts as speech when a speaker is active for half of it) and "
+        "reverberation tails.",
+        "",
+        f"| method | threshold | no-speaker clips, raw ({phantoms[1]} frames) | no-speaker "
+        f"clips, tracks | pauses, raw ({phantoms[2]} frames) | pauses, tracks |",
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
+        *[f"| {method} | {threshold} | {raw[0]} | {tracked[0]} | {raw[1]} | {tracked[1]} |"
+          for method, threshold, (raw, tracked) in phantoms[0]],
         "",
         "## What moves: one-speaker frames of the moving set (TSNN-GCCFB)",
         "",
