@@ -7,7 +7,9 @@ behind the robot, speakers per clip), one column per method. A markdown table on
         out/tsnn.csv out/srp-phat.csv
 
 Prediction files are `earshot localize` CSVs of the set's clips, named by their file stem.
-Every number is `earshot eval`'s own (on the subset's frames), not recomputed here.
+Every number of the first table is `earshot eval`'s own (on the subset's frames), not
+recomputed here. A second table says where the misses land: how far the best-scoring peak
+of each one-speaker frame is from the speaker (computed here, from the CSVs).
 """
 
 import argparse
@@ -93,6 +95,49 @@ def subset(path, clips, out_path):
                 writer.writerow(row)
 
 
+ERROR_BINS = [(0, 5), (5, 10), (10, 20), (20, 45), (45, 135), (135, 180.001)]
+
+
+def angular_distance(a, b):
+    d = abs(a - b) % 360.0
+    return min(d, 360.0 - d)
+
+
+def best_peak_errors(frames_csv, predictions_csv):
+    """Shares of the one-speaker frames whose best-scoring peak is off by each ERROR_BINS
+    range, and the share with no peak at all (the signal gate closed the frame)."""
+    truth = {}
+    with open(frames_csv, newline="") as f:
+        for row in csv.DictReader(f):
+            if int(row["n_sources"]) == 1:
+                truth[(row["clip"], int(row["frame"]))] = float(row["azimuths_deg"])
+    best = {}
+    with open(predictions_csv, newline="") as f:
+        for row in csv.DictReader(f):
+            key = (row["clip"], int(row["frame"]))
+            if key in truth and (key not in best or float(row["score"]) > best[key][0]):
+                best[key] = (float(row["score"]), float(row["azimuth_deg"]))
+    counts = [0] * (len(ERROR_BINS) + 1)
+    for key, azimuth in truth.items():
+        if key not in best:
+            counts[-1] += 1
+            continue
+        error = angular_distance(azimuth, best[key][1])
+        counts[next(i for i, (lo, hi) in enumerate(ERROR_BINS) if lo <= error < hi)] += 1
+    return [c / len(truth) for c in counts], len(truth)
+
+
+def print_error_table(set_dir, predictions, methods):
+    labels = [f"{lo:g}–{hi:g}°" if hi <= 180 else f"{lo:g}° and beyond" for lo, hi in ERROR_BINS]
+    labels[0] = "within 5°"
+    print()
+    print("| method (one-speaker frames) | " + " | ".join(labels) + " | no peak |")
+    print("| --- | " + " | ".join("---:" for _ in range(len(labels) + 1)) + " |")
+    for path, method in zip(predictions, methods):
+        shares, frames = best_peak_errors(set_dir / "frames.csv", path)
+        print(f"| {method} ({frames} frames) | " + " | ".join(f"{v:.3f}" for v in shares) + " |")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -134,6 +179,7 @@ def main():
                          f"earshot eval's output:\n{result.stdout}")
             cells = " | ".join(f"{numbers[m][0]:.1f}° | {numbers[m][1]:.3f}" for m in methods)
             print(f"| {group}: {label} | {len(clips)} | {cells} |")
+    print_error_table(set_dir, args.predictions, methods)
 
 
 if __name__ == "__main__":

@@ -116,9 +116,22 @@ grep "was trained with other train data than $tmp/spec.toml" "$tmp/fresh-other.l
 "$python" "$src/scripts/accuracy_by_condition.py" --set "$tmp/set" --earshot "$earshot" \
   "$tmp/perfect.csv" >"$tmp/conditions.md"
 cat "$tmp/conditions.md"
-rows=$(grep -c '^| SNR' "$tmp/conditions.md")
+sed '/^$/q' "$tmp/conditions.md" >"$tmp/by-condition.md"  # the first table
+rows=$(grep -c '^| SNR' "$tmp/by-condition.md")
 test "$rows" -ge 1
-test "$(grep '^| ' "$tmp/conditions.md" | tail -n +3 | grep -vc '| 0.0° | 1.000 |$')" -eq 0
+test "$(grep '^| ' "$tmp/by-condition.md" | tail -n +3 | grep -vc '| 0.0° | 1.000 |$')" -eq 0
+# The error table: every one-speaker frame of the truth within 5 deg; the truth turned by
+# 7 deg (wrapped into [-180, 180)) puts every one in the 5-10 deg column.
+one_speaker=$(tail -n +2 "$tmp/set/frames.csv" | awk -F, '$3 == 1' | wc -l)
+test "$one_speaker" -ge 1
+grep -qF "| perfect ($one_speaker frames) | 1.000 | 0.000 | 0.000 | 0.000 | 0.000 | 0.000 | 0.000 |" \
+  "$tmp/conditions.md"
+awk -F, 'NR == 1 { print; next } { a = $3 + 7; if (a >= 180) a -= 360; print $1 "," $2 "," a "," $4 }' \
+  "$tmp/perfect.csv" >"$tmp/turned.csv"
+"$python" "$src/scripts/accuracy_by_condition.py" --set "$tmp/set" --earshot "$earshot" \
+  "$tmp/turned.csv" >"$tmp/turned.md"
+grep -qF "| turned ($one_speaker frames) | 0.000 | 1.000 | 0.000 | 0.000 | 0.000 | 0.000 | 0.000 |" \
+  "$tmp/turned.md"
 speech_clips=$(tail -n +2 "$tmp/set/sources.csv" | cut -d, -f1 | sort -u | wc -l)
 for group in SNR RT60 "farthest speaker" "speakers: one in|speakers: two"; do
   test "$(grep -E "^\| ($group)" "$tmp/conditions.md" | awk -F'|' '{s += $3} END {print s}')" \
