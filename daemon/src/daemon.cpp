@@ -416,16 +416,18 @@ void Daemon::publish_status(const std::string& state) {
 }
 
 void Daemon::print_start_line() const {
-  const std::string precision = io::is_network_method(config_.method)
-                                    ? std::string(" (") + to_string(config_.precision) + ")"
-                                    : "";
+  // A baseline uses no model: one named in the configuration was warned about as ignored.
+  const bool network = io::is_network_method(config_.method);
+  const std::string model = network && !config_.model.empty() ? " " + config_.model : "";
+  const std::string precision =
+      network ? std::string(" (") + to_string(config_.precision) + ")" : "";
   const char* pace = input_->live()                          ? ""
                      : options_.pace == io::ReplayPace::fast ? ", fast"
                                                              : ", real time";
   const std::string dds = dds_ ? ", DDS as " + instance_ : "";
-  std::fprintf(stderr, "earshotd %s: %s%s%s%s on %s, array '%s'%s, kernels %s%s\n", kVersion,
-               config_.method.c_str(), config_.model.empty() ? "" : " ", config_.model.c_str(),
-               precision.c_str(), input_->description().c_str(), array_.name().c_str(), pace,
+  std::fprintf(stderr, "earshotd %s: %s%s%s on %s, array '%s'%s, kernels %s%s\n", kVersion,
+               config_.method.c_str(), model.c_str(), precision.c_str(),
+               input_->description().c_str(), array_.name().c_str(), pace,
                to_string(config_.kernels()), dds.c_str());
 }
 

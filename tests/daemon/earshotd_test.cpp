@@ -201,6 +201,20 @@ TEST(Earshotd, FastReplayFindsTheSourceInEveryFrame) {
   EXPECT_EQ(run_earshotd("--replay " + clip.string() + " --pace fast", dir).out, run.out);
 }
 
+TEST(Earshotd, AModelGivenToABaselineIsWarnedAboutAndNotNamedAsInUse) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  const CliRun run = run_earshotd("--replay " + clip.string() +
+                                      " --pace fast --localization.method srp-phat"
+                                      " --localization.model unused.eshm",
+                                  dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("key 'localization.model' is ignored: method 'srp-phat'"));
+  // The start line says what runs: SRP-PHAT, with no model (it once named the ignored one).
+  EXPECT_THAT(run.err, HasSubstr(": srp-phat on replay of "));
+  EXPECT_EQ(run.err.find("unused.eshm"), run.err.rfind("unused.eshm")) << run.err;
+}
+
 TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);
