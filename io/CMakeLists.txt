@@ -31,6 +31,7 @@ add_library(earshot_io
   src/npy_file.cpp
   src/geometry_file.cpp
   src/evaluation_files.cpp
+  src/outcome_sorter.cpp
   src/model_file.cpp
   src/localization_methods.cpp)
 add_library(earshot::io ALIAS earshot_io)

@@ -66,6 +66,7 @@ if(EARSHOT_BUILD_TESTS)
       io/geometry_file_test.cpp
       core/reference_features_test.cpp
       io/evaluation_files_test.cpp
+      io/outcome_sorter_test.cpp
       io/spsc_ring_test.cpp
       io/replay_source_test.cpp
       io/wake_signal_test.cpp

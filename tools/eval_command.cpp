@@ -1,9 +1,12 @@
 #include "eval_command.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -15,6 +18,7 @@
 #include "earshot/core/track_evaluation.hpp"
 #include "earshot/io/cli_checks.hpp"
 #include "earshot/io/evaluation_files.hpp"
+#include "earshot/io/outcome_sorter.hpp"
 #include "pr_plot.hpp"
 #include "track_plot.hpp"
 
@@ -148,20 +152,105 @@ void print_score(const KnownCountScore& s) {
   }
 }
 
-void run_eval(const EvalOptions& options) {
-  const io::GroundTruth truth = io::read_ground_truth(options.ground_truth);
-  if (options.tracks) require_speaker_ids(options, truth);  // before any work
-  // Read and score every file before printing anything.
+// What the header line says of the ground truth.
+struct TruthSummary {
+  std::size_t clips = 0;
+  std::size_t frames = 0;
+  std::size_t by_count[3] = {0, 0, 0};  // N = 0, 1, >= 2
+  std::size_t sources = 0;
+};
+
+// The curve keeps a point per 0.001 of precision or recall: a plot's worth, in bounded
+// memory (AP and best F1 are taken over every distinct score all the same).
+constexpr double kCurvePointStep = 1e-3;
+
+// Scores one method from its frames, given one at a time by `next` (false at the end); the
+// predictions' outcomes are sorted by score outside memory when they do not fit.
+MethodResult score_method(const std::string& name, const EvalOptions& options,
+                          const std::function<bool(EvaluatedFrame&)>& next, TruthSummary& summary) {
+  summary = {};
+  KnownCountAccumulator known(options.ea_deg);
+  io::OutcomeSorter sorter;
+  std::vector<ScoredOutcome> outcomes;
+  QuietFrameScore quiet;
+  EvaluatedFrame frame;
+  while (next(frame)) {
+    const std::size_t n = frame.true_azimuths_deg.size();
+    ++summary.frames;
+    ++summary.by_count[std::min<std::size_t>(n, 2)];
+    summary.sources += n;
+    known.add(frame);
+    outcomes.clear();
+    judge_frame(frame, options.ea_deg, outcomes);
+    for (const ScoredOutcome& o : outcomes) sorter.add(o);
+    if (n == 0) {
+      ++quiet.frames;
+      quiet.with_detection +=
+          std::any_of(frame.predictions.begin(), frame.predictions.end(),
+                      [&](const ScoredAzimuth& p) { return p.score >= options.threshold; });
+    }
+  }
+  PrecisionRecallBuilder builder(summary.sources, quiet.frames, kCurvePointStep);
+  sorter.drain([&builder](const ScoredOutcome& o) { builder.add(o); });
+  MethodResult r{name, known.metrics(), builder.finish(), quiet, {}};
+  r.quiet_at_best_f1 = r.curve.quiet_at_best_f1;
+  return r;
+}
+
+std::string method_name(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
+
+// Every file streamed against the truth, a frame at a time.
+std::vector<MethodResult> score_streamed(const EvalOptions& options, TruthSummary& summary) {
   std::vector<MethodResult> results;
   for (const std::string& path : options.predictions) {
-    const std::vector<EvaluatedFrame> frames = io::join(truth, io::read_predictions(path, truth));
-    MethodResult r{std::filesystem::path(path).stem().string(),
-                   evaluate_known_count(frames, options.ea_deg),
-                   evaluate_unknown_count(frames, options.ea_deg),
-                   evaluate_quiet_frames(frames, options.threshold),
-                   {}};
-    r.quiet_at_best_f1 = evaluate_quiet_frames(frames, r.curve.best_f1.threshold);
-    results.push_back(std::move(r));
+    io::FrameStream stream(options.ground_truth, path);
+    results.push_back(score_method(
+        method_name(path), options, [&stream](EvaluatedFrame& f) { return stream.next(f); },
+        summary));
+    summary.clips = stream.clips();
+  }
+  return results;
+}
+
+// Every file read whole: any order of rows, at the cost of memory that grows with them.
+std::vector<MethodResult> score_in_memory(const EvalOptions& options, TruthSummary& summary) {
+  const io::GroundTruth truth = io::read_ground_truth(options.ground_truth);
+  std::vector<MethodResult> results;
+  for (const std::string& path : options.predictions) {
+    std::vector<EvaluatedFrame> frames = io::join(truth, io::read_predictions(path, truth));
+    std::size_t k = 0;
+    results.push_back(score_method(
+        method_name(path), options,
+        [&](EvaluatedFrame& f) {
+          if (k == frames.size()) return false;
+          f = std::move(frames[k++]);
+          return true;
+        },
+        summary));
+  }
+  summary.clips = truth.clips;
+  return results;
+}
+
+void run_eval(const EvalOptions& options) {
+  std::optional<io::GroundTruth> truth;
+  if (options.tracks) {  // the track metrics hold every clip: the truth is read whole
+    truth = io::read_ground_truth(options.ground_truth);
+    require_speaker_ids(options, *truth);  // before any work
+  }
+  // Read and score every file before printing anything.
+  TruthSummary summary;
+  std::vector<MethodResult> results;
+  try {
+    results = score_streamed(options, summary);
+  } catch (const io::NotInTruthOrder& e) {
+    std::fprintf(stderr,
+                 "earshot eval: the files are not in one order (%s): reading them whole, "
+                 "memory grows with them\n",
+                 e.what());
+    results = score_in_memory(options, summary);
   }
   if (!options.plot.empty()) {
     std::vector<NamedCurve> curves;
@@ -171,16 +260,10 @@ void run_eval(const EvalOptions& options) {
                           std::to_string(static_cast<int>(options.ea_deg)) + " deg)");
   }
 
-  std::size_t by_count[3] = {0, 0, 0};
-  std::size_t sources = 0;
-  for (const auto& [key, azimuths] : truth.frames) {
-    by_count[std::min<std::size_t>(azimuths.size(), 2)] += 1;
-    sources += azimuths.size();
-  }
   std::printf(
       "ground truth %s: %zu clips, %zu frames (N=0: %zu, N=1: %zu, N>=2: %zu), %zu sources\n\n",
-      std::filesystem::path(options.ground_truth).filename().c_str(), truth.clips,
-      truth.frames.size(), by_count[0], by_count[1], by_count[2], sources);
+      std::filesystem::path(options.ground_truth).filename().c_str(), summary.clips, summary.frames,
+      summary.by_count[0], summary.by_count[1], summary.by_count[2], summary.sources);
   std::printf("Known number of sources (frames with N >= 1; E_a = %g deg)\n", options.ea_deg);
   std::printf("%-16s  %-13s  %-13s  %-13s\n", "", "overall", "N = 1", "N = 2");
   std::printf("%-16s  %7s %5s  %7s %5s  %7s %5s\n", "method", "MAE", "ACC", "MAE", "ACC", "MAE",
@@ -217,7 +300,7 @@ void run_eval(const EvalOptions& options) {
   std::printf("%-16s  %11zu  %11s  (frames; xi = %g)\n", "",
               results.front().quiet_at_threshold.frames, "", options.threshold);
   if (!options.plot.empty()) std::printf("\nprecision/recall plot: %s\n", options.plot.c_str());
-  if (options.tracks) run_track_eval(options, truth);
+  if (options.tracks) run_track_eval(options, *truth);
 }
 
 }  // namespace

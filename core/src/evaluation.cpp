@@ -1,7 +1,9 @@
 #include "earshot/core/evaluation.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "earshot/core/doa_coding.hpp"
 
@@ -9,23 +11,16 @@ namespace earshot {
 
 namespace {
 
-struct Accumulator {
-  std::size_t frames = 0;
-  std::size_t sources = 0;
-  double error_sum = 0.0;
-  std::size_t correct = 0;
-
-  KnownCountScore score() const {
-    KnownCountScore s;
-    s.frames = frames;
-    s.sources = sources;
-    if (sources > 0) {
-      s.mae_deg = error_sum / static_cast<double>(sources);
-      s.accuracy = static_cast<double>(correct) / static_cast<double>(sources);
-    }
-    return s;
+KnownCountScore score_of(const KnownCountAccumulator::Sums& sums) {
+  KnownCountScore s;
+  s.frames = sums.frames;
+  s.sources = sums.sources;
+  if (sums.sources > 0) {
+    s.mae_deg = sums.error_sum / static_cast<double>(sums.sources);
+    s.accuracy = static_cast<double>(sums.correct) / static_cast<double>(sums.sources);
   }
-};
+  return s;
+}
 
 std::vector<ScoredAzimuth> best_first(std::vector<ScoredAzimuth> predictions) {
   std::stable_sort(
@@ -62,81 +57,139 @@ std::vector<double> matched_errors(const std::vector<double>& truth,
 
 }  // namespace
 
-KnownCountMetrics evaluate_known_count(const std::vector<EvaluatedFrame>& frames, double ea_deg) {
-  Accumulator overall, one, two;
-  for (const EvaluatedFrame& frame : frames) {
-    const std::size_t n = frame.true_azimuths_deg.size();
-    if (n == 0) continue;
-    std::vector<ScoredAzimuth> kept = best_first(frame.predictions);
-    if (kept.size() > n) kept.resize(n);
-    const std::vector<double> errors = matched_errors(frame.true_azimuths_deg, kept);
-    for (Accumulator* acc : {&overall, n == 1 ? &one : nullptr, n == 2 ? &two : nullptr}) {
-      if (acc == nullptr) continue;
-      acc->frames += 1;
-      acc->sources += n;
-      for (double e : errors) {
-        acc->error_sum += e;
-        acc->correct += e < ea_deg ? 1 : 0;
-      }
+void KnownCountAccumulator::add(const EvaluatedFrame& frame) {
+  const std::size_t n = frame.true_azimuths_deg.size();
+  if (n == 0) return;
+  std::vector<ScoredAzimuth> kept = best_first(frame.predictions);
+  if (kept.size() > n) kept.resize(n);
+  const std::vector<double> errors = matched_errors(frame.true_azimuths_deg, kept);
+  for (Sums* sums : {&overall_, n == 1 ? &one_ : nullptr, n == 2 ? &two_ : nullptr}) {
+    if (sums == nullptr) continue;
+    sums->frames += 1;
+    sums->sources += n;
+    for (double e : errors) {
+      sums->error_sum += e;
+      sums->correct += e < ea_deg_ ? 1 : 0;
     }
   }
-  return {overall.score(), one.score(), two.score()};
 }
 
-PrecisionRecallCurve evaluate_unknown_count(const std::vector<EvaluatedFrame>& frames,
-                                            double ea_deg) {
-  struct Visit {
-    double score;
-    std::size_t frame;
-    double azimuth_deg;
-  };
-  std::vector<Visit> visits;
-  PrecisionRecallCurve curve;
-  std::vector<std::vector<bool>> matched(frames.size());
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    curve.sources += frames[f].true_azimuths_deg.size();
-    matched[f].assign(frames[f].true_azimuths_deg.size(), false);
-    for (const ScoredAzimuth& p : frames[f].predictions)
-      visits.push_back({p.score, f, p.azimuth_deg});
-  }
-  curve.predictions = visits.size();
-  std::stable_sort(visits.begin(), visits.end(),
-                   [](const Visit& a, const Visit& b) { return a.score > b.score; });
+KnownCountMetrics KnownCountAccumulator::metrics() const {
+  return {score_of(overall_), score_of(one_), score_of(two_)};
+}
 
-  std::size_t true_positives = 0;
-  double previous_recall = 0.0;
-  for (std::size_t k = 0; k < visits.size(); ++k) {
-    const Visit& v = visits[k];
-    const std::vector<double>& truth = frames[v.frame].true_azimuths_deg;
+KnownCountMetrics evaluate_known_count(const std::vector<EvaluatedFrame>& frames, double ea_deg) {
+  KnownCountAccumulator accumulator(ea_deg);
+  for (const EvaluatedFrame& frame : frames) accumulator.add(frame);
+  return accumulator.metrics();
+}
+
+void judge_frame(const EvaluatedFrame& frame, double ea_deg, std::vector<ScoredOutcome>& out) {
+  const std::vector<double>& truth = frame.true_azimuths_deg;
+  if (truth.empty() && !frame.predictions.empty()) {
+    double best = frame.predictions.front().score;
+    for (const ScoredAzimuth& p : frame.predictions) best = std::max(best, p.score);
+    out.push_back({best, ScoredOutcome::Kind::quiet_frame});
+  }
+  std::vector<bool> matched(truth.size(), false);
+  for (const ScoredAzimuth& p : best_first(frame.predictions)) {
     std::size_t nearest = truth.size();
     double nearest_distance = std::numeric_limits<double>::infinity();
     for (std::size_t s = 0; s < truth.size(); ++s) {
-      const double d = angular_distance_deg(truth[s], v.azimuth_deg);
-      if (!matched[v.frame][s] && d <= ea_deg && d < nearest_distance) {
+      const double d = angular_distance_deg(truth[s], p.azimuth_deg);
+      if (!matched[s] && d <= ea_deg && d < nearest_distance) {
         nearest = s;
         nearest_distance = d;
       }
     }
-    if (nearest < truth.size()) {
-      matched[v.frame][nearest] = true;
-      ++true_positives;
-    }
-    // A threshold keeps every prediction of equal score: one point per distinct score.
-    if (k + 1 < visits.size() && visits[k + 1].score == v.score) continue;
-    PrecisionRecallPoint point;
-    point.threshold = v.score;
-    point.precision = static_cast<double>(true_positives) / static_cast<double>(k + 1);
-    point.recall = curve.sources > 0
-                       ? static_cast<double>(true_positives) / static_cast<double>(curve.sources)
-                       : 0.0;
-    const double sum = point.precision + point.recall;
-    point.f1 = sum > 0.0 ? 2.0 * point.precision * point.recall / sum : 0.0;
-    curve.average_precision += (point.recall - previous_recall) * point.precision;
-    previous_recall = point.recall;
-    if (point.f1 > curve.best_f1.f1) curve.best_f1 = point;
-    curve.points.push_back(point);
+    if (nearest < truth.size()) matched[nearest] = true;
+    out.push_back({p.score, nearest < truth.size() ? ScoredOutcome::Kind::true_positive
+                                                   : ScoredOutcome::Kind::false_positive});
   }
-  return curve;
+}
+
+PrecisionRecallBuilder::PrecisionRecallBuilder(std::size_t sources, std::size_t quiet_frames,
+                                               double point_step)
+    : point_step_(point_step), quiet_frames_(quiet_frames) {
+  curve_.sources = sources;
+  curve_.quiet_at_best_f1.frames = quiet_frames;
+}
+
+void PrecisionRecallBuilder::add(const ScoredOutcome& outcome) {
+  if (open_ && outcome.score != score_) {
+    if (!(outcome.score < score_)) {
+      throw std::invalid_argument("precision/recall: outcomes must come by non-increasing score");
+    }
+    close_threshold();
+  }
+  if (!open_) {
+    open_ = true;
+    score_ = outcome.score;
+  }
+  switch (outcome.kind) {
+    case ScoredOutcome::Kind::quiet_frame:
+      ++quiet_detected_;
+      if (outcome.score >= 0.0) ++quiet_at_zero_;
+      return;
+    case ScoredOutcome::Kind::true_positive: ++true_positives_; break;
+    case ScoredOutcome::Kind::false_positive: break;
+  }
+  ++curve_.predictions;
+  pending_prediction_ = true;
+}
+
+// A threshold keeps every outcome of equal score: one point per distinct score.
+void PrecisionRecallBuilder::close_threshold() {
+  open_ = false;
+  if (!pending_prediction_) return;  // only quiet frames at this score: no point of its own
+  pending_prediction_ = false;
+  PrecisionRecallPoint point;
+  point.threshold = score_;
+  point.precision = static_cast<double>(true_positives_) / static_cast<double>(curve_.predictions);
+  point.recall = curve_.sources > 0
+                     ? static_cast<double>(true_positives_) / static_cast<double>(curve_.sources)
+                     : 0.0;
+  const double sum = point.precision + point.recall;
+  point.f1 = sum > 0.0 ? 2.0 * point.precision * point.recall / sum : 0.0;
+  curve_.average_precision += (point.recall - previous_recall_) * point.precision;
+  previous_recall_ = point.recall;
+  if (point.f1 > curve_.best_f1.f1) {
+    curve_.best_f1 = point;
+    curve_.quiet_at_best_f1.with_detection = quiet_detected_;
+    has_best_ = true;
+  }
+  const bool keep = curve_.points.empty() ||
+                    std::abs(point.precision - curve_.points.back().precision) >= point_step_ ||
+                    std::abs(point.recall - curve_.points.back().recall) >= point_step_;
+  if (keep) curve_.points.push_back(point);
+  last_ = point;
+  last_kept_ = keep;
+}
+
+PrecisionRecallCurve PrecisionRecallBuilder::finish() {
+  if (open_) close_threshold();
+  if (!last_kept_) curve_.points.push_back(last_);
+  last_kept_ = true;
+  // No point with F1 > 0: best F1 stays at threshold 0, where a detection is any score >= 0.
+  if (!has_best_) curve_.quiet_at_best_f1.with_detection = quiet_at_zero_;
+  return curve_;
+}
+
+PrecisionRecallCurve evaluate_unknown_count(const std::vector<EvaluatedFrame>& frames,
+                                            double ea_deg) {
+  std::vector<ScoredOutcome> outcomes;
+  std::size_t sources = 0, quiet_frames = 0;
+  for (const EvaluatedFrame& frame : frames) {
+    sources += frame.true_azimuths_deg.size();
+    quiet_frames += frame.true_azimuths_deg.empty() ? 1 : 0;
+    judge_frame(frame, ea_deg, outcomes);
+  }
+  std::stable_sort(
+      outcomes.begin(), outcomes.end(),
+      [](const ScoredOutcome& a, const ScoredOutcome& b) { return a.score > b.score; });
+  PrecisionRecallBuilder builder(sources, quiet_frames);
+  for (const ScoredOutcome& o : outcomes) builder.add(o);
+  return builder.finish();
 }
 
 QuietFrameScore evaluate_quiet_frames(const std::vector<EvaluatedFrame>& frames, double threshold) {

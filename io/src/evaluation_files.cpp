@@ -118,45 +118,99 @@ std::vector<std::string> split_list(const std::string& text) {
 
 }  // namespace
 
-GroundTruth read_ground_truth(const std::filesystem::path& path) {
-  CsvReader csv(path,
-                std::array<std::string_view, 2>{"clip,frame,n_sources,azimuths_deg",
-                                                "clip,frame,n_sources,azimuths_deg,speaker_ids"});
+namespace {
+
+constexpr std::array<std::string_view, 2> kTruthHeaders{
+    "clip,frame,n_sources,azimuths_deg", "clip,frame,n_sources,azimuths_deg,speaker_ids"};
+constexpr std::array<std::string_view, 2> kPredictionHeaders{
+    "clip,frame,azimuth_deg,score", "clip,frame,azimuth_deg,score,track_id"};
+
+struct TruthRow {
+  std::string clip;
+  std::size_t frame = 0;
+  std::vector<double> azimuths;
+  std::vector<std::uint32_t> ids;  // with the speaker_ids column only
+};
+
+// The next row of a ground truth, checked; false at the end.
+bool next_truth_row(CsvReader& csv, TruthRow& row) {
   const bool with_ids = csv.header() == 1;
+  std::vector<std::string> f;
+  if (!csv.next_row(f, with_ids ? 5 : 4)) return false;
+  if (f[0].empty()) csv.fail("empty clip name");
+  row.clip = f[0];
+  row.frame = csv.to_index(f[1], "frame");
+  const std::size_t n = csv.to_index(f[2], "n_sources");
+  row.azimuths.clear();
+  for (const std::string& a : split_list(f[3])) row.azimuths.push_back(csv.to_azimuth(a));
+  if (row.azimuths.size() != n) {
+    csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(row.azimuths.size()) +
+             " azimuth(s) are given");
+  }
+  row.ids.clear();
+  if (with_ids) {
+    for (const std::string& id : split_list(f[4])) {
+      const std::size_t value = csv.to_index(id, "speaker_ids");
+      if (value > 0xffffffffu) csv.fail("speaker id " + id + " beyond 4294967295");
+      if (std::find(row.ids.begin(), row.ids.end(), value) != row.ids.end()) {
+        csv.fail("speaker id " + id + " twice in one frame");
+      }
+      row.ids.push_back(static_cast<std::uint32_t>(value));
+    }
+    if (row.ids.size() != n) {
+      csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(row.ids.size()) +
+               " speaker id(s) are given");
+    }
+  }
+  return true;
+}
+
+struct PredictionRow {
+  FrameKey key;
+  TrackedPrediction prediction;  // track_id 0 in a file without the column
+};
+
+// The next row of a prediction file, checked on its own (not against a truth).
+bool next_prediction_row(CsvReader& csv, PredictionRow& row) {
+  const bool tracked = csv.header() == 1;
+  std::vector<std::string> f;
+  if (!csv.next_row(f, tracked ? 5 : 4)) return false;
+  row.key = {f[0], csv.to_index(f[1], "frame")};
+  row.prediction = {csv.to_azimuth(f[2]), csv.to_number(f[3], "score"), 0};
+  if (tracked) {
+    const std::size_t id = csv.to_index(f[4], "track_id");
+    if (id > 0xffffffffu) csv.fail("track_id " + f[4] + " beyond 4294967295");
+    row.prediction.track_id = static_cast<std::uint32_t>(id);
+  }
+  return true;
+}
+
+// One speaker cannot be two places in a frame: refused for the per-frame metrics too,
+// which would otherwise count the copy as a detection.
+void check_track_unique(const CsvReader& csv, const std::vector<TrackedPrediction>& frame,
+                        const PredictionRow& row) {
+  for (const TrackedPrediction& other : frame) {
+    if (other.track_id == row.prediction.track_id) {
+      csv.fail("track " + std::to_string(row.prediction.track_id) + " twice in frame " +
+               std::to_string(row.key.second) + " of clip " + row.key.first);
+    }
+  }
+}
+
+}  // namespace
+
+GroundTruth read_ground_truth(const std::filesystem::path& path) {
+  CsvReader csv(path, kTruthHeaders);
   GroundTruth truth;
   std::set<std::string> clips;
-  std::vector<std::string> f;
-  while (csv.next_row(f, with_ids ? 5 : 4)) {
-    if (f[0].empty()) csv.fail("empty clip name");
-    const std::size_t frame = csv.to_index(f[1], "frame");
-    const std::size_t n = csv.to_index(f[2], "n_sources");
-    std::vector<double> azimuths;
-    for (const std::string& a : split_list(f[3])) azimuths.push_back(csv.to_azimuth(a));
-    if (azimuths.size() != n) {
-      csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(azimuths.size()) +
-               " azimuth(s) are given");
+  TruthRow row;
+  while (next_truth_row(csv, row)) {
+    const FrameKey key{row.clip, row.frame};
+    if (csv.header() == 1) truth.speaker_ids.emplace(key, std::move(row.ids));
+    if (!truth.frames.emplace(key, std::move(row.azimuths)).second) {
+      csv.fail("clip " + row.clip + " frame " + std::to_string(row.frame) + " appears twice");
     }
-    const FrameKey key{f[0], frame};
-    if (with_ids) {
-      std::vector<std::uint32_t> ids;
-      for (const std::string& id : split_list(f[4])) {
-        const std::size_t value = csv.to_index(id, "speaker_ids");
-        if (value > 0xffffffffu) csv.fail("speaker id " + id + " beyond 4294967295");
-        if (std::find(ids.begin(), ids.end(), value) != ids.end()) {
-          csv.fail("speaker id " + id + " twice in one frame");
-        }
-        ids.push_back(static_cast<std::uint32_t>(value));
-      }
-      if (ids.size() != n) {
-        csv.fail("n_sources is " + std::to_string(n) + " but " + std::to_string(ids.size()) +
-                 " speaker id(s) are given");
-      }
-      truth.speaker_ids.emplace(key, std::move(ids));
-    }
-    if (!truth.frames.emplace(key, std::move(azimuths)).second) {
-      csv.fail("clip " + f[0] + " frame " + f[1] + " appears twice");
-    }
-    clips.insert(f[0]);
+    clips.insert(row.clip);
   }
   if (truth.frames.empty()) throw FileError(quoted(path) + ": no frames after the header");
   truth.clips = clips.size();
@@ -170,10 +224,8 @@ std::map<FrameKey, std::vector<TrackedPrediction>> read_prediction_rows(
     const std::filesystem::path& path, const GroundTruth& truth, bool require_tracks) {
   // `earshot localize --track` adds a track_id column; the per-frame metrics do not use
   // it, but it is checked like every other field.
-  CsvReader csv(path, std::array<std::string_view, 2>{"clip,frame,azimuth_deg,score",
-                                                      "clip,frame,azimuth_deg,score,track_id"});
-  const bool tracked = csv.header() == 1;
-  if (require_tracks && !tracked) {
+  CsvReader csv(path, kPredictionHeaders);
+  if (require_tracks && csv.header() != 1) {
     csv.fail(
         "no track_id column: track metrics need `earshot localize --track`'s CSV "
         "(clip,frame,azimuth_deg,score,track_id)");
@@ -181,29 +233,16 @@ std::map<FrameKey, std::vector<TrackedPrediction>> read_prediction_rows(
   std::set<std::string> known_clips;
   for (const auto& [key, azimuths] : truth.frames) known_clips.insert(key.first);
   std::map<FrameKey, std::vector<TrackedPrediction>> predictions;
-  std::vector<std::string> f;
-  while (csv.next_row(f, tracked ? 5 : 4)) {
-    if (known_clips.count(f[0]) == 0) {
-      csv.fail("clip '" + f[0] + "' is not in the ground truth");
+  PredictionRow row;
+  while (next_prediction_row(csv, row)) {
+    const auto& [clip, frame] = row.key;
+    if (known_clips.count(clip) == 0) csv.fail("clip '" + clip + "' is not in the ground truth");
+    if (truth.frames.count(row.key) == 0) {
+      csv.fail("clip " + clip + " has no frame " + std::to_string(frame) + " in the ground truth");
     }
-    FrameKey key{f[0], csv.to_index(f[1], "frame")};
-    if (truth.frames.count(key) == 0) {
-      csv.fail("clip " + f[0] + " has no frame " + f[1] + " in the ground truth");
-    }
-    TrackedPrediction p{csv.to_azimuth(f[2]), csv.to_number(f[3], "score"), 0};
-    if (tracked) {
-      const std::size_t id = csv.to_index(f[4], "track_id");
-      if (id > 0xffffffffu) csv.fail("track_id " + f[4] + " beyond 4294967295");
-      p.track_id = static_cast<std::uint32_t>(id);
-      // One speaker cannot be two places in a frame: refused for the per-frame metrics
-      // too, which would otherwise count the copy as a detection.
-      for (const TrackedPrediction& other : predictions[key]) {
-        if (other.track_id == p.track_id) {
-          csv.fail("track " + f[4] + " twice in frame " + f[1] + " of clip " + f[0]);
-        }
-      }
-    }
-    predictions[key].push_back(p);
+    std::vector<TrackedPrediction>& rows = predictions[row.key];
+    if (csv.header() == 1) check_track_unique(csv, rows, row);
+    rows.push_back(row.prediction);
   }
   return predictions;
 }
@@ -230,6 +269,83 @@ std::map<FrameKey, std::vector<ScoredAzimuth>> read_predictions(const std::files
 std::map<FrameKey, std::vector<TrackedPrediction>> read_tracked_predictions(
     const std::filesystem::path& path, const GroundTruth& truth) {
   return read_prediction_rows(path, truth, true);
+}
+
+struct FrameStream::State {
+  State(const std::filesystem::path& truth_path, const std::filesystem::path& predictions_path)
+      : truth_file(truth_path),
+        truth(truth_path, kTruthHeaders),
+        predictions(predictions_path, kPredictionHeaders) {}
+
+  // The next prediction row, read ahead and kept until its frame comes.
+  const PredictionRow* peek() {
+    if (!has_pending && !predictions_done) {
+      has_pending = next_prediction_row(predictions, pending);
+      predictions_done = !has_pending;
+    }
+    return has_pending ? &pending : nullptr;
+  }
+
+  std::filesystem::path truth_file;
+  CsvReader truth;
+  CsvReader predictions;
+  PredictionRow pending;
+  bool has_pending = false;
+  bool predictions_done = false;
+  TruthRow row;
+  std::set<std::string> finished_clips;  // one name per clip: the only state that grows
+  std::string clip;
+  std::size_t frame = 0;
+  std::size_t frames = 0;
+};
+
+FrameStream::FrameStream(const std::filesystem::path& truth,
+                         const std::filesystem::path& predictions)
+    : state_(std::make_unique<State>(truth, predictions)) {}
+
+FrameStream::~FrameStream() = default;
+
+std::size_t FrameStream::clips() const {
+  return state_->finished_clips.size() + (state_->frames > 0 ? 1 : 0);
+}
+
+bool FrameStream::next(EvaluatedFrame& out) {
+  State& s = *state_;
+  if (!next_truth_row(s.truth, s.row)) {
+    if (s.frames == 0) throw FileError(quoted(s.truth_file) + ": no frames after the header");
+    if (s.peek() != nullptr) {
+      throw NotInTruthOrder("a prediction after the truth's last frame");
+    }
+    return false;
+  }
+  if (s.frames == 0 || s.row.clip != s.clip) {
+    if (s.frames > 0) s.finished_clips.insert(s.clip);
+    if (s.finished_clips.count(s.row.clip) > 0) {
+      throw NotInTruthOrder("the truth's clip " + s.row.clip + " comes back");
+    }
+    s.clip = s.row.clip;
+  } else if (s.row.frame <= s.frame) {
+    throw NotInTruthOrder("the truth's frames of clip " + s.clip + " do not increase");
+  }
+  s.frame = s.row.frame;
+  ++s.frames;
+  out.true_azimuths_deg = s.row.azimuths;
+  out.predictions.clear();
+  std::vector<TrackedPrediction> frame;  // for the track-id check
+  while (const PredictionRow* p = s.peek()) {
+    const auto& [clip, index] = p->key;
+    if (clip == s.clip && index == s.frame) {
+      if (s.predictions.header() == 1) check_track_unique(s.predictions, frame, *p);
+      frame.push_back(p->prediction);
+      out.predictions.push_back({p->prediction.azimuth_deg, p->prediction.score});
+      s.has_pending = false;
+      continue;
+    }
+    const bool later = clip == s.clip ? index > s.frame : s.finished_clips.count(clip) == 0;
+    if (!later) throw NotInTruthOrder("prediction of clip " + clip + " out of the truth's order");
+    break;  // it belongs to a frame still to come
+  }
+  return true;
 }
 
 std::vector<JointStateRow> read_joint_states(const std::filesystem::path& path) {

@@ -39,6 +39,89 @@ TEST(EvaluationFiles, HandMadeFilesGiveTheHandComputedMetrics) {
   EXPECT_NEAR(curve.average_precision, 37.0 / 180.0, 1e-9);
 }
 
+// Every frame the stream gives, or the exception it throws, as text.
+std::vector<EvaluatedFrame> streamed(const std::filesystem::path& truth,
+                                     const std::filesystem::path& predictions) {
+  FrameStream stream(truth, predictions);
+  std::vector<EvaluatedFrame> frames;
+  EvaluatedFrame frame;
+  while (stream.next(frame)) frames.push_back(frame);
+  return frames;
+}
+
+TEST(FrameStream, GivesTheFramesOfTheJoinOneAtATime) {
+  testing::TempDir dir;
+  write_text(dir / "gt.csv", kHandMadeTruthCsv);
+  write_text(dir / "pred.csv", kHandMadePredictionsCsv);
+  const GroundTruth truth = read_ground_truth(dir / "gt.csv");
+  const std::vector<EvaluatedFrame> joined = join(truth, read_predictions(dir / "pred.csv", truth));
+  FrameStream stream(dir / "gt.csv", dir / "pred.csv");
+  EvaluatedFrame frame;
+  for (const EvaluatedFrame& expected : joined) {
+    ASSERT_TRUE(stream.next(frame));
+    EXPECT_EQ(frame.true_azimuths_deg, expected.true_azimuths_deg);
+    ASSERT_EQ(frame.predictions.size(), expected.predictions.size());
+    for (std::size_t k = 0; k < frame.predictions.size(); ++k) {
+      EXPECT_EQ(frame.predictions[k].azimuth_deg, expected.predictions[k].azimuth_deg);
+      EXPECT_EQ(frame.predictions[k].score, expected.predictions[k].score);
+    }
+  }
+  EXPECT_FALSE(stream.next(frame));
+  EXPECT_EQ(stream.clips(), 5u);
+}
+
+TEST(FrameStream, FilesInAnotherOrderAreToldApartFromBadOnes) {
+  testing::TempDir dir;
+  write_text(dir / "gt.csv", kHandMadeTruthCsv);
+  const auto throws_order = [&](const std::string& truth, const std::string& predictions) {
+    write_text(dir / "t.csv", truth);
+    write_text(dir / "p.csv", predictions);
+    try {
+      streamed(dir / "t.csv", dir / "p.csv");
+    } catch (const NotInTruthOrder&) {
+      return true;
+    }
+    return false;
+  };
+  const std::string header = "clip,frame,azimuth_deg,score\n";
+  // Predictions of e before a's: localize given the files in another order.
+  EXPECT_TRUE(throws_order(kHandMadeTruthCsv, header + "e,0,3,0.6\na,0,12,0.9\n"));
+  // A prediction of a frame the truth does not have: between two frames, past the last.
+  EXPECT_TRUE(
+      throws_order("clip,frame,n_sources,azimuths_deg\nx,0,0,\nx,2,0,\n", header + "x,1,0,0.5\n"));
+  EXPECT_TRUE(throws_order(kHandMadeTruthCsv, header + "z,0,3,0.6\n"));
+  EXPECT_TRUE(throws_order(kHandMadeTruthCsv, header + "e,1,3,0.6\n"));
+  // A truth whose clip comes back, or whose frames go back.
+  EXPECT_TRUE(throws_order("clip,frame,n_sources,azimuths_deg\nx,0,0,\ny,0,0,\nx,1,0,\n", header));
+  EXPECT_TRUE(throws_order("clip,frame,n_sources,azimuths_deg\nx,1,0,\nx,0,0,\n", header));
+  // In order, with a clip's rows split by no other: fine, frames need not be contiguous.
+  EXPECT_FALSE(throws_order("clip,frame,n_sources,azimuths_deg\nx,0,0,\nx,5,1,20\ny,3,0,\n",
+                            header + "x,5,21,0.9\ny,3,-40,0.2\n"));
+  // A malformed row is an error naming the file and line, as read_predictions says.
+  write_text(dir / "bad.csv", header + "a,0,12,0.9\nb,0,500,0.8\n");
+  try {
+    streamed(dir / "gt.csv", dir / "bad.csv");
+    ADD_FAILURE() << "accepted an azimuth of 500";
+  } catch (const FileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bad.csv':3: azimuth 500 out of range"));
+  }
+  write_text(dir / "tracks.csv",
+             "clip,frame,azimuth_deg,score,track_id\na,0,12,0.9,1\na,0,100,0.95,1\n");
+  try {
+    streamed(dir / "gt.csv", dir / "tracks.csv");
+    ADD_FAILURE() << "accepted a track twice in a frame";
+  } catch (const FileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("tracks.csv':3: track 1 twice in frame 0 of clip a"));
+  }
+  write_text(dir / "empty.csv", "clip,frame,n_sources,azimuths_deg\n");
+  try {
+    streamed(dir / "empty.csv", dir / "bad.csv");
+    ADD_FAILURE() << "accepted an empty truth";
+  } catch (const FileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("empty.csv': no frames after the header"));
+  }
+}
+
 std::string truth_error(const std::string& text) {
   testing::TempDir dir;
   write_text(dir / "gt.csv", text);

@@ -349,6 +349,79 @@ TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
   EXPECT_THAT(svg, HasSubstr("AP 0.206"));
 }
 
+// Predictions listed in another order than the truth's (localize given the files in
+// another order) cannot be streamed: eval says so, reads them whole, and scores the same.
+TEST(EvalCli, PredictionsInAnotherOrderAreReadWholeAndScoreTheSame) {
+  testing::TempDir dir;
+  write_hand_made(dir);
+  std::istringstream rows(testing::kHandMadePredictionsCsv);
+  std::string header, line;
+  std::getline(rows, header);
+  std::vector<std::string> lines;
+  while (std::getline(rows, line)) lines.push_back(line);
+  std::string reversed = header + "\n";
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) reversed += *it + "\n";
+  std::filesystem::create_directories(dir / "reversed");
+  write_text(dir / "reversed" / "method_one.csv", reversed);
+  const std::string gt = " --gt " + (dir / "gt.csv").string();
+  const CliRun in_order = run_cli("eval" + gt + " " + (dir / "method_one.csv").string(), dir);
+  const CliRun other =
+      run_cli("eval" + gt + " " + (dir / "reversed" / "method_one.csv").string(), dir);
+  ASSERT_EQ(in_order.exit_code, 0) << in_order.err;
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_EQ(other.out, in_order.out);
+  EXPECT_EQ(in_order.err, "");
+  EXPECT_THAT(other.err, HasSubstr("not in one order"));
+  EXPECT_THAT(other.err, HasSubstr("reading them whole"));
+}
+
+// One long clip of truth and ten predictions a frame, written in the truth's order: the
+// source's own azimuth scoring 0.999, nine others below.
+void write_long_set(const testing::TempDir& dir, const std::string& name, std::size_t frames) {
+  std::ofstream truth(dir / (name + "-gt.csv"));
+  std::ofstream predictions(dir / (name + ".csv"));
+  truth << "clip,frame,n_sources,azimuths_deg\n";
+  predictions << "clip,frame,azimuth_deg,score\n";
+  for (std::size_t f = 0; f < frames; ++f) {
+    const int source = static_cast<int>((f * 37) % 360) - 179;
+    truth << "long," << f << ",1," << source << "\n";
+    predictions << "long," << f << "," << source << ",0.999\n";
+    for (std::size_t k = 1; k < 10; ++k) {
+      const int azimuth = static_cast<int>((f * 7 + k * 36) % 360) - 179;
+      predictions << "long," << f << "," << azimuth << ",0." << (f * 13 + k * 101) % 990 << "\n";
+    }
+  }
+  ASSERT_TRUE(truth.flush() && predictions.flush());
+}
+
+// Streamed: 1,000 frames and 100,000 (a million predictions, 18 MB of CSV; read whole,
+// their outcomes and curve alone took 100 MB) take about the same memory: the sort of the
+// outcomes holds 4 MiB and spills the rest. Host only: under qemu the emulator's memory is
+// measured.
+TEST(EvalCli, MemoryDoesNotGrowWithTheFiles) {
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "qemu's memory, not ours";
+  testing::TempDir dir;
+  write_long_set(dir, "short", 1000);
+  write_long_set(dir, "long", 100000);
+  const auto eval = [&dir](const std::string& name) {
+    return "eval --gt " + (dir / (name + "-gt.csv")).string() + " " +
+           (dir / (name + ".csv")).string() + " --plot " + (dir / (name + ".svg")).string();
+  };
+  const long short_kb = testing::peak_rss_kb(EARSHOT_CLI, eval("short"));
+  const long long_kb = testing::peak_rss_kb(EARSHOT_CLI, eval("long"));
+  EXPECT_LT(long_kb, short_kb + 8 * 1024)
+      << short_kb << " kB for 1,000 frames, " << long_kb << " kB for 100,000";
+  // Every frame and prediction counted: the best peak is always the source (MAE 0, ACC 1),
+  // and at the threshold 0.999 precision and recall are 1.
+  const CliRun run = run_cli(eval("long"), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("1 clips, 100000 frames (N=0: 0, N=1: 100000, N>=2: 0)"));
+  EXPECT_THAT(run.out, HasSubstr("long                 0.00 1.000     0.00 1.000        -     -"));
+  EXPECT_THAT(
+      run.out,
+      HasSubstr("long               1.000   1.000      1.000      1.000     0.9990      1000000"));
+}
+
 TEST(EvalCli, TracksGiveTheHandCountedMotaIdf1AndAPlot) {
   // Clip b (as tests/core/track_evaluation_test.cpp): speaker 5 at 179 deg for 10 frames;
   // track 4 at -179 (2 deg across the seam) in frames 0-3 and 6-9, a false track 9 at

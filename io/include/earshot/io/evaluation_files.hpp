@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,6 +60,33 @@ struct JointStateRow {
   HeadPose pose;
 };
 std::vector<JointStateRow> read_joint_states(const std::filesystem::path& path);
+
+// A ground truth and one prediction file read together, a frame at a time, so that a set
+// of any length takes the same memory (`earshot eval`): every truth frame in the file's
+// order, with its predictions. This needs the truth's rows grouped by clip with frames
+// increasing, and the predictions in that same order, as `earshot sim` and `earshot
+// localize` (given the clips' files in the truth's order) write them. Otherwise, and for a
+// prediction of a frame the truth does not have, next() throws NotInTruthOrder: then
+// read_ground_truth and read_predictions, which take any order and name the faulty row,
+// are the way. Each row is checked as those check it.
+struct NotInTruthOrder : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class FrameStream {
+ public:
+  FrameStream(const std::filesystem::path& truth, const std::filesystem::path& predictions);
+  ~FrameStream();
+  FrameStream(const FrameStream&) = delete;
+  FrameStream& operator=(const FrameStream&) = delete;
+
+  bool next(EvaluatedFrame& frame);  // false after the last truth frame
+  std::size_t clips() const;         // of the truth, so far
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // Every frame of the ground truth with its predictions (none where the file has none),
 // moved out of `predictions`.
