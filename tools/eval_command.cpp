@@ -6,7 +6,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -85,51 +84,167 @@ std::string plotted_clip(const EvalOptions& options,
   return best;
 }
 
+const char* const kNeedSpeakerIds =
+    ": no speaker_ids column; track metrics need the per-frame truth with speaker ids "
+    "(clip,frame,n_sources,azimuths_deg,speaker_ids), as `earshot sim` writes it";
+
 void require_speaker_ids(const EvalOptions& options, const io::GroundTruth& truth) {
   if (truth.speaker_ids.empty()) {
-    throw io::FileError(io::quoted(options.ground_truth) +
-                        ": no speaker_ids column; track metrics need the per-frame truth with "
-                        "speaker ids (clip,frame,n_sources,azimuths_deg,speaker_ids), as "
-                        "`earshot sim` writes it");
+    throw io::FileError(io::quoted(options.ground_truth) + kNeedSpeakerIds);
   }
 }
 
-void run_track_eval(const EvalOptions& options, const io::GroundTruth& truth) {
-  struct Scored {
-    std::string name;
-    TrackMetrics metrics;
-    std::vector<std::pair<std::string, TrackedClip>> clips;
-  };
-  std::vector<Scored> scored;
+// One file's track metrics, and the clip its plot shows (with the clip's frames when the
+// plot is asked for).
+struct ScoredTracks {
+  std::string name;
+  TrackMetrics metrics;
+  std::string plotted;  // the clip asked for, else the first with the most speakers
+  TrackedClip plotted_frames;
+};
+
+// Read whole: files in any order (the truth is held, and every file's tracks in turn).
+std::vector<ScoredTracks> score_tracks_in_memory(const EvalOptions& options) {
+  const io::GroundTruth truth = io::read_ground_truth(options.ground_truth);
+  require_speaker_ids(options, truth);
+  std::vector<ScoredTracks> scored;
   for (const std::string& path : options.predictions) {
     auto clips = tracked_clips(truth, io::read_tracked_predictions(path, truth));
     std::vector<TrackedClip> all;
     for (const auto& [name, clip] : clips) all.push_back(clip);
-    scored.push_back({std::filesystem::path(path).stem().string(),
-                      evaluate_tracks(all, options.match_deg), std::move(clips)});
+    ScoredTracks s{std::filesystem::path(path).stem().string(),
+                   evaluate_tracks(all, options.match_deg),
+                   plotted_clip(options, clips),
+                   {}};
+    for (const auto& [name, clip] : clips) {
+      if (name == s.plotted) s.plotted_frames = clip;
+    }
+    scored.push_back(std::move(s));
   }
+  return scored;
+}
+
+// One file streamed against the truth: a frame at a time, a clip's records at a time.
+ScoredTracks score_tracks_streamed(const EvalOptions& options, const std::string& path) {
+  io::FrameStream stream(options.ground_truth, path);
+  if (!stream.has_speaker_ids()) {
+    throw io::FileError(io::quoted(options.ground_truth) + kNeedSpeakerIds);
+  }
+  if (!stream.has_track_ids()) {
+    throw io::FileError(io::quoted(path) +
+                        ":1: no track_id column: track metrics need `earshot localize "
+                        "--track`'s CSV (clip,frame,azimuth_deg,score,track_id)");
+  }
+  ScoredTracks s{std::filesystem::path(path).stem().string(), {}, {}, {}};
+  TrackEvaluator evaluator(options.match_deg);
+  std::string clip;
+  std::set<std::uint32_t> speakers;  // of the current clip
+  std::size_t most = 0;
+  bool asked_for_found = false;
+  const auto end_clip = [&] {
+    evaluator.end_clip();
+    if (options.track_clip.empty() && (s.plotted.empty() || speakers.size() > most)) {
+      s.plotted = clip;
+      most = speakers.size();
+    }
+    speakers.clear();
+  };
+  EvaluatedFrame frame;
+  std::vector<IdentifiedAzimuth> truth, tracks;
+  bool started = false;
+  while (stream.next(frame)) {
+    if (started && stream.clip() != clip) end_clip();
+    started = true;
+    clip = stream.clip();
+    asked_for_found = asked_for_found || clip == options.track_clip;
+    truth.clear();
+    tracks.clear();
+    for (std::size_t k = 0; k < frame.true_azimuths_deg.size(); ++k) {
+      truth.push_back({stream.speaker_ids()[k], frame.true_azimuths_deg[k]});
+      speakers.insert(stream.speaker_ids()[k]);
+    }
+    for (std::size_t k = 0; k < frame.predictions.size(); ++k) {
+      tracks.push_back({stream.track_ids()[k], frame.predictions[k].azimuth_deg});
+    }
+    evaluator.add_frame(truth, tracks);
+  }
+  if (started) end_clip();
+  s.metrics = evaluator.metrics();
+  if (!options.track_clip.empty()) {
+    if (!asked_for_found) {
+      throw std::invalid_argument("--track-clip '" + options.track_clip +
+                                  "' is not a clip of the ground truth");
+    }
+    s.plotted = options.track_clip;
+  }
+  return s;
+}
+
+// The frames of one clip of a file, for its plot: a second pass over the file.
+TrackedClip streamed_clip_frames(const EvalOptions& options, const std::string& path,
+                                 const std::string& wanted) {
+  io::FrameStream stream(options.ground_truth, path);
+  TrackedClip clip;
+  EvaluatedFrame frame;
+  while (stream.next(frame)) {
+    if (stream.clip() != wanted) continue;
+    auto& speakers = clip.truth.emplace_back();
+    for (std::size_t k = 0; k < frame.true_azimuths_deg.size(); ++k) {
+      speakers.push_back({stream.speaker_ids()[k], frame.true_azimuths_deg[k]});
+    }
+    auto& tracks = clip.tracks.emplace_back();
+    for (std::size_t k = 0; k < frame.predictions.size(); ++k) {
+      tracks.push_back({stream.track_ids()[k], frame.predictions[k].azimuth_deg});
+    }
+  }
+  return clip;
+}
+
+std::vector<ScoredTracks> score_tracks(const EvalOptions& options) {
+  try {
+    std::vector<ScoredTracks> scored;
+    for (const std::string& path : options.predictions) {
+      scored.push_back(score_tracks_streamed(options, path));
+    }
+    if (!options.track_plot.empty()) {
+      // Every panel shows the first file's clip.
+      for (std::size_t k = 0; k < scored.size(); ++k) {
+        scored[k].plotted = scored.front().plotted;
+        scored[k].plotted_frames =
+            streamed_clip_frames(options, options.predictions[k], scored[k].plotted);
+      }
+    }
+    return scored;
+  } catch (const io::NotInTruthOrder& e) {
+    std::fprintf(stderr,
+                 "earshot eval: the files are not in one order (%s): reading them whole for "
+                 "the track metrics, memory grows with them\n",
+                 e.what());
+    std::vector<ScoredTracks> scored = score_tracks_in_memory(options);
+    return scored;
+  }
+}
+
+void run_track_eval(const EvalOptions& options) {
+  const std::vector<ScoredTracks> scored = score_tracks(options);
   std::printf("\nTracks (a track and a speaker correspond within %g deg; CLEAR-MOT, IDF1)\n",
               options.match_deg);
   std::printf("%-16s  %6s  %6s  %5s  %5s  %5s  %5s  %5s  %6s  %6s  %9s\n", "method", "MOTA", "MOTP",
               "IDF1", "IDP", "IDR", "IDSW", "FM", "tracks", "false", "missed");
-  for (const Scored& s : scored) {
+  for (const ScoredTracks& s : scored) {
     const TrackMetrics& m = s.metrics;
     std::printf("%-16s  %6.3f  %6.2f  %5.3f  %5.3f  %5.3f  %5zu  %5zu  %6zu  %6zu  %4zu of %zu\n",
                 s.name.c_str(), m.mota, m.motp_deg, m.idf1, m.idp, m.idr, m.identity_switches,
                 m.fragmentations, m.tracks, m.false_tracks, m.missed_speakers, m.speakers);
   }
   std::printf("%-16s  median identity switches per speaker and clip:", "");
-  for (const Scored& s : scored) std::printf(" %g", s.metrics.median_switches_per_speaker);
+  for (const ScoredTracks& s : scored) std::printf(" %g", s.metrics.median_switches_per_speaker);
   std::printf("\n");
   if (!options.track_plot.empty()) {
-    const std::string clip = plotted_clip(options, scored.front().clips);
     std::vector<NamedClip> panels;
-    for (const Scored& s : scored) {
-      for (const auto& [name, c] : s.clips) {
-        if (name == clip) panels.push_back({s.name, c});
-      }
-    }
+    for (const ScoredTracks& s : scored) panels.push_back({s.name, s.plotted_frames});
     const FeatureConfig framing;
+    const std::string& clip = scored.front().plotted;
     write_track_plot_svg(options.track_plot, clip, panels,
                          static_cast<double>(framing.hop) / framing.sample_rate_hz);
     std::printf("track plot (clip %s): %s\n", clip.c_str(), options.track_plot.c_str());
@@ -235,10 +350,11 @@ std::vector<MethodResult> score_in_memory(const EvalOptions& options, TruthSumma
 }
 
 void run_eval(const EvalOptions& options) {
-  std::optional<io::GroundTruth> truth;
-  if (options.tracks) {  // the track metrics hold every clip: the truth is read whole
-    truth = io::read_ground_truth(options.ground_truth);
-    require_speaker_ids(options, *truth);  // before any work
+  if (options.tracks) {  // its columns checked before any work
+    io::FrameStream columns(options.ground_truth, options.predictions.front());
+    if (!columns.has_speaker_ids()) {
+      throw io::FileError(io::quoted(options.ground_truth) + kNeedSpeakerIds);
+    }
   }
   // Read and score every file before printing anything.
   TruthSummary summary;
@@ -300,7 +416,7 @@ void run_eval(const EvalOptions& options) {
   std::printf("%-16s  %11zu  %11s  (frames; xi = %g)\n", "",
               results.front().quiet_at_threshold.frames, "", options.threshold);
   if (!options.plot.empty()) std::printf("\nprecision/recall plot: %s\n", options.plot.c_str());
-  if (options.tracks) run_track_eval(options, *truth);
+  if (options.tracks) run_track_eval(options);
 }
 
 }  // namespace

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "earshot/io/atomic_file.hpp"
 #include "svg_text.hpp"
@@ -56,14 +59,24 @@ void write_track_plot_svg(const std::filesystem::path& path, const std::string& 
             << "' r='5' fill='#bbbbbb'/>\n";
       }
     }
-    std::map<std::uint32_t, std::size_t> colour_of;  // by order of appearance
+    // Colours by order of appearance, tracks born in one frame by id: the same picture
+    // whatever the order of a frame's rows.
+    std::map<std::uint32_t, std::size_t> first_frame;
+    for (std::size_t f = 0; f < clip.tracks.size(); ++f) {
+      for (const IdentifiedAzimuth& h : clip.tracks[f]) first_frame.emplace(h.id, f);
+    }
+    std::vector<std::pair<std::size_t, std::uint32_t>> births;
+    for (const auto& [id, f] : first_frame) births.push_back({f, id});
+    std::sort(births.begin(), births.end());
+    std::map<std::uint32_t, std::size_t> colour_of;
+    for (const auto& [f, id] : births) colour_of.emplace(id, colour_of.size());
+    std::set<std::uint32_t> labelled;
     for (std::size_t f = 0; f < clip.tracks.size(); ++f) {
       for (const IdentifiedAzimuth& h : clip.tracks[f]) {
-        const auto [it, first] = colour_of.emplace(h.id, colour_of.size());
-        const char* colour = kSvgColours[it->second % std::size(kSvgColours)];
+        const char* colour = kSvgColours[colour_of.at(h.id) % std::size(kSvgColours)];
         svg << "<circle cx='" << x_of(f) << "' cy='" << y_of(h.azimuth_deg) << "' r='2.5' fill='"
             << colour << "'/>\n";
-        if (first) {
+        if (labelled.insert(h.id).second) {
           svg << "<text x='" << x_of(f) + 4 << "' y='" << y_of(h.azimuth_deg) - 5 << "' fill='"
               << colour << "'>" << h.id << "</text>\n";
         }

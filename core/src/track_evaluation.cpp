@@ -140,105 +140,99 @@ std::vector<int> correspond(const std::vector<IdentifiedAzimuth>& truth,
   return track_of;
 }
 
-// Frame by frame: the CLEAR-MOT correspondences, switches and fragmentations of one clip.
-void match_clip(const TrackedClip& clip, double match_deg, TrackMetrics& m, double& distance_sum,
-                std::vector<std::size_t>& switches_per_speaker) {
-  std::map<std::uint32_t, SpeakerRecord> speakers;
-  std::map<std::uint32_t, TrackRecord> tracks;
-  std::map<std::uint32_t, std::uint32_t> previous;  // speaker -> track in the last frame
-  for (std::size_t f = 0; f < clip.truth.size(); ++f) {
-    const auto& truth = clip.truth[f];
-    const auto& predicted = clip.tracks[f];
-    m.truth_detections += truth.size();
-    m.track_detections += predicted.size();
-    const std::vector<int> track_of = correspond(truth, predicted, previous, match_deg);
-    previous.clear();
-    for (const IdentifiedAzimuth& h : predicted) ++tracks[h.id].present;
-    for (std::size_t o = 0; o < truth.size(); ++o) {
-      SpeakerRecord& s = speakers[truth[o].id];
-      ++s.present;
-      if (track_of[o] < 0) {
-        if (s.ever_matched) s.interrupted = true;
-        continue;
-      }
-      const IdentifiedAzimuth& h = predicted[static_cast<std::size_t>(track_of[o])];
-      ++m.matches;
-      ++s.matched;
-      ++tracks[h.id].matched;
-      distance_sum += angular_distance_deg(truth[o].azimuth_deg, h.azimuth_deg);
-      if (s.ever_matched && s.last_track != h.id) {
-        ++m.identity_switches;
-        ++s.switches;
-      }
-      if (s.interrupted) ++m.fragmentations;
-      s.ever_matched = true;
-      s.interrupted = false;
-      s.last_track = h.id;
-      previous[truth[o].id] = h.id;
-    }
-  }
-  m.speakers += speakers.size();
-  m.tracks += tracks.size();
-  for (const auto& [id, s] : speakers) {
-    if (5 * s.matched < s.present) ++m.missed_speakers;  // matched in < 20 % of its frames
-    switches_per_speaker.push_back(s.switches);
-  }
-  for (const auto& [id, t] : tracks) {
-    if (t.matched == 0) ++m.false_tracks;
-  }
-}
-
-// IDTP of one clip: speakers matched to tracks one to one, maximizing the frames in which
-// the two are within match_deg.
-std::size_t identity_true_positives(const TrackedClip& clip, double match_deg) {
-  std::map<std::uint32_t, std::size_t> speaker_index, track_index;
-  for (std::size_t f = 0; f < clip.truth.size(); ++f) {
-    for (const auto& o : clip.truth[f]) speaker_index.emplace(o.id, speaker_index.size());
-    for (const auto& h : clip.tracks[f]) track_index.emplace(h.id, track_index.size());
-  }
-  const std::size_t rows = speaker_index.size(), columns = track_index.size();
-  if (rows == 0 || columns == 0) return 0;
-  std::vector<double> agree(rows * columns, 0.0);
-  for (std::size_t f = 0; f < clip.truth.size(); ++f) {
-    for (const auto& o : clip.truth[f]) {
-      for (const auto& h : clip.tracks[f]) {
-        if (angular_distance_deg(o.azimuth_deg, h.azimuth_deg) <= match_deg) {
-          agree[speaker_index[o.id] * columns + track_index[h.id]] += 1;
-        }
-      }
-    }
-  }
-  std::vector<double> cost(agree.size());
-  for (std::size_t k = 0; k < agree.size(); ++k) cost[k] = -agree[k];
-  const std::vector<int> assigned =
-      min_cost_assignment(cost, rows, columns, std::numeric_limits<double>::infinity());
-  std::size_t idtp = 0;
-  for (std::size_t r = 0; r < rows; ++r) {
-    if (assigned[r] >= 0) {
-      idtp += static_cast<std::size_t>(agree[r * columns + static_cast<std::size_t>(assigned[r])]);
-    }
-  }
-  return idtp;
-}
-
 double ratio(double num, double den) { return den > 0 ? num / den : 0.0; }
 
 }  // namespace
 
-TrackMetrics evaluate_tracks(const std::vector<TrackedClip>& clips, double match_deg) {
-  TrackMetrics m;
-  double distance_sum = 0;
-  std::size_t idtp = 0;
-  std::vector<std::size_t> switches_per_speaker;
-  for (std::size_t c = 0; c < clips.size(); ++c) {
-    if (clips[c].truth.size() != clips[c].tracks.size()) {
-      throw std::invalid_argument("track evaluation: clip " + std::to_string(c) + " has " +
-                                  std::to_string(clips[c].truth.size()) + " frames of truth and " +
-                                  std::to_string(clips[c].tracks.size()) + " of tracks");
+// One clip's running records: the CLEAR-MOT correspondences of the last frame, each
+// speaker's and track's counts, and the frames each (speaker, track) pair agreed in (IDF1).
+struct TrackEvaluator::Clip {
+  std::map<std::uint32_t, SpeakerRecord> speakers;
+  std::map<std::uint32_t, TrackRecord> tracks;
+  std::map<std::uint32_t, std::uint32_t> previous;  // speaker -> track in the last frame
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> agree;
+};
+
+TrackEvaluator::TrackEvaluator(double match_deg)
+    : match_deg_(match_deg), clip_(std::make_unique<Clip>()) {}
+
+TrackEvaluator::~TrackEvaluator() = default;
+
+void TrackEvaluator::add_frame(const std::vector<IdentifiedAzimuth>& truth,
+                               const std::vector<IdentifiedAzimuth>& predicted) {
+  Clip& c = *clip_;
+  TrackMetrics& m = sums_;
+  m.truth_detections += truth.size();
+  m.track_detections += predicted.size();
+  for (const IdentifiedAzimuth& o : truth) {
+    for (const IdentifiedAzimuth& h : predicted) {
+      if (angular_distance_deg(o.azimuth_deg, h.azimuth_deg) <= match_deg_) ++c.agree[{o.id, h.id}];
     }
-    match_clip(clips[c], match_deg, m, distance_sum, switches_per_speaker);
-    idtp += identity_true_positives(clips[c], match_deg);
   }
+  const std::vector<int> track_of = correspond(truth, predicted, c.previous, match_deg_);
+  c.previous.clear();
+  for (const IdentifiedAzimuth& h : predicted) ++c.tracks[h.id].present;
+  for (std::size_t o = 0; o < truth.size(); ++o) {
+    SpeakerRecord& s = c.speakers[truth[o].id];
+    ++s.present;
+    if (track_of[o] < 0) {
+      if (s.ever_matched) s.interrupted = true;
+      continue;
+    }
+    const IdentifiedAzimuth& h = predicted[static_cast<std::size_t>(track_of[o])];
+    ++m.matches;
+    ++s.matched;
+    ++c.tracks[h.id].matched;
+    distance_sum_ += angular_distance_deg(truth[o].azimuth_deg, h.azimuth_deg);
+    if (s.ever_matched && s.last_track != h.id) {
+      ++m.identity_switches;
+      ++s.switches;
+    }
+    if (s.interrupted) ++m.fragmentations;
+    s.ever_matched = true;
+    s.interrupted = false;
+    s.last_track = h.id;
+    c.previous[truth[o].id] = h.id;
+  }
+}
+
+void TrackEvaluator::end_clip() {
+  Clip& c = *clip_;
+  TrackMetrics& m = sums_;
+  m.speakers += c.speakers.size();
+  m.tracks += c.tracks.size();
+  for (const auto& [id, s] : c.speakers) {
+    if (5 * s.matched < s.present) ++m.missed_speakers;  // matched in < 20 % of its frames
+    switches_per_speaker_.push_back(s.switches);
+  }
+  for (const auto& [id, t] : c.tracks) {
+    if (t.matched == 0) ++m.false_tracks;
+  }
+  // IDTP: speakers matched to tracks one to one, maximizing the frames they agree in.
+  std::map<std::uint32_t, std::size_t> speaker_index, track_index;
+  for (const auto& [id, s] : c.speakers) speaker_index.emplace(id, speaker_index.size());
+  for (const auto& [id, t] : c.tracks) track_index.emplace(id, track_index.size());
+  const std::size_t rows = speaker_index.size(), columns = track_index.size();
+  if (rows > 0 && columns > 0) {
+    std::vector<double> cost(rows * columns, 0.0);
+    for (const auto& [pair, frames] : c.agree) {
+      cost[speaker_index.at(pair.first) * columns + track_index.at(pair.second)] =
+          -static_cast<double>(frames);
+    }
+    const std::vector<int> assigned =
+        min_cost_assignment(cost, rows, columns, std::numeric_limits<double>::infinity());
+    for (std::size_t r = 0; r < rows; ++r) {
+      if (assigned[r] >= 0) {
+        idtp_ +=
+            static_cast<std::size_t>(-cost[r * columns + static_cast<std::size_t>(assigned[r])]);
+      }
+    }
+  }
+  *clip_ = Clip{};
+}
+
+TrackMetrics TrackEvaluator::metrics() const {
+  TrackMetrics m = sums_;
   m.misses = m.truth_detections - m.matches;
   m.false_positives = m.track_detections - m.matches;
   const auto truth = static_cast<double>(m.truth_detections);
@@ -247,21 +241,37 @@ TrackMetrics evaluate_tracks(const std::vector<TrackedClip>& clips, double match
       m.truth_detections > 0
           ? 1.0 - static_cast<double>(m.misses + m.false_positives + m.identity_switches) / truth
           : 0.0;
-  m.motp_deg = ratio(distance_sum, static_cast<double>(m.matches));
+  m.motp_deg = ratio(distance_sum_, static_cast<double>(m.matches));
   m.precision = ratio(static_cast<double>(m.matches), predicted);
   m.recall = ratio(static_cast<double>(m.matches), truth);
-  m.idp = ratio(static_cast<double>(idtp), predicted);
-  m.idr = ratio(static_cast<double>(idtp), truth);
-  m.idf1 = ratio(2.0 * static_cast<double>(idtp), truth + predicted);
-  if (!switches_per_speaker.empty()) {
-    std::sort(switches_per_speaker.begin(), switches_per_speaker.end());
-    const std::size_t n = switches_per_speaker.size();
+  m.idp = ratio(static_cast<double>(idtp_), predicted);
+  m.idr = ratio(static_cast<double>(idtp_), truth);
+  m.idf1 = ratio(2.0 * static_cast<double>(idtp_), truth + predicted);
+  std::vector<std::size_t> switches = switches_per_speaker_;
+  if (!switches.empty()) {
+    std::sort(switches.begin(), switches.end());
+    const std::size_t n = switches.size();
     m.median_switches_per_speaker =
-        n % 2 ? static_cast<double>(switches_per_speaker[n / 2])
-              : 0.5 * static_cast<double>(switches_per_speaker[n / 2 - 1] +
-                                          switches_per_speaker[n / 2]);
+        n % 2 ? static_cast<double>(switches[n / 2])
+              : 0.5 * static_cast<double>(switches[n / 2 - 1] + switches[n / 2]);
   }
   return m;
+}
+
+TrackMetrics evaluate_tracks(const std::vector<TrackedClip>& clips, double match_deg) {
+  TrackEvaluator evaluator(match_deg);
+  for (std::size_t c = 0; c < clips.size(); ++c) {
+    if (clips[c].truth.size() != clips[c].tracks.size()) {
+      throw std::invalid_argument("track evaluation: clip " + std::to_string(c) + " has " +
+                                  std::to_string(clips[c].truth.size()) + " frames of truth and " +
+                                  std::to_string(clips[c].tracks.size()) + " of tracks");
+    }
+    for (std::size_t f = 0; f < clips[c].truth.size(); ++f) {
+      evaluator.add_frame(clips[c].truth[f], clips[c].tracks[f]);
+    }
+    evaluator.end_clip();
+  }
+  return evaluator.metrics();
 }
 
 }  // namespace earshot

@@ -297,6 +297,7 @@ struct FrameStream::State {
   std::string clip;
   std::size_t frame = 0;
   std::size_t frames = 0;
+  std::vector<std::uint32_t> track_ids;  // of the last frame's predictions
 };
 
 FrameStream::FrameStream(const std::filesystem::path& truth,
@@ -304,6 +305,12 @@ FrameStream::FrameStream(const std::filesystem::path& truth,
     : state_(std::make_unique<State>(truth, predictions)) {}
 
 FrameStream::~FrameStream() = default;
+
+bool FrameStream::has_speaker_ids() const { return state_->truth.header() == 1; }
+bool FrameStream::has_track_ids() const { return state_->predictions.header() == 1; }
+const std::string& FrameStream::clip() const { return state_->clip; }
+const std::vector<std::uint32_t>& FrameStream::speaker_ids() const { return state_->row.ids; }
+const std::vector<std::uint32_t>& FrameStream::track_ids() const { return state_->track_ids; }
 
 std::size_t FrameStream::clips() const {
   return state_->finished_clips.size() + (state_->frames > 0 ? 1 : 0);
@@ -332,11 +339,13 @@ bool FrameStream::next(EvaluatedFrame& out) {
   out.true_azimuths_deg = s.row.azimuths;
   out.predictions.clear();
   std::vector<TrackedPrediction> frame;  // for the track-id check
+  s.track_ids.clear();
   while (const PredictionRow* p = s.peek()) {
     const auto& [clip, index] = p->key;
     if (clip == s.clip && index == s.frame) {
       if (s.predictions.header() == 1) check_track_unique(s.predictions, frame, *p);
       frame.push_back(p->prediction);
+      s.track_ids.push_back(p->prediction.track_id);
       out.predictions.push_back({p->prediction.azimuth_deg, p->prediction.score});
       s.has_pending = false;
       continue;

@@ -449,6 +449,35 @@ TEST(EvalCli, TracksGiveTheHandCountedMotaIdf1AndAPlot) {
   const std::string svg = testing::slurp(plot);
   EXPECT_THAT(svg, HasSubstr("Tracks of clip b"));
   EXPECT_EQ(std::count(svg.begin(), svg.end(), '\n') > 30, true);  // 10 + 11 points at least
+  // The same rows backwards cannot be streamed: read whole, they give the same figures
+  // and the same plot.
+  std::istringstream rows(tracks);
+  std::string header, line;
+  std::getline(rows, header);
+  std::vector<std::string> lines;
+  while (std::getline(rows, line)) lines.push_back(line);
+  std::string reversed = header + "\n";
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) reversed += *it + "\n";
+  std::filesystem::create_directories(dir / "reversed");
+  write_text(dir / "reversed" / "tracked.csv", reversed);
+  const auto reversed_plot = dir / "reversed" / "tracks.svg";
+  const CliRun whole = run_cli("eval --tracks --gt " + (dir / "gt.csv").string() + " " +
+                                   (dir / "reversed" / "tracked.csv").string() + " --track-plot " +
+                                   reversed_plot.string(),
+                               dir);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_THAT(whole.err, HasSubstr("reading them whole for the track metrics"));
+  EXPECT_THAT(whole.out, HasSubstr("tracked            0.500    2.00  0.762  0.727  0.800      0"
+                                   "      1       2       1     0 of 1"));
+  // The same marks, drawn in another order (a frame's tracks come in the file's order).
+  const auto sorted_lines = [](const std::string& text) {
+    std::istringstream in(text);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  EXPECT_EQ(sorted_lines(testing::slurp(reversed_plot)), sorted_lines(svg));
 
   // Truth without speaker ids, predictions without track ids, a plot without --tracks.
   write_text(dir / "plain_gt.csv", "clip,frame,n_sources,azimuths_deg\nb,0,1,179\n");

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace earshot {
@@ -48,6 +49,31 @@ struct TrackMetrics {
 // while still talking, then matched again, is a fragmentation. IDF1 matches whole
 // speakers to whole tracks, one to one per clip, to maximize the frames where they agree.
 TrackMetrics evaluate_tracks(const std::vector<TrackedClip>& clips, double match_deg = 20.0);
+
+// The same, a frame at a time, for sets too long to hold (earshot eval --tracks): frames of
+// a clip in time order, end_clip() after each clip's last. It holds per clip one record
+// per speaker, per track and per (speaker, track) pair that ever agreed, not the frames.
+class TrackEvaluator {
+ public:
+  explicit TrackEvaluator(double match_deg = 20.0);
+  ~TrackEvaluator();
+  TrackEvaluator(const TrackEvaluator&) = delete;
+  TrackEvaluator& operator=(const TrackEvaluator&) = delete;
+
+  void add_frame(const std::vector<IdentifiedAzimuth>& truth,
+                 const std::vector<IdentifiedAzimuth>& tracks);
+  void end_clip();               // a clip without frames (or a second call) counts nothing
+  TrackMetrics metrics() const;  // of the clips ended so far
+
+ private:
+  struct Clip;
+  double match_deg_;
+  TrackMetrics sums_;  // counts only; the ratios are made by metrics()
+  double distance_sum_ = 0;
+  std::size_t idtp_ = 0;
+  std::vector<std::size_t> switches_per_speaker_;
+  std::unique_ptr<Clip> clip_;
+};
 
 // The assignment of least total cost of rows to columns (Hungarian method, O(n^3)):
 // result[r] is row r's column, or -1 where its cost is `forbidden` or above, or where
