@@ -216,11 +216,11 @@ std::vector<ScoredTracks> score_tracks(const EvalOptions& options) {
     }
     return scored;
   } catch (const io::NotInTruthOrder& e) {
-    std::fprintf(stderr,
-                 "earshot eval: the files are not in one order (%s): reading them whole for "
-                 "the track metrics, memory grows with them\n",
-                 e.what());
     std::vector<ScoredTracks> scored = score_tracks_in_memory(options);
+    std::fprintf(stderr,
+                 "earshot eval: the files are not in one order (%s): they were read whole for "
+                 "the track metrics, with memory that grows with them\n",
+                 e.what());
     return scored;
   }
 }
@@ -362,11 +362,11 @@ void run_eval(const EvalOptions& options) {
   try {
     results = score_streamed(options, summary);
   } catch (const io::NotInTruthOrder& e) {
+    results = score_in_memory(options, summary);  // a bad row is reported from here
     std::fprintf(stderr,
-                 "earshot eval: the files are not in one order (%s): reading them whole, "
-                 "memory grows with them\n",
+                 "earshot eval: the files are not in one order (%s): they were read whole, "
+                 "with memory that grows with them\n",
                  e.what());
-    results = score_in_memory(options, summary);
   }
   if (!options.plot.empty()) {
     std::vector<NamedCurve> curves;

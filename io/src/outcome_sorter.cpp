@@ -26,7 +26,7 @@ bool by_decreasing_score(const ScoredOutcome& a, const ScoredOutcome& b) {
 [[noreturn]] void temporary_file_failed(const char* what) {
   throw FileError(
       std::string("earshot eval: cannot ") + what +
-      " a temporary file of sorted outcomes (in $TMPDIR or /tmp): " + std::strerror(errno));
+      " a temporary file of sorted outcomes (std::tmpfile, in /tmp): " + std::strerror(errno));
 }
 
 void write_record(std::FILE* f, const ScoredOutcome& o) {

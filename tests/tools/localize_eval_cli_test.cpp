@@ -372,7 +372,7 @@ TEST(EvalCli, PredictionsInAnotherOrderAreReadWholeAndScoreTheSame) {
   EXPECT_EQ(other.out, in_order.out);
   EXPECT_EQ(in_order.err, "");
   EXPECT_THAT(other.err, HasSubstr("not in one order"));
-  EXPECT_THAT(other.err, HasSubstr("reading them whole"));
+  EXPECT_THAT(other.err, HasSubstr("they were read whole"));
 }
 
 // One long clip of truth and ten predictions a frame, written in the truth's order: the
@@ -466,7 +466,7 @@ TEST(EvalCli, TracksGiveTheHandCountedMotaIdf1AndAPlot) {
                                    reversed_plot.string(),
                                dir);
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
-  EXPECT_THAT(whole.err, HasSubstr("reading them whole for the track metrics"));
+  EXPECT_THAT(whole.err, HasSubstr("they were read whole for the track metrics"));
   EXPECT_THAT(whole.out, HasSubstr("tracked            0.500    2.00  0.762  0.727  0.800      0"
                                    "      1       2       1     0 of 1"));
   // The same marks, drawn in another order (a frame's tracks come in the file's order).

@@ -1,7 +1,7 @@
 #pragma once
 // The outcomes of a whole evaluation set by decreasing score, in bounded memory: up to
 // `chunk` outcomes are held and sorted; beyond, sorted runs go to anonymous temporary
-// files (std::tmpfile: removed when closed, or when the process dies) and are merged on
+// files (std::tmpfile, in /tmp: removed when closed, or when the process dies) and merged on
 // the way out, at most kFanIn at a time. `earshot eval` sorts every prediction of a set
 // by score, which for a long recording no longer fits in memory.
 
