@@ -349,20 +349,25 @@ TEST(EvalCli, PrintsTheHandComputedTableAndPlots) {
   EXPECT_THAT(svg, HasSubstr("AP 0.206"));
 }
 
-// Predictions listed in another order than the truth's (localize given the files in
-// another order) cannot be streamed: eval says so, reads them whole, and scores the same.
-TEST(EvalCli, PredictionsInAnotherOrderAreReadWholeAndScoreTheSame) {
-  testing::TempDir dir;
-  write_hand_made(dir);
-  std::istringstream rows(testing::kHandMadePredictionsCsv);
+// A CSV with its rows (not its header) in the opposite order.
+std::string rows_reversed(const std::string& csv) {
+  std::istringstream rows(csv);
   std::string header, line;
   std::getline(rows, header);
   std::vector<std::string> lines;
   while (std::getline(rows, line)) lines.push_back(line);
   std::string reversed = header + "\n";
   for (auto it = lines.rbegin(); it != lines.rend(); ++it) reversed += *it + "\n";
+  return reversed;
+}
+
+// Predictions listed in another order than the truth's (localize given the files in
+// another order) cannot be streamed: eval says so, reads them whole, and scores the same.
+TEST(EvalCli, PredictionsInAnotherOrderAreReadWholeAndScoreTheSame) {
+  testing::TempDir dir;
+  write_hand_made(dir);
   std::filesystem::create_directories(dir / "reversed");
-  write_text(dir / "reversed" / "method_one.csv", reversed);
+  write_text(dir / "reversed" / "method_one.csv", rows_reversed(testing::kHandMadePredictionsCsv));
   const std::string gt = " --gt " + (dir / "gt.csv").string();
   const CliRun in_order = run_cli("eval" + gt + " " + (dir / "method_one.csv").string(), dir);
   const CliRun other =
@@ -451,15 +456,8 @@ TEST(EvalCli, TracksGiveTheHandCountedMotaIdf1AndAPlot) {
   EXPECT_EQ(std::count(svg.begin(), svg.end(), '\n') > 30, true);  // 10 + 11 points at least
   // The same rows backwards cannot be streamed: read whole, they give the same figures
   // and the same plot.
-  std::istringstream rows(tracks);
-  std::string header, line;
-  std::getline(rows, header);
-  std::vector<std::string> lines;
-  while (std::getline(rows, line)) lines.push_back(line);
-  std::string reversed = header + "\n";
-  for (auto it = lines.rbegin(); it != lines.rend(); ++it) reversed += *it + "\n";
   std::filesystem::create_directories(dir / "reversed");
-  write_text(dir / "reversed" / "tracked.csv", reversed);
+  write_text(dir / "reversed" / "tracked.csv", rows_reversed(tracks));
   const auto reversed_plot = dir / "reversed" / "tracks.svg";
   const CliRun whole = run_cli("eval --tracks --gt " + (dir / "gt.csv").string() + " " +
                                    (dir / "reversed" / "tracked.csv").string() + " --track-plot " +
