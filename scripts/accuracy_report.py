@@ -69,10 +69,7 @@ def localize(earshot, method, audio, out, noise):
     if method == "gevd-music":
         command += ["--noise", str(noise)]
     started = time.monotonic()
-    result = run(command + [str(p) for p in audio])
-    tmp = out.with_suffix(".partial")
-    tmp.write_text(result.stdout)
-    os.replace(tmp, out)
+    result = run_to_file(command + [str(p) for p in audio], out)
     per_frame = re.search(r"([0-9.]+) ms per frame", result.stderr)
     return time.monotonic() - started, per_frame.group(1) if per_frame else "?"
 
@@ -133,6 +130,15 @@ def main():
                         work / "reference", out.with_name("accuracy-reference-pr.svg"))
     differences = likelihood_differences(args, methods, test_dir)
     phantoms = phantom_shares(methods, test_dir, work)
+    # What earshotd publishes by default: the networks' tracks ([tracking] defaults).
+    for m in NETWORKS:
+        if m in methods:
+            tracks = work / f"{m}-tracks.csv"
+            if args.force or not tracks.exists():
+                run_to_file([earshot, "localize", "--method", m, "--threshold", "0.5", "--track",
+                             *[str(p) for p in sorted((test_dir / "audio").glob("*.wav"))]],
+                            tracks)
+            phantoms[f"{m}-tracks"] = phantom_shares([m], test_dir, work, suffix="-tracks")[m]
     write_report(args, methods, test, real, differences, phantoms, noise)
 
 
@@ -155,9 +161,19 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
     return known, unknown, quiet, evaluation, plot
 
 
-def phantom_shares(methods, test_dir, work, threshold=0.5):
+def run_to_file(command, out):
+    """Runs command, its stdout written to out whole or not at all; returns the run."""
+    result = run(command)
+    tmp = out.with_suffix(".partial")
+    tmp.write_text(result.stdout)
+    os.replace(tmp, out)
+    return result
+
+
+def phantom_shares(methods, test_dir, work, threshold=0.5, suffix=""):
     """method -> (share of frames of noise-only clips, share of the source-free frames of
-    speech clips (pauses), with a prediction scoring >= threshold), from the CSVs."""
+    speech clips (pauses), with a prediction scoring >= threshold), from the CSVs
+    work/<method><suffix>.csv."""
     with open(test_dir / "clips.csv", newline="") as f:
         noise_only = {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
     with open(test_dir / "frames.csv", newline="") as f:
@@ -165,7 +181,7 @@ def phantom_shares(methods, test_dir, work, threshold=0.5):
     shares = {}
     for m in methods:
         detected = set()
-        with open(work / f"{m}.csv", newline="") as f:
+        with open(work / f"{m}{suffix}.csv", newline="") as f:
             for r in csv.DictReader(f):
                 if float(r["score"]) >= threshold:
                     detected.add((r["clip"], int(r["frame"])))
@@ -214,9 +230,10 @@ def phantom_lines(methods, phantoms):
     first = next(iter(phantoms.values()), (0, 0, 0, 0))
     rows = [f"| method | noise-only clips ({first[2]} frames) | pauses in speech clips ({first[3]} frames) |",
             "| --- | ---: | ---: |"]
-    for m in methods:
+    for m in methods + [f"{n}-tracks" for n in NETWORKS]:
         if m in phantoms:
-            rows.append(f"| {TITLES[m]} | {100 * phantoms[m][0]:.2f} % | {100 * phantoms[m][1]:.2f} % |")
+            title = f"{TITLES[m[:-len('-tracks')]]}, tracked" if m.endswith("-tracks") else TITLES[m]
+            rows.append(f"| {title} | {100 * phantoms[m][0]:.2f} % | {100 * phantoms[m][1]:.2f} % |")
     return "\n".join(rows)
 
 
@@ -246,6 +263,11 @@ def goal_lines(known, unknown, quiet, phantoms):
             frames = round(phantoms[m][0] * phantoms[m][2])
             check(frames == 0, f"{TITLES[m]}: no detection in noise-only clips at ξ = 0.5: "
                                f"{frames} of {phantoms[m][2]} frames have one")
+        if f"{m}-tracks" in phantoms:
+            t = phantoms[f"{m}-tracks"]
+            frames = round(t[0] * t[2])
+            check(frames == 0, f"{TITLES[m]}, tracked (earshotd's default output): no detection "
+                               f"in noise-only clips at ξ = 0.5: {frames} of {t[2]} frames have one")
     for m in NETWORKS:
         if m in quiet:
             check(quiet[m][0] == 0.0,
@@ -319,7 +341,9 @@ by where they come from: clips with no speaker at all (the fan, the room, sensor
 digital silence and near-silence below -85 dBFS are closed by the signal gate and have no
 prediction),
 and the pauses of clips with speakers (between words, reverberation tails, where the
-ground truth's voice activity says nobody speaks):
+ground truth's voice activity says nobody speaks). "Tracked" is what earshotd publishes
+by default: `earshot localize --track` at ξ = 0.5, the tracks heard in each frame (a track
+is born only after enough evidence; docs/TRACKING.md):
 
 {phantom_lines(methods, phantoms)}
 
