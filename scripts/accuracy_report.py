@@ -5,8 +5,9 @@ the simulated test split, with the precision/recall plot. One command:
     /usr/bin/python3 scripts/accuracy_report.py
 
 It generates the test split from data/specs/test.toml when --set has none (about 2 min),
-runs `earshot localize` for every method (two at a time; a method whose CSV is already in
---work is reused unless --force), and `earshot eval` on them all. GEVD-MUSIC's noise
+runs `earshot localize` for every method (two at a time; a method's CSV in --work is reused
+when its stamp says it was made by the same binary from the same audio and model, unless
+--force), and `earshot eval` on them all. GEVD-MUSIC's noise
 recording is the first noise-only clip of the validation split (never a test clip; the fan
 and the room, not one of the clips of digital silence or sensor noise only).
 Nothing here is tuned on the test split: thresholds are swept by `earshot eval`.
@@ -22,6 +23,8 @@ import re
 import subprocess
 import sys
 import time
+
+import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 NETWORKS = ["tsnn", "cnn", "mlp"]  # int8, the default precision
@@ -61,15 +64,27 @@ def first_noise_clip(valid_dir):
     sys.exit(f"accuracy_report: {valid_dir} has no noise-only clip for gevd-music")
 
 
-def localize(earshot, method, audio, out, noise):
+def localize_command(earshot, method, audio, noise):
+    """`earshot localize` of one method over the audio, and the files its output depends on
+    (the binary, the audio, the model of a network, the noise recording of GEVD-MUSIC)."""
+    network = method[:-len("-float")] if method.endswith("-float") else method
+    command = [earshot, "localize", "--method", network]
     if method.endswith("-float"):
-        command = [earshot, "localize", "--method", method[:-len("-float")], "--precision", "float"]
-    else:
-        command = [earshot, "localize", "--method", method]
+        command += ["--precision", "float"]
+    inputs = [earshot, *audio]
+    if network in MODEL_FILES:
+        inputs.append(ROOT / "models" / MODEL_FILES[network])
     if method == "gevd-music":
         command += ["--noise", str(noise)]
+        inputs.append(noise)
+    return command + [str(p) for p in audio], inputs
+
+
+def localize(earshot, method, audio, out, noise):
+    command, inputs = localize_command(earshot, method, audio, noise)
     started = time.monotonic()
-    result = run_to_file(command + [str(p) for p in audio], out)
+    result = run_to_file(command, out)
+    report_cache.record(out, command, inputs)
     per_frame = re.search(r"([0-9.]+) ms per frame", result.stderr)
     return time.monotonic() - started, per_frame.group(1) if per_frame else "?"
 
@@ -134,10 +149,13 @@ def main():
     for m in NETWORKS:
         if m in methods:
             tracks = work / f"{m}-tracks.csv"
-            if args.force or not tracks.exists():
-                run_to_file([earshot, "localize", "--method", m, "--threshold", "0.5", "--track",
-                             *[str(p) for p in sorted((test_dir / "audio").glob("*.wav"))]],
-                            tracks)
+            audio = sorted((test_dir / "audio").glob("*.wav"))
+            command = [earshot, "localize", "--method", m, "--threshold", "0.5", "--track",
+                       *[str(p) for p in audio]]
+            inputs = [earshot, *audio, ROOT / "models" / MODEL_FILES[m]]
+            if args.force or not report_cache.fresh(tracks, command, inputs):
+                run_to_file(command, tracks)
+                report_cache.record(tracks, command, inputs)
             phantoms[f"{m}-tracks"] = phantom_shares([m], test_dir, work, suffix="-tracks")[m]
     write_report(args, methods, test, real, differences, phantoms, noise)
 
@@ -145,7 +163,9 @@ def main():
 def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
     """(known, unknown, eval text, plot) of every method on one set; CSVs cached in work."""
     work.mkdir(parents=True, exist_ok=True)
-    todo = [m for m in methods if args.force or not (work / f"{m}.csv").exists()]
+    todo = [m for m in methods
+            if args.force or not report_cache.fresh(work / f"{m}.csv",
+                                                    *localize_command(args.earshot, m, audio, noise))]
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futures = {pool.submit(localize, args.earshot, m, audio, work / f"{m}.csv", noise): m
                    for m in todo}

@@ -20,6 +20,8 @@ import re
 import subprocess
 import sys
 
+import report_cache  # scripts/report_cache.py
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PYTHON = "/usr/bin/python3"
 
@@ -39,9 +41,21 @@ def data_set(earshot, spec, out):
     return out
 
 
+MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
+
+
 def localize(earshot, method, clips, out, extra):
-    if not out.exists():
-        run([earshot, "localize", "--method", method, *extra, "--out", out, *clips])
+    """out, remade unless its stamp says it came from this binary, these clips, this model
+    and these joint states (scripts/report_cache.py)."""
+    command = [earshot, "localize", "--method", method, *extra, "--out", out, *clips]
+    inputs = [earshot, *clips]
+    if method in MODEL_FILES:
+        inputs.append(ROOT / "models" / MODEL_FILES[method])
+    if "--joints" in extra:
+        inputs += sorted(pathlib.Path(extra[extra.index("--joints") + 1]).glob("*.csv"))
+    if not report_cache.fresh(out, command, inputs):
+        run(command)
+        report_cache.record(out, command, inputs)
     return out
 
 

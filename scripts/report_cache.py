@@ -1,0 +1,35 @@
+"""A report's cached outputs, remade when what they were made from changed: each output has
+a stamp beside it (<output>.stamp) naming its inputs (the command, and every input file's
+size and modification time). A CSV made with an earlier model is therefore never reused
+for a newer one, as happened once to ACCURACY.md's reference-clip section."""
+
+import hashlib
+import os
+import pathlib
+
+
+def stamp(command, files):
+    """A digest of the command and of each file's path, size and modification time."""
+    h = hashlib.sha256()
+    for part in command:
+        h.update(str(part).encode() + b"\0")
+    for f in sorted(str(p) for p in files):
+        s = os.stat(f)
+        h.update(f"{f}\0{s.st_size}\0{s.st_mtime_ns}\0".encode())
+    return h.hexdigest()
+
+
+def fresh(out, command, files):
+    """True when out exists and was made by this command from these files as they are."""
+    out = pathlib.Path(out)
+    stamp_file = out.with_name(out.name + ".stamp")
+    return out.exists() and stamp_file.exists() and stamp_file.read_text() == stamp(command, files)
+
+
+def record(out, command, files):
+    """Writes out's stamp, after out itself was written whole."""
+    out = pathlib.Path(out)
+    stamp_file = out.with_name(out.name + ".stamp")
+    tmp = stamp_file.with_name(stamp_file.name + ".partial")
+    tmp.write_text(stamp(command, files))
+    os.replace(tmp, stamp_file)
