@@ -199,6 +199,10 @@ if(EARSHOT_BUILD_TESTS)
       tools/listen_cli_test.cpp
       tools/sim_cli_test.cpp
       tools/quantize_cli_test.cpp)
+    if(EARSHOT_SANITIZE)
+      # ASan holds freed memory in quarantine: the memory tests would measure it, not us.
+      target_compile_definitions(earshot_cli_tests PRIVATE EARSHOT_SANITIZED)
+    endif()
   endif()
 endif()
 

@@ -401,8 +401,9 @@ void write_long_set(const testing::TempDir& dir, const std::string& name, std::s
 
 // Streamed: 1,000 frames and 100,000 (a million predictions, 18 MB of CSV; read whole,
 // their outcomes and curve alone took 100 MB) take about the same memory: the sort of the
-// outcomes holds 4 MiB and spills the rest. Host only: under qemu the emulator's memory is
-// measured.
+// outcomes holds 4 MiB and spills the rest. Host only, without sanitizers: under qemu the
+// emulator's memory is measured, under ASan its quarantine of freed blocks (a million rows
+// parsed: 490 MB).
 TEST(EvalCli, MemoryDoesNotGrowWithTheFiles) {
   if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "qemu's memory, not ours";
   testing::TempDir dir;
@@ -412,10 +413,12 @@ TEST(EvalCli, MemoryDoesNotGrowWithTheFiles) {
     return "eval --gt " + (dir / (name + "-gt.csv")).string() + " " +
            (dir / (name + ".csv")).string() + " --plot " + (dir / (name + ".svg")).string();
   };
+#ifndef EARSHOT_SANITIZED  // under ASan only the figures below: they go through the spills
   const long short_kb = testing::peak_rss_kb(EARSHOT_CLI, eval("short"));
   const long long_kb = testing::peak_rss_kb(EARSHOT_CLI, eval("long"));
   EXPECT_LT(long_kb, short_kb + 8 * 1024)
       << short_kb << " kB for 1,000 frames, " << long_kb << " kB for 100,000";
+#endif
   // Every frame and prediction counted: the best peak is always the source (MAE 0, ACC 1),
   // and at the threshold 0.999 precision and recall are 1.
   const CliRun run = run_cli(eval("long"), dir);
