@@ -84,14 +84,18 @@ std::string plotted_clip(const EvalOptions& options,
   return best;
 }
 
-const char* const kNeedSpeakerIds =
-    ": no speaker_ids column; track metrics need the per-frame truth with speaker ids "
-    "(clip,frame,n_sources,azimuths_deg,speaker_ids), as `earshot sim` writes it";
-
-void require_speaker_ids(const EvalOptions& options, const io::GroundTruth& truth) {
-  if (truth.speaker_ids.empty()) {
-    throw io::FileError(io::quoted(options.ground_truth) + kNeedSpeakerIds);
+// Track metrics need the truth's speaker ids: checked before any work.
+void require_speaker_ids(const EvalOptions& options, bool has_speaker_ids) {
+  if (!has_speaker_ids) {
+    throw io::FileError(io::quoted(options.ground_truth) +
+                        ": no speaker_ids column; track metrics need the per-frame truth with "
+                        "speaker ids (clip,frame,n_sources,azimuths_deg,speaker_ids), as "
+                        "`earshot sim` writes it");
   }
+}
+
+std::string method_name(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
 }
 
 // One file's track metrics, and the clip its plot shows (with the clip's frames when the
@@ -106,13 +110,12 @@ struct ScoredTracks {
 // Read whole: files in any order (the truth is held, and every file's tracks in turn).
 std::vector<ScoredTracks> score_tracks_in_memory(const EvalOptions& options) {
   const io::GroundTruth truth = io::read_ground_truth(options.ground_truth);
-  require_speaker_ids(options, truth);
   std::vector<ScoredTracks> scored;
   for (const std::string& path : options.predictions) {
     auto clips = tracked_clips(truth, io::read_tracked_predictions(path, truth));
     std::vector<TrackedClip> all;
     for (const auto& [name, clip] : clips) all.push_back(clip);
-    ScoredTracks s{std::filesystem::path(path).stem().string(),
+    ScoredTracks s{method_name(path),
                    evaluate_tracks(all, options.match_deg),
                    plotted_clip(options, clips),
                    {}};
@@ -124,18 +127,25 @@ std::vector<ScoredTracks> score_tracks_in_memory(const EvalOptions& options) {
   return scored;
 }
 
+// The frame the stream gave last, as speakers and tracks with their ids.
+void identified_frame(const io::FrameStream& stream, const EvaluatedFrame& frame,
+                      std::vector<IdentifiedAzimuth>& truth,
+                      std::vector<IdentifiedAzimuth>& tracks) {
+  truth.clear();
+  tracks.clear();
+  for (std::size_t k = 0; k < frame.true_azimuths_deg.size(); ++k) {
+    truth.push_back({stream.speaker_ids()[k], frame.true_azimuths_deg[k]});
+  }
+  for (const io::TrackedPrediction& p : stream.tracked_predictions()) {
+    tracks.push_back({p.track_id, p.azimuth_deg});
+  }
+}
+
 // One file streamed against the truth: a frame at a time, a clip's records at a time.
 ScoredTracks score_tracks_streamed(const EvalOptions& options, const std::string& path) {
   io::FrameStream stream(options.ground_truth, path);
-  if (!stream.has_speaker_ids()) {
-    throw io::FileError(io::quoted(options.ground_truth) + kNeedSpeakerIds);
-  }
-  if (!stream.has_track_ids()) {
-    throw io::FileError(io::quoted(path) +
-                        ":1: no track_id column: track metrics need `earshot localize "
-                        "--track`'s CSV (clip,frame,azimuth_deg,score,track_id)");
-  }
-  ScoredTracks s{std::filesystem::path(path).stem().string(), {}, {}, {}};
+  stream.require_track_ids();
+  ScoredTracks s{method_name(path), {}, {}, {}};
   TrackEvaluator evaluator(options.match_deg);
   std::string clip;
   std::set<std::uint32_t> speakers;  // of the current clip
@@ -157,15 +167,8 @@ ScoredTracks score_tracks_streamed(const EvalOptions& options, const std::string
     started = true;
     clip = stream.clip();
     asked_for_found = asked_for_found || clip == options.track_clip;
-    truth.clear();
-    tracks.clear();
-    for (std::size_t k = 0; k < frame.true_azimuths_deg.size(); ++k) {
-      truth.push_back({stream.speaker_ids()[k], frame.true_azimuths_deg[k]});
-      speakers.insert(stream.speaker_ids()[k]);
-    }
-    for (std::size_t k = 0; k < frame.predictions.size(); ++k) {
-      tracks.push_back({stream.track_ids()[k], frame.predictions[k].azimuth_deg});
-    }
+    identified_frame(stream, frame, truth, tracks);
+    for (const IdentifiedAzimuth& o : truth) speakers.insert(o.id);
     evaluator.add_frame(truth, tracks);
   }
   if (started) end_clip();
@@ -188,14 +191,7 @@ TrackedClip streamed_clip_frames(const EvalOptions& options, const std::string& 
   EvaluatedFrame frame;
   while (stream.next(frame)) {
     if (stream.clip() != wanted) continue;
-    auto& speakers = clip.truth.emplace_back();
-    for (std::size_t k = 0; k < frame.true_azimuths_deg.size(); ++k) {
-      speakers.push_back({stream.speaker_ids()[k], frame.true_azimuths_deg[k]});
-    }
-    auto& tracks = clip.tracks.emplace_back();
-    for (std::size_t k = 0; k < frame.predictions.size(); ++k) {
-      tracks.push_back({stream.track_ids()[k], frame.predictions[k].azimuth_deg});
-    }
+    identified_frame(stream, frame, clip.truth.emplace_back(), clip.tracks.emplace_back());
   }
   return clip;
 }
@@ -312,10 +308,6 @@ MethodResult score_method(const std::string& name, const EvalOptions& options,
   return r;
 }
 
-std::string method_name(const std::string& path) {
-  return std::filesystem::path(path).stem().string();
-}
-
 // Every file streamed against the truth, a frame at a time.
 std::vector<MethodResult> score_streamed(const EvalOptions& options, TruthSummary& summary) {
   std::vector<MethodResult> results;
@@ -351,10 +343,9 @@ std::vector<MethodResult> score_in_memory(const EvalOptions& options, TruthSumma
 
 void run_eval(const EvalOptions& options) {
   if (options.tracks) {  // its columns checked before any work
-    io::FrameStream columns(options.ground_truth, options.predictions.front());
-    if (!columns.has_speaker_ids()) {
-      throw io::FileError(io::quoted(options.ground_truth) + kNeedSpeakerIds);
-    }
+    require_speaker_ids(
+        options,
+        io::FrameStream(options.ground_truth, options.predictions.front()).has_speaker_ids());
   }
   // Read and score every file before printing anything.
   TruthSummary summary;

@@ -156,7 +156,6 @@ void PrecisionRecallBuilder::close_threshold() {
   if (point.f1 > curve_.best_f1.f1) {
     curve_.best_f1 = point;
     curve_.quiet_at_best_f1.with_detection = quiet_detected_;
-    has_best_ = true;
   }
   const bool keep = curve_.points.empty() ||
                     std::abs(point.precision - curve_.points.back().precision) >= point_step_ ||
@@ -171,7 +170,7 @@ PrecisionRecallCurve PrecisionRecallBuilder::finish() {
   if (!last_kept_) curve_.points.push_back(last_);
   last_kept_ = true;
   // No point with F1 > 0: best F1 stays at threshold 0, where a detection is any score >= 0.
-  if (!has_best_) curve_.quiet_at_best_f1.with_detection = quiet_at_zero_;
+  if (curve_.best_f1.f1 == 0.0) curve_.quiet_at_best_f1.with_detection = quiet_at_zero_;
   return curve_;
 }
 

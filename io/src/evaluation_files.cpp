@@ -197,6 +197,14 @@ void check_track_unique(const CsvReader& csv, const std::vector<TrackedPredictio
   }
 }
 
+void require_track_column(const CsvReader& csv) {
+  if (csv.header() != 1) {
+    csv.fail(
+        "no track_id column: track metrics need `earshot localize --track`'s CSV "
+        "(clip,frame,azimuth_deg,score,track_id)");
+  }
+}
+
 }  // namespace
 
 GroundTruth read_ground_truth(const std::filesystem::path& path) {
@@ -225,11 +233,7 @@ std::map<FrameKey, std::vector<TrackedPrediction>> read_prediction_rows(
   // `earshot localize --track` adds a track_id column; the per-frame metrics do not use
   // it, but it is checked like every other field.
   CsvReader csv(path, kPredictionHeaders);
-  if (require_tracks && csv.header() != 1) {
-    csv.fail(
-        "no track_id column: track metrics need `earshot localize --track`'s CSV "
-        "(clip,frame,azimuth_deg,score,track_id)");
-  }
+  if (require_tracks) require_track_column(csv);
   std::set<std::string> known_clips;
   for (const auto& [key, azimuths] : truth.frames) known_clips.insert(key.first);
   std::map<FrameKey, std::vector<TrackedPrediction>> predictions;
@@ -297,7 +301,7 @@ struct FrameStream::State {
   std::string clip;
   std::size_t frame = 0;
   std::size_t frames = 0;
-  std::vector<std::uint32_t> track_ids;  // of the last frame's predictions
+  std::vector<TrackedPrediction> frame_predictions;  // of the last frame
 };
 
 FrameStream::FrameStream(const std::filesystem::path& truth,
@@ -307,10 +311,12 @@ FrameStream::FrameStream(const std::filesystem::path& truth,
 FrameStream::~FrameStream() = default;
 
 bool FrameStream::has_speaker_ids() const { return state_->truth.header() == 1; }
-bool FrameStream::has_track_ids() const { return state_->predictions.header() == 1; }
+void FrameStream::require_track_ids() const { require_track_column(state_->predictions); }
 const std::string& FrameStream::clip() const { return state_->clip; }
 const std::vector<std::uint32_t>& FrameStream::speaker_ids() const { return state_->row.ids; }
-const std::vector<std::uint32_t>& FrameStream::track_ids() const { return state_->track_ids; }
+const std::vector<TrackedPrediction>& FrameStream::tracked_predictions() const {
+  return state_->frame_predictions;
+}
 
 std::size_t FrameStream::clips() const {
   return state_->finished_clips.size() + (state_->frames > 0 ? 1 : 0);
@@ -338,14 +344,12 @@ bool FrameStream::next(EvaluatedFrame& out) {
   ++s.frames;
   out.true_azimuths_deg = s.row.azimuths;
   out.predictions.clear();
-  std::vector<TrackedPrediction> frame;  // for the track-id check
-  s.track_ids.clear();
+  s.frame_predictions.clear();
   while (const PredictionRow* p = s.peek()) {
     const auto& [clip, index] = p->key;
     if (clip == s.clip && index == s.frame) {
-      if (s.predictions.header() == 1) check_track_unique(s.predictions, frame, *p);
-      frame.push_back(p->prediction);
-      s.track_ids.push_back(p->prediction.track_id);
+      if (s.predictions.header() == 1) check_track_unique(s.predictions, s.frame_predictions, *p);
+      s.frame_predictions.push_back(p->prediction);
       out.predictions.push_back({p->prediction.azimuth_deg, p->prediction.score});
       s.has_pending = false;
       continue;

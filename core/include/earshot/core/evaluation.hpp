@@ -130,7 +130,6 @@ class PrecisionRecallBuilder {
   bool open_ = false;                // outcomes of the current score are pending
   bool pending_prediction_ = false;  // ... and one of them is a prediction
   double score_ = 0.0;
-  bool has_best_ = false;
   PrecisionRecallPoint last_;  // the last point, kept or not
   bool last_kept_ = true;
 };

@@ -83,14 +83,16 @@ class FrameStream {
   bool next(EvaluatedFrame& frame);  // false after the last truth frame
   std::size_t clips() const;         // of the truth, so far
 
-  // The files' optional columns: the truth's speaker_ids, the predictions' track_id.
+  // The files' optional columns: the truth's speaker_ids; the predictions' track_id, whose
+  // absence require_track_ids() refuses as read_tracked_predictions does.
   bool has_speaker_ids() const;
-  bool has_track_ids() const;
+  void require_track_ids() const;
   // Of the frame the last next() gave: its clip, its speakers' ids (in the order of its
-  // azimuths; empty without the column) and its predictions' track ids (0 without it).
+  // azimuths; empty without the column) and its predictions with their track ids (0
+  // without the column), in the order of frame.predictions.
   const std::string& clip() const;
   const std::vector<std::uint32_t>& speaker_ids() const;
-  const std::vector<std::uint32_t>& track_ids() const;
+  const std::vector<TrackedPrediction>& tracked_predictions() const;
 
  private:
   struct State;
