@@ -29,7 +29,7 @@ import report_cache  # scripts/report_cache.py
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 NETWORKS = ["tsnn", "cnn", "mlp"]  # int8, the default precision
 FLOAT_NETWORKS = [f"{m}-float" for m in NETWORKS]  # the float reference of the same models
-MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
+MODEL_FILES = report_cache.MODEL_FILES
 BASELINES = ["srp-phat", "srp-nonlin", "mvdr-snr", "sevd-music", "gevd-music"]
 TITLES = {"tsnn": "TSNN-GCCFB", "cnn": "CNN-GCCFB", "mlp": "MLP-GCC", "srp-phat": "SRP-PHAT",
           "srp-nonlin": "SRP-NONLIN", "mvdr-snr": "MVDR-SNR", "sevd-music": "SEVD-MUSIC",
@@ -71,9 +71,7 @@ def localize_command(earshot, method, audio, noise):
     command = [earshot, "localize", "--method", network]
     if method.endswith("-float"):
         command += ["--precision", "float"]
-    inputs = [earshot, *audio]
-    if network in MODEL_FILES:
-        inputs.append(ROOT / "models" / MODEL_FILES[network])
+    inputs = report_cache.localize_inputs(earshot, method, audio)
     if method == "gevd-music":
         command += ["--noise", str(noise)]
         inputs.append(noise)
@@ -152,7 +150,7 @@ def main():
             audio = sorted((test_dir / "audio").glob("*.wav"))
             command = [earshot, "localize", "--method", m, "--threshold", "0.5", "--track",
                        *[str(p) for p in audio]]
-            inputs = [earshot, *audio, ROOT / "models" / MODEL_FILES[m]]
+            inputs = report_cache.localize_inputs(earshot, m, audio)
             if args.force or not report_cache.fresh(tracks, command, inputs):
                 run_to_file(command, tracks)
                 report_cache.record(tracks, command, inputs)

@@ -7,6 +7,20 @@ import hashlib
 import os
 import pathlib
 
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+# The shipped model of each network (models/).
+MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
+
+
+def localize_inputs(earshot, method, audio):
+    """What an `earshot localize` output depends on: the binary, the audio and, for a
+    network (a -float suffix names the same model), its shipped model."""
+    network = method[:-len("-float")] if method.endswith("-float") else method
+    inputs = [earshot, *audio]
+    if network in MODEL_FILES:
+        inputs.append(ROOT / "models" / MODEL_FILES[network])
+    return inputs
+
 
 def stamp(command, files):
     """A digest of the command and of each file's path, size and modification time."""

@@ -41,16 +41,11 @@ def data_set(earshot, spec, out):
     return out
 
 
-MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
-
-
 def localize(earshot, method, clips, out, extra):
     """out, remade unless its stamp says it came from this binary, these clips, this model
     and these joint states (scripts/report_cache.py)."""
     command = [earshot, "localize", "--method", method, *extra, "--out", out, *clips]
-    inputs = [earshot, *clips]
-    if method in MODEL_FILES:
-        inputs.append(ROOT / "models" / MODEL_FILES[method])
+    inputs = report_cache.localize_inputs(earshot, method, clips)
     if "--joints" in extra:
         inputs += sorted(pathlib.Path(extra[extra.index("--joints") + 1]).glob("*.csv"))
     if not report_cache.fresh(out, command, inputs):
@@ -75,6 +70,12 @@ def track_row(eval_text):
     return {"MOTA": float(f[1]), "MOTP": float(f[2]), "IDF1": float(f[3]), "IDSW": int(f[6]),
             "FM": int(f[7]), "tracks": int(f[8]), "false": int(f[9]), "missed": int(f[10]),
             "speakers": int(f[12]), "median": median}
+
+
+def raw_and_tracks(reports):
+    """The report's lines for one motion_report.py table of raw peaks and one of tracks."""
+    return ["Raw peaks:", "", reports["raw"].rstrip(), "", "Tracks:", "",
+            reports["tracks"].rstrip(), ""]
 
 
 def frames_with_detection(predictions, threshold):
@@ -224,14 +225,7 @@ def main():
         "over all. In the base frame the truth and the peaks are turned alike, so a raw "
         "peak's error is the same in both frames; a track's is not, since it lives in one.",
         "",
-        "Raw peaks:",
-        "",
-        motion["raw"].rstrip(),
-        "",
-        "Tracks:",
-        "",
-        motion["tracks"].rstrip(),
-        "",
+        *raw_and_tracks(motion),
         "## Head turns: a still speaker while the head turns (TSNN-GCCFB, base frame)",
         "",
         "The head-turn test set (`data/specs/turns.toml`: the moving set's speakers, rooms "
@@ -240,14 +234,7 @@ def main():
         "that a still speaker's base-frame azimuth stays within the static-head accuracy "
         "while the head turns. (The moving set above has too few such frames to tell.)",
         "",
-        "Raw peaks:",
-        "",
-        head_turns["raw"].rstrip(),
-        "",
-        "Tracks:",
-        "",
-        head_turns["tracks"].rstrip(),
-        "",
+        *raw_and_tracks(head_turns),
     ]
     args.out.write_text("\n".join(lines) + "\n")
     print(f"tracking_report: wrote {args.out}", file=sys.stderr)
