@@ -294,12 +294,7 @@ MethodResult score_method(const std::string& name, const EvalOptions& options,
     outcomes.clear();
     judge_frame(frame, options.ea_deg, outcomes);
     for (const ScoredOutcome& o : outcomes) sorter.add(o);
-    if (n == 0) {
-      ++quiet.frames;
-      quiet.with_detection +=
-          std::any_of(frame.predictions.begin(), frame.predictions.end(),
-                      [&](const ScoredAzimuth& p) { return p.score >= options.threshold; });
-    }
+    count_quiet_frame(frame, options.threshold, quiet);
   }
   PrecisionRecallBuilder builder(summary.sources, quiet.frames, kCurvePointStep);
   sorter.drain([&builder](const ScoredOutcome& o) { builder.add(o); });

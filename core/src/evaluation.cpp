@@ -191,16 +191,18 @@ PrecisionRecallCurve evaluate_unknown_count(const std::vector<EvaluatedFrame>& f
   return builder.finish();
 }
 
+void count_quiet_frame(const EvaluatedFrame& frame, double threshold, QuietFrameScore& score) {
+  if (!frame.true_azimuths_deg.empty()) return;
+  ++score.frames;
+  const bool detected =
+      std::any_of(frame.predictions.begin(), frame.predictions.end(),
+                  [threshold](const ScoredAzimuth& p) { return p.score >= threshold; });
+  score.with_detection += detected ? 1 : 0;
+}
+
 QuietFrameScore evaluate_quiet_frames(const std::vector<EvaluatedFrame>& frames, double threshold) {
   QuietFrameScore score;
-  for (const EvaluatedFrame& frame : frames) {
-    if (!frame.true_azimuths_deg.empty()) continue;
-    ++score.frames;
-    const bool detected =
-        std::any_of(frame.predictions.begin(), frame.predictions.end(),
-                    [threshold](const ScoredAzimuth& p) { return p.score >= threshold; });
-    score.with_detection += detected ? 1 : 0;
-  }
+  for (const EvaluatedFrame& frame : frames) count_quiet_frame(frame, threshold, score);
   return score;
 }
 

@@ -92,6 +92,8 @@ PrecisionRecallCurve evaluate_unknown_count(const std::vector<EvaluatedFrame>& f
                                             double ea_deg = 5.0);
 
 QuietFrameScore evaluate_quiet_frames(const std::vector<EvaluatedFrame>& frames, double threshold);
+// One frame of it, for a caller that streams the frames: counted only when it has no source.
+void count_quiet_frame(const EvaluatedFrame& frame, double threshold, QuietFrameScore& score);
 
 // The unknown-number protocol in two steps, so that a set too long to hold can be sorted
 // outside memory (earshot eval): each frame's predictions judged on their own, then every
