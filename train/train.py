@@ -51,7 +51,8 @@ def predict(model, features, batch=512, stage1=False, precision="fp32"):
     out = []
     with torch.no_grad(), training.autocast(precision):
         for start in range(0, len(features), batch):
-            x = torch.from_numpy(np.ascontiguousarray(features[start:start + batch]))
+            # A copy: the memory-mapped features are read-only, which torch warns about.
+            x = torch.from_numpy(np.array(features[start:start + batch], dtype=np.float32))
             y = model.latent(x).mean(2) if stage1 else model(x)
             out.append(y.float().numpy())
     return np.concatenate(out)
