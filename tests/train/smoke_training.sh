@@ -96,6 +96,7 @@ history = torch.load(sys.argv[1])["history"]
 frames = sum(1 for _ in open(sys.argv[2])) - 1
 assert [h["seed"] for h in history] == [1000, 1001], history
 assert history[1]["frames"] == frames, (history[1]["frames"], frames)
+assert [h["passes"] for h in history] == [2, 2], history
 PY
 "$earshot" model "$tmp/mlp-fresh.eshm" | grep -F 'initialized_from = "mlp-gcc-last.pt"'
 # Resuming after the spec changed is refused: its clips would not be the same.
@@ -139,4 +140,30 @@ for group in SNR RT60 "farthest speaker" "speakers: one in|speakers: two"; do
 done
 "$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.svg"
 grep -q "<svg" "$tmp/curves.svg"
+# Against frames trained on: a checkpoint from before per-epoch frame counts needs
+# --epoch-frames; the x positions are the running sums of frames times passes.
+"$python" - "$tmp/checkpoints/tsnn-gccfb-last.pt" "$tmp/old-last.pt" <<'PY'
+import sys, torch
+state = torch.load(sys.argv[1])
+for h in state["history"]:
+    del h["frames"], h["passes"]
+torch.save(state, sys.argv[2])
+PY
+if "$python" "$src/train/plot_curves.py" "$tmp/old-last.pt" --by frames \
+  --out "$tmp/by-frames.svg" 2>"$tmp/plot.log"; then exit 1; fi
+grep -F "$tmp/old-last.pt: stage1 epoch 1 has no frame count" "$tmp/plot.log"
+"$python" "$src/train/plot_curves.py" "$tmp/old-last.pt" "$tmp/fresh-checkpoints/mlp-gcc-last.pt" \
+  --by frames --epoch-frames 100 --labels fixed fresh --out "$tmp/by-frames.svg"
+grep -q "<svg" "$tmp/by-frames.svg"
+"$python" - "$src/train" "$tmp/fresh-checkpoints/mlp-gcc-last.pt" "$tmp/old-last.pt" <<'PY'
+import sys, torch
+sys.path.insert(0, sys.argv[1])
+from plot_curves import x_positions
+fresh = torch.load(sys.argv[2])["history"]
+expected = [2 * fresh[0]["frames"], 2 * (fresh[0]["frames"] + fresh[1]["frames"])]
+assert x_positions("f", fresh, "frames", None) == expected, fresh
+old = torch.load(sys.argv[3])["history"]
+assert x_positions("o", old, "frames", 100) == [100 * (i + 1) for i in range(len(old))]
+assert x_positions("o", old, "epoch", None) == list(range(1, len(old) + 1))
+PY
 echo "smoke training: all three architectures trained, exported, quantized, loaded and run"
