@@ -6,8 +6,9 @@
 
 Adam, MSE loss, mini-batches of 256 (the paper). TSNN-GCCFB trains in two steps: stage 1
 alone against the DOA likelihood of every band position, then both stages end to end.
-The learning rate halves when the validation loss has not improved for --lr-patience
-epochs; training stops early after --patience end-to-end epochs without improvement.
+The learning rate halves when the validation loss has not improved for more than
+--lr-patience epochs in a row (PyTorch's ReduceLROnPlateau: with 1, after the second);
+training stops early after --patience end-to-end epochs without improvement.
 A checkpoint is written after every epoch to --checkpoints; --resume continues from the
 last one. The exported model is the end-to-end epoch with the lowest validation loss.
 Features are memory-mapped, not loaded: a split of any size streams from disk. With
@@ -152,8 +153,8 @@ def main():
     parser.add_argument("--precision", default="auto", choices=training.PRECISIONS,
                         help="bf16 mixed precision or fp32 (auto: bf16 where the CPU has it)")
     parser.add_argument("--lr-patience", type=int, default=1,
-                        help="halve the learning rate after this many epochs without a "
-                             "better validation loss")
+                        help="halve the learning rate when more than this many epochs in "
+                             "a row bring no better validation loss")
     parser.add_argument("--patience", type=int, default=3,
                         help="stop after this many end-to-end epochs without a better "
                              "validation loss (0: never)")
