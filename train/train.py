@@ -288,7 +288,8 @@ def main():
         numbers = metrics.summary(prediction, valid_azimuths)
         history.append({"phase": phase, "epoch": epoch + 1, "train_loss": loss,
                         "valid_loss": valid_loss, "lr": optimizer.param_groups[0]["lr"],
-                        "seconds": round(epoch_seconds, 1), "frames": len(features), "passes": passes,
+                        "seconds": round(epoch_seconds, 1), "frames": len(features),
+                        "passes": passes,
                         **({"seed": fresh.seed_of(step)} if fresh else {}), **numbers})
         print(f"{args.arch} {phase} epoch {epoch + 1}: train loss {loss:.5f}, valid loss "
               f"{valid_loss:.5f}, MAE {numbers['mae']:.2f} deg, ACC {numbers['acc']:.3f}, "
