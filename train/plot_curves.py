@@ -39,7 +39,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("checkpoint", nargs="+", help="checkpoints (*-last.pt) of train.py")
-    parser.add_argument("--out", required=True, help="SVG to write")
+    parser.add_argument("--out", required=True, help="the plot to write: .svg or .png")
     parser.add_argument("--by", choices=("epoch", "frames"), default="epoch",
                         help="x axis: epochs, or frames trained on so far")
     parser.add_argument("--epoch-frames", type=int,
@@ -51,6 +51,11 @@ def main():
     if args.labels and len(args.labels) != len(args.checkpoint):
         sys.exit(f"plot_curves.py: --labels: {len(args.labels)} names for "
                  f"{len(args.checkpoint)} checkpoints")
+    # The format follows the name: a PNG named .svg (or the reverse) is a file that lies.
+    out = pathlib.Path(args.out)
+    image_format = out.suffix.lower().lstrip(".")
+    if image_format not in ("svg", "png"):
+        sys.exit(f"plot_curves.py: --out {out}: expected a name ending in .svg or .png")
     if args.epoch_frames is not None and args.epoch_frames <= 0:
         sys.exit(f"plot_curves.py: --epoch-frames: expected a positive count, got "
                  f"{args.epoch_frames}")
@@ -83,9 +88,8 @@ def main():
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    out = pathlib.Path(args.out)
-    partial = out.with_suffix(".partial.svg")
-    fig.savefig(partial, format="svg")
+    partial = out.with_suffix(f".partial.{image_format}")
+    fig.savefig(partial, format=image_format)
     partial.replace(out)
     print(f"wrote {out}", file=sys.stderr)
 

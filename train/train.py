@@ -333,7 +333,10 @@ def main():
                 "batch": args.batch, "learning_rate": args.lr,
                 "seed": args.seed, "precision": precision,
                 "train_data": train_data,
-                "seconds_this_run": round(seconds, 1)}
+                "seconds_this_run": round(seconds, 1),
+                # The epochs' own time over every session of a resumed run (0 above for
+                # an --export-only run, which trains nothing).
+                "training_seconds": round(sum(h.get("seconds", 0.0) for h in history), 1)}
     if args.init:
         record["initialized_from"] = pathlib.Path(args.init).name  # a name, not a path
     # Early stopping on the validation split: the end-to-end epoch with the lowest loss.

@@ -62,6 +62,16 @@ done
   --checkpoints "$tmp/checkpoints" --resume 2>"$tmp/resume.log"
 grep "resumed after 1 of 1 epochs" "$tmp/resume.log"
 "$earshot" model "$tmp/mlp-again.eshm" --golden "$tmp/mlp"
+# Its metadata keeps the training time of the epochs it was trained in, not this run's.
+"$earshot" model "$tmp/mlp-again.eshm" >"$tmp/mlp-again.txt"
+"$python" - "$tmp/checkpoints/mlp-gcc-last.pt" "$tmp/mlp-again.txt" <<'PY'
+import re, sys, torch
+history = torch.load(sys.argv[1])["history"]
+text = open(sys.argv[2]).read()
+total = float(re.search(r"training_seconds = ([0-9.]+)", text).group(1))
+seconds = [h["seconds"] for h in history]
+assert seconds and total == round(sum(seconds), 1), (total, history)
+PY
 # Resuming on other data than the checkpoint's is refused, naming the split.
 cp -r "$tmp/features" "$tmp/other"
 echo "extra,0" >>"$tmp/other/clips.csv"
@@ -140,6 +150,14 @@ for group in SNR RT60 "farthest speaker" "speakers: one in|speakers: two"; do
 done
 "$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.svg"
 grep -q "<svg" "$tmp/curves.svg"
+# The format follows --out's name; any other name is refused before anything is written.
+"$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.png"
+test "$(head -c 8 "$tmp/curves.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
+if "$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" \
+  --out "$tmp/curves.jpg" 2>"$tmp/plot-format.log"; then exit 1; fi
+grep -F "plot_curves.py: --out $tmp/curves.jpg: expected a name ending in .svg or .png" \
+  "$tmp/plot-format.log"
+test ! -e "$tmp/curves.jpg"
 # Against frames trained on: a checkpoint from before per-epoch frame counts needs
 # --epoch-frames; the x positions are the running sums of frames times passes.
 "$python" - "$tmp/checkpoints/tsnn-gccfb-last.pt" "$tmp/old-last.pt" <<'PY'
