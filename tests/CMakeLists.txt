@@ -275,6 +275,8 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   # TSNN's matrix-product form against its convolutions; bf16 against fp32 steps.
   earshot_python_test(TrainingNetworks.FastFormsMatchTheReference train test_networks train)
   earshot_python_test(TrainingSpeed.AllocatorAndBenchmark train test_training_speed train)
+  # scripts/noise_floor_gate.py's floor and frame levels on hand-computed cases.
+  earshot_python_test(NoiseFloorGate.FloorAndLevels train test_noise_floor_gate train)
   # One definition of the DDS messages: the IDL, the ROS 2 .msg files and docs/DDS.md agree.
   earshot_python_test(DdsMessages.IdlRosAndDocsAgree dds test_message_definitions dds)
 endif()

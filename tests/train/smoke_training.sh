@@ -148,6 +148,27 @@ for group in SNR RT60 "farthest speaker" "speakers: one in|speakers: two"; do
   test "$(grep -E "^\| ($group)" "$tmp/conditions.md" | awk -F'|' '{s += $3} END {print s}')" \
     -eq "$speech_clips"
 done
+# scripts/noise_floor_gate.py on the perfect predictions plus a phantom in every frame of
+# every clip without a speaker: margin 0 keeps everything, 200 dB closes every frame.
+noise_clips=$(awk -F, 'NR > 1 && $8 == 0 { print $1 }' "$tmp/set/clips.csv")
+test -n "$noise_clips"
+cp "$tmp/perfect.csv" "$tmp/phantoms.csv"
+for clip in $noise_clips; do
+  awk -F, -v c="$clip" '$1 == c { print c "," $2 ",90.0,0.9" }' "$tmp/set/frames.csv" \
+    >>"$tmp/phantoms.csv"
+done
+noise_frames=$(grep -cFf <(printf '%s,\n' $noise_clips) "$tmp/set/frames.csv")
+all_frames=$(($(wc -l <"$tmp/set/frames.csv") - 1))
+with_source=$(tail -n +2 "$tmp/set/frames.csv" | awk -F, '$3 > 0' | wc -l)
+"$python" "$src/scripts/noise_floor_gate.py" --set "$tmp/set" --earshot "$earshot" \
+  --windows 2 --margins 0,200 "$tmp/phantoms.csv" >"$tmp/gate.md"
+cat "$tmp/gate.md"
+grep -qF "| phantoms, no gate |  |  | 0 | 0 | 0.00° | 1.000 |" "$tmp/gate.md"
+grep -qE "^\| phantoms, no gate \|.*\| $noise_frames \|$" "$tmp/gate.md"
+grep -qE "^\| phantoms \| 2 \(0.2 s\) \| 0 dB \| [0-9]+ \| 0 \| 0.00° \| 1.000 \|.*\| $noise_frames \|$" \
+  "$tmp/gate.md"
+grep -qF "| phantoms | 2 (0.2 s) | 200 dB | $all_frames | $with_source | 180.00° | 0.000 | 0.000 | 0.000 | 0 |" \
+  "$tmp/gate.md"
 "$python" "$src/train/plot_curves.py" "$tmp/checkpoints/tsnn-gccfb-last.pt" --out "$tmp/curves.svg"
 grep -q "<svg" "$tmp/curves.svg"
 # The format follows --out's name; any other name is refused before anything is written.
