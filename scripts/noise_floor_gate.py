@@ -48,14 +48,20 @@ def number_list(kind):
 def frame_levels_db(path):
     """Each frame's level, 10 log10 of the mean square over every channel and sample (full
     scale 1), as the signal gate measures it; -inf for digital silence."""
-    with wave.open(str(path), "rb") as w:
-        if w.getsampwidth() != 2 or w.getcomptype() != "NONE":
-            fail(f"{path}: expected 16-bit PCM WAV, got {8 * w.getsampwidth()}-bit "
-                 f"{w.getcomptype()}")
-        if w.getframerate() != 48000:
-            fail(f"{path}: expected 48 kHz, got {w.getframerate()} Hz")
-        channels = w.getnchannels()
-        x = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
+    try:
+        with wave.open(str(path), "rb") as w:
+            if w.getsampwidth() != 2 or w.getcomptype() != "NONE":
+                fail(f"{path}: expected 16-bit PCM WAV, got {8 * w.getsampwidth()}-bit "
+                     f"{w.getcomptype()}")
+            if w.getframerate() != 48000:
+                fail(f"{path}: expected 48 kHz, got {w.getframerate()} Hz")
+            channels = w.getnchannels()
+            data = w.readframes(w.getnframes())
+    except (wave.Error, EOFError) as error:
+        fail(f"{path}: not a WAV file this script reads (16-bit PCM, 48 kHz): {error}")
+    if len(data) != 2 * channels * (len(data) // (2 * channels)):
+        fail(f"{path}: truncated: {len(data)} bytes of audio is not whole samples")
+    x = np.frombuffer(data, dtype="<i2")
     x = x.reshape(-1, channels).astype(np.float64) / 32768.0
     frames = 0 if len(x) < WINDOW_SAMPLES else (len(x) - WINDOW_SAMPLES) // HOP_SAMPLES + 1
     power = np.array([np.mean(x[k * HOP_SAMPLES:k * HOP_SAMPLES + WINDOW_SAMPLES] ** 2)

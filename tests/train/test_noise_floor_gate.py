@@ -76,8 +76,11 @@ class FrameLevels(unittest.TestCase):
             wide, slow = Path(tmp) / "wide.wav", Path(tmp) / "slow.wav"
             write_wav(wide, np.zeros((8192, 1), dtype=np.int64), width=3)
             write_wav(slow, np.zeros((8192, 1), dtype=np.int64), rate=44100)
+            text = Path(tmp) / "text.wav"
+            text.write_text("not audio")
             for path, expected in ((wide, "expected 16-bit PCM WAV, got 24-bit"),
-                                   (slow, "expected 48 kHz, got 44100 Hz")):
+                                   (slow, "expected 48 kHz, got 44100 Hz"),
+                                   (text, "not a WAV file this script reads")):
                 with self.assertRaises(SystemExit) as caught:
                     noise_floor_gate.frame_levels_db(path)
                 self.assertIn(str(path), str(caught.exception))
