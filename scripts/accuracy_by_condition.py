@@ -21,6 +21,8 @@ import subprocess
 import sys
 import tempfile
 
+import eval_output  # scripts/eval_output.py
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
@@ -72,17 +74,8 @@ def bins():
 
 def known_numbers(text, methods):
     """{method: (MAE, ACC)} from `earshot eval`'s known-number table."""
-    numbers, section = {}, False
-    for line in text.splitlines():
-        if line.startswith("Known number"):
-            section = True
-        elif line.startswith("Unknown number"):
-            section = False
-        elif section:
-            parts = line.split()
-            if parts and parts[0] in methods and len(parts) >= 3:
-                numbers[parts[0]] = (float(parts[1]), float(parts[2]))
-    return numbers
+    known, _, _ = eval_output.parse(text, methods)
+    return {m: tuple(v[:2]) for m, v in known.items()}
 
 
 def subset(path, clips, out_path):

@@ -24,6 +24,7 @@ import subprocess
 import sys
 import time
 
+import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -85,27 +86,6 @@ def localize(earshot, method, audio, out, noise):
     report_cache.record(out, command, inputs)
     per_frame = re.search(r"([0-9.]+) ms per frame", result.stderr)
     return time.monotonic() - started, per_frame.group(1) if per_frame else "?"
-
-
-def parse_eval(text):
-    """(known, unknown, quiet): per method, the six known-count numbers (MAE, ACC overall, N = 1,
-    N = 2), the six unknown-count ones (AP, best F1, its precision, recall, threshold,
-    predictions) and the share of source-free frames with a detection (at earshotd's default
-    threshold, at the best-F1 threshold)."""
-    known, unknown, quiet = {}, {}, {}
-    section, width = None, 0
-    for line in text.splitlines():
-        if line.startswith("Known number"):
-            section, width = known, 6
-        elif line.startswith("Unknown number"):
-            section, width = unknown, 6
-        elif line.startswith("Frames without a source"):
-            section, width = quiet, 2
-        elif section is not None:
-            parts = line.split()
-            if parts and parts[0] in TITLES and len(parts) >= width + 1:
-                section[parts[0]] = [float(v) for v in parts[1:width + 1]]
-    return known, unknown, quiet
 
 
 def main():
@@ -175,7 +155,7 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
                      + [str(work / f"{m}.csv") for m in methods]).stdout
     # The report names files relative to the repository, never the machine's own paths.
     evaluation = evaluation.replace(str(ROOT) + "/", "")
-    known, unknown, quiet = parse_eval(evaluation)
+    known, unknown, quiet = eval_output.parse(evaluation, TITLES)
     return known, unknown, quiet, evaluation, plot
 
 

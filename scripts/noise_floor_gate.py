@@ -14,6 +14,7 @@ method is the set as localized, with no gate.
 """
 
 import argparse
+import collections
 import csv
 import math
 import pathlib
@@ -23,6 +24,8 @@ import tempfile
 import wave
 
 import numpy as np
+
+import eval_output  # scripts/eval_output.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 WINDOW_SAMPLES, HOP_SAMPLES = 8192, 4096  # docs/DESIGN.md, "Frames and timing"
@@ -104,24 +107,10 @@ def eval_numbers(earshot, truth, path, method):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if result.returncode != 0:
         fail(f"earshot eval failed on {path}:\n{result.stderr}")
-    known = unknown = None
-    section = None
-    for line in result.stdout.splitlines():
-        if line.startswith("Known number"):
-            section = "known"
-        elif line.startswith("Unknown number"):
-            section = "unknown"
-        elif line.startswith("Frames without"):
-            section = None
-        parts = line.split()
-        if section and parts and parts[0] == method and len(parts) >= 3:
-            if section == "known":
-                known = (float(parts[1]), float(parts[2]))
-            else:
-                unknown = (float(parts[1]), float(parts[2]))
-    if known is None or unknown is None:
+    known, unknown, _ = eval_output.parse(result.stdout, {method})
+    if method not in known or method not in unknown:
         fail(f"no row for {method} in earshot eval's output:\n{result.stdout}")
-    return known + unknown
+    return tuple(known[method][:2] + unknown[method][:2])
 
 
 def main():
@@ -157,27 +146,29 @@ def main():
     with open(set_dir / "frames.csv", newline="") as f:
         truth = list(csv.DictReader(f))
     with_source = {(r["clip"], r["frame"]) for r in truth if int(r["n_sources"]) > 0}
+    listed_frames = collections.Counter(r["clip"] for r in truth)
     for clip, lv in levels.items():
-        listed = sum(r["clip"] == clip for r in truth)
+        listed = listed_frames[clip]
         if listed != len(lv):
             fail(f"{set_dir / 'frames.csv'}: {listed} frames of {clip}, its audio has {len(lv)}")
     noise_frames = sum(len(levels[c]) for c in noise_clips)
     print("| method | floor window | margin | frames closed | with a source | MAE | ACC | AP "
           f"| best F1 | noise-only frames with a detection (of {noise_frames}) |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    # The frames each setting closes: the same for every method.
+    settings = [(None, None)] + [(w, m) for w in args.windows for m in args.margins]
+    closed_by_setting = {(None, None): set()}
+    for window, margin in settings[1:]:
+        closed_by_setting[(window, margin)] = {
+            (clip, str(k)) for clip, lv in levels.items()
+            for k, ok in enumerate(open_frames(lv, window, margin)) if not ok}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         for path in args.predictions:
             method = pathlib.Path(path).stem
             rows = read_predictions(path)
-            settings = [(None, None)] + [(w, m) for w in args.windows for m in args.margins]
             for window, margin in settings:
-                closed = set()
-                if window is not None:
-                    for clip, lv in levels.items():
-                        closed.update((clip, str(k))
-                                      for k, ok in enumerate(open_frames(lv, window, margin))
-                                      if not ok)
+                closed = closed_by_setting[(window, margin)]
                 kept = [r for r in rows if (r[0], r[1]) not in closed]
                 gated = tmp / f"{method}.csv"
                 with open(gated, "w", newline="") as f:

@@ -275,6 +275,8 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   # TSNN's matrix-product form against its convolutions; bf16 against fp32 steps.
   earshot_python_test(TrainingNetworks.FastFormsMatchTheReference train test_networks train)
   earshot_python_test(TrainingSpeed.AllocatorAndBenchmark train test_training_speed train)
+  # scripts/eval_output.py, the report scripts' reader of earshot eval's tables.
+  earshot_python_test(EvalOutput.ReadsEveryTable train test_eval_output train)
   # scripts/noise_floor_gate.py's floor and frame levels on hand-computed cases.
   earshot_python_test(NoiseFloorGate.FloorAndLevels train test_noise_floor_gate train)
   # The mixed-noise specs stay copies of train.toml and valid.toml but for the noise mix.

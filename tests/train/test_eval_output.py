@@ -1,0 +1,54 @@
+"""scripts/eval_output.py, the report scripts' one reader of `earshot eval`'s tables, on a
+report written here in its format (tools/eval_command.cpp)."""
+
+import sys
+import unittest
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+import eval_output  # noqa: E402
+
+REPORT = """ground truth frames.csv: 2 clips, 10 frames (N=0: 4, N=1: 6, N>=2: 0), 6 sources
+
+Known number of sources (frames with N >= 1; E_a = 5 deg)
+                  overall        N = 1          N = 2
+method                MAE   ACC      MAE   ACC      MAE   ACC
+tsnn                21.60 0.600    18.10 0.661        -     -
+srp-phat            54.85 0.240    63.46 0.231        -     -
+                        6              6              0        (frames)
+
+Unknown number of sources (all frames; threshold swept)
+method                AP  bestF1  precision     recall  threshold  predictions
+tsnn               0.579   0.647      0.780      0.553     0.5033          189
+srp-phat           0.040   0.193      0.156      0.255     0.6891          126
+
+Frames without a source (N = 0): share with a detection
+method                  at xi    at bestF1
+tsnn                   0.0150       0.0125
+srp-phat               0.8862       0.8421
+                            4               (frames; xi = 0.5)
+
+Tracks (a track and a speaker correspond within 20 deg; CLEAR-MOT, IDF1)
+method              MOTA    MOTP   IDF1    IDP    IDR   IDSW     FM  tracks   false     missed
+tsnn               0.483    2.77  0.640  0.941  0.485     31    419     141       6    25 of 135
+"""
+
+
+class Parse(unittest.TestCase):
+    def test_every_table_of_the_methods_asked_for(self):
+        known, unknown, quiet = eval_output.parse(REPORT, {"tsnn", "srp-phat"})
+        self.assertEqual(known["tsnn"], [21.60, 0.600, 18.10, 0.661, None, None])
+        self.assertEqual(known["srp-phat"][:2], [54.85, 0.240])
+        self.assertEqual(unknown["tsnn"], [0.579, 0.647, 0.780, 0.553, 0.5033, 189.0])
+        # The tracks table's rows, of the same method names, are not taken for these.
+        self.assertEqual(quiet["tsnn"], [0.0150, 0.0125])
+        self.assertEqual(quiet["srp-phat"], [0.8862, 0.8421])
+
+    def test_a_method_not_asked_for_or_without_a_row_is_absent(self):
+        known, unknown, quiet = eval_output.parse(REPORT, {"tsnn", "gevd-music"})
+        for table in (known, unknown, quiet):
+            self.assertEqual(set(table), {"tsnn"})
+
+
+if __name__ == "__main__":
+    unittest.main()
