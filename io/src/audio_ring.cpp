@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -75,28 +76,40 @@ bool AudioRing::try_read(ChunkStamp& stamp, std::span<float> out) {
   return true;
 }
 
+template <typename Condition>
+bool AudioRing::sleep_until(WakeSignal& signal, std::chrono::nanoseconds timeout,
+                            Condition&& holds) {
+  // One futex wait is not enough: it also returns for a notify() meant for an earlier,
+  // smaller request, or for a signal. So re-check and sleep again until the condition
+  // holds, the deadline passes, or wake() was called since we started.
+  const std::uint32_t wakes = wakes_.load(std::memory_order_seq_cst);
+  // A day bounds the deadline so that a huge timeout cannot overflow the clock.
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::min<std::chrono::nanoseconds>(timeout, std::chrono::hours(24));
+  for (;;) {
+    const std::uint32_t seen = signal.value();  // before the check: no wake-up is lost
+    if (holds()) return true;
+    if (wakes_.load(std::memory_order_seq_cst) != wakes) return false;
+    const auto left = deadline - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds::zero()) return false;
+    signal.wait(seen, left);
+  }
+}
+
 bool AudioRing::wait_for_frames(std::size_t frames, std::chrono::nanoseconds timeout) {
   frames_wanted_.store(std::max<std::size_t>(frames, 1), std::memory_order_seq_cst);
-  const std::uint32_t seen = data_.value();
-  const auto waiting = [&] {
-    return written_.load(std::memory_order_seq_cst) - read_.load(std::memory_order_relaxed);
-  };
-  if (waiting() >= frames) return true;
-  data_.wait(seen, timeout);
-  return waiting() >= frames;
+  return sleep_until(data_, timeout, [&] {
+    return written_.load(std::memory_order_seq_cst) - read_.load(std::memory_order_relaxed) >=
+           frames;
+  });
 }
 
 bool AudioRing::wait_for_space(std::size_t frames, std::chrono::nanoseconds timeout) {
   space_wanted_.store(std::max<std::size_t>(frames, 1), std::memory_order_seq_cst);
-  const std::uint32_t seen = space_.value();
-  const auto room = [&] {
-    return free_of(written_.load(std::memory_order_relaxed), read_.load(std::memory_order_seq_cst));
-  };
-  bool fits = room() >= frames;
-  if (!fits) {
-    space_.wait(seen, timeout);
-    fits = room() >= frames;
-  }
+  const bool fits = sleep_until(space_, timeout, [&] {
+    return free_of(written_.load(std::memory_order_relaxed),
+                   read_.load(std::memory_order_seq_cst)) >= frames;
+  });
   space_wanted_.store(0, std::memory_order_relaxed);
   return fits;
 }
@@ -107,6 +120,7 @@ std::uint64_t AudioRing::free_of(std::uint64_t written, std::uint64_t read) cons
 }
 
 void AudioRing::wake() {
+  wakes_.fetch_add(1, std::memory_order_seq_cst);  // before the notify: the sleeper sees it
   data_.notify();
   space_.notify();
 }

@@ -4,9 +4,11 @@
 // tests sleep only through these waits, so a lost wake-up shows as a timeout.
 
 #include <gtest/gtest.h>
+#include <pthread.h>
 
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <thread>
 #include <vector>
 
@@ -56,6 +58,35 @@ TEST(AudioRing, AReaderSleepsUntilTheFramesItAskedForAreThere) {
   ASSERT_TRUE(ring.try_write(chunk, 768, 0));
   reader.join();
   EXPECT_TRUE(ready.load());
+}
+
+void ignore_signal(int) {}
+
+TEST(AudioRing, AWaitInterruptedBeforeItsFramesAreThereSleepsAgain) {
+  // A signal makes the futex return early (EINTR), as a notify() meant for an earlier,
+  // smaller request does; neither may end the wait before the frames are there.
+  struct sigaction action {};
+  action.sa_handler = ignore_signal;  // no SA_RESTART: the futex returns EINTR
+  struct sigaction previous {};
+  ASSERT_EQ(sigaction(SIGUSR1, &action, &previous), 0);
+  AudioRing ring(1, 4096, 256);
+  std::atomic<bool> returned{false}, ready{false};
+  std::thread reader([&] {
+    ready.store(ring.wait_for_frames(512, 30s));
+    returned.store(true);
+  });
+  const std::vector<float> chunk(256, 1.0f);
+  ASSERT_TRUE(ring.try_write(chunk, 0, 0));
+  for (int k = 0; k < 5; ++k) {
+    std::this_thread::sleep_for(20ms);
+    pthread_kill(reader.native_handle(), SIGUSR1);
+  }
+  std::this_thread::sleep_for(50ms);
+  EXPECT_FALSE(returned.load()) << "the wait ended with 256 of the 512 frames asked for";
+  ASSERT_TRUE(ring.try_write(chunk, 256, 0));
+  reader.join();
+  EXPECT_TRUE(ready.load());
+  sigaction(SIGUSR1, &previous, nullptr);
 }
 
 TEST(AudioRing, WaitsTimeOutAndWakeEndsThem) {

@@ -47,8 +47,8 @@ class AudioRing {
   // Consumer: frames waiting.
   std::size_t frames_available() const { return samples_.read_available() / channels_; }
 
-  // Consumer: sleeps until at least `frames` are waiting, wake() or `timeout`; true when
-  // they are waiting.
+  // Consumer: sleeps until at least `frames` are waiting, wake() or `timeout` (at most a
+  // day); true when they are waiting. Early futex returns (signals, stale wake-ups) sleep again.
   bool wait_for_frames(std::size_t frames, std::chrono::nanoseconds timeout);
   // Producer: sleeps until `frames` would fit, wake() or `timeout`; true when they fit.
   bool wait_for_space(std::size_t frames, std::chrono::nanoseconds timeout);
@@ -62,6 +62,11 @@ class AudioRing {
   std::size_t channels_;
   SpscRing<float> samples_;
   SpscRing<ChunkStamp> stamps_;
+  // Sleeps on `signal` until holds() is true (true), `timeout` passes or wake() is
+  // called (false), whatever early returns the futex makes.
+  template <typename Condition>
+  bool sleep_until(WakeSignal& signal, std::chrono::nanoseconds timeout, Condition&& holds);
+
   // Frames in capacity_frames() minus those waiting, from the two counters below.
   std::uint64_t free_of(std::uint64_t written, std::uint64_t read) const;
 
@@ -75,6 +80,7 @@ class AudioRing {
   std::atomic<std::uint64_t> read_{0};           // frames read so far (consumer)
   std::atomic<std::uint64_t> frames_wanted_{1};  // the reader wakes at this many frames
   std::atomic<std::uint64_t> space_wanted_{0};   // the writer, at this much room; 0: none
+  std::atomic<std::uint32_t> wakes_{0};          // wake() calls: they end every wait
   bool have_peeked_ = false;
   ChunkStamp peeked_{};
 };
