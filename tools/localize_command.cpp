@@ -107,8 +107,11 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
                    ProgressBar& progress, std::size_t& done, GateCounts& gated) {
   DecodeOptions decode;
   // By default list every local maximum (baseline scores are not calibrated
-  // likelihoods) and let `earshot eval` sweep the threshold.
-  decode.threshold = options.threshold.value_or(0.0f);
+  // likelihoods) and let `earshot eval` sweep the threshold; tracks, as earshotd, start
+  // from the peaks above the method's own threshold.
+  decode.threshold = options.threshold.value_or(
+      tracker == nullptr ? 0.0f
+                         : localizer.detection_threshold().value_or(kDefaultDetectionThreshold));
   const FeatureConfig framing;
   std::vector<float> scores(kAzimuthBins);
   std::array<Prediction, 10> found{};
@@ -235,7 +238,7 @@ void add_localize_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threshold", options->threshold,
                   "Report peaks scoring above XI (default 0: every local maximum, at most 10 "
-                  "per frame)")
+                  "per frame; with --track, the model's threshold as earshotd, else 0.5)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--array", options->array, "Array geometry: 'pepper' or a TOML geometry file")
       ->capture_default_str();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,7 +31,22 @@ struct ModelOptions {
   double tolerance = 1e-4;
   std::vector<std::string> compare;  // recordings for --int8-vs-float
   std::size_t max_frames = 0;
+  std::optional<double> set_threshold;  // --set-threshold: write the model with it to --out
+  std::string chosen_on;
+  std::string out;
 };
+
+// The model with its detection threshold set, written to options.out.
+void write_with_threshold(io::ModelFile model, const ModelOptions& options) {
+  if (options.out.empty() || options.chosen_on.empty()) {
+    throw CLI::ValidationError("--set-threshold",
+                               "needs --chosen-on (the validation split) and --out");
+  }
+  io::set_detection_threshold(model, *options.set_threshold, options.chosen_on);
+  io::write_model_file(options.out, model);
+  std::printf("%s: detection threshold %.4g (chosen on %s)\n", options.out.c_str(),
+              *model.detection_threshold, model.threshold_chosen_on.c_str());
+}
 
 // The largest and mean |int8 - float| likelihood over every frame of the recordings.
 void int8_vs_float(const io::ModelFile& model, const ArrayGeometry& array,
@@ -91,15 +107,26 @@ int run_model(const ModelOptions& options) {
   std::printf("  int8 tensors: %s\n", has_int8_tensors(model.architecture, model.tensors)
                                           ? "yes (the default precision)"
                                           : "no (float only: `earshot quantize` adds them)");
-  const std::string::size_type training = model.metadata.find("[training]");
-  if (training != std::string::npos) {
-    std::string text = model.metadata.substr(training);
-    for (std::string::size_type at = 0, end; at < text.size(); at = end + 1) {
-      end = std::min(text.find('\n', at), text.size());
-      std::printf("  %s\n", text.substr(at, end - at).c_str());
+  if (model.detection_threshold) {
+    std::printf(
+        "  detection threshold: %.4g (chosen on %s)\n", *model.detection_threshold,
+        model.threshold_chosen_on.empty() ? "an unnamed split" : model.threshold_chosen_on.c_str());
+  } else {
+    std::printf("  detection threshold: none (earshotd and localize --track use %.1f)\n",
+                kDefaultDetectionThreshold);
+  }
+  // How it was made: the [training] and [quantization] tables as train/ and `earshot
+  // quantize` wrote them ([detection] is the line above).
+  std::istringstream lines(model.metadata);
+  bool shown = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind('[', 0) == 0) {
+      shown = line.rfind("[training", 0) == 0 || line.rfind("[quantization", 0) == 0;
     }
+    if (shown) std::printf("  %s\n", line.c_str());
   }
   if (!options.compare.empty()) int8_vs_float(model, array, options);
+  if (options.set_threshold) write_with_threshold(model, options);
   if (!options.golden.empty() && golden_difference(*network, options.golden) > options.tolerance) {
     std::fprintf(stderr,
                  "earshot model: the C++ forward pass differs from PyTorch's by more "
@@ -134,6 +161,13 @@ void add_model_command(CLI::App& app) {
                   "With --int8-vs-float: at most this many frames, spread evenly (0: all)")
       ->check(io::kCount)
       ->capture_default_str();
+  cmd->add_option("--set-threshold", options->set_threshold,
+                  "Write the model, with this detection threshold (xi, between 0 and 1) in its "
+                  "metadata, to --out; earshotd and localize --track then use it by default")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--chosen-on", options->chosen_on,
+                  "With --set-threshold: the validation split the threshold was chosen on");
+  cmd->add_option("--out", options->out, "With --set-threshold: the model file to write");
   cmd->callback([options] {
     if (const int code = run_model(*options); code != 0) throw CLI::RuntimeError(code);
   });

@@ -17,14 +17,21 @@ namespace {
 
 // Text keys are plain strings or one of the enums they are parsed into.
 using Field = std::variant<std::string DaemonConfig::*, int DaemonConfig::*, double DaemonConfig::*,
-                           bool DaemonConfig::*, Precision DaemonConfig::*,
-                           std::optional<Isa> DaemonConfig::*,
+                           std::optional<double> DaemonConfig::*, bool DaemonConfig::*,
+                           Precision DaemonConfig::*, std::optional<Isa> DaemonConfig::*,
                            std::optional<io::SampleFormat> DaemonConfig::*>;
 
 bool is_text(const Field& field) {
   return !std::holds_alternative<int DaemonConfig::*>(field) &&
          !std::holds_alternative<double DaemonConfig::*>(field) &&
+         !std::holds_alternative<std::optional<double> DaemonConfig::*>(field) &&
          !std::holds_alternative<bool DaemonConfig::*>(field);
+}
+
+// A number that may also be the text "model" (the model's own value: none here).
+constexpr const char* kModelValue = "model";
+bool takes_model_value(const Field& field) {
+  return std::holds_alternative<std::optional<double> DaemonConfig::*>(field);
 }
 
 struct Key {
@@ -54,7 +61,8 @@ const std::vector<Key>& keys() {
        "network arithmetic: int8 or float"},
       {"localization", "isa", &DaemonConfig::isa, 0, 0,
        "SIMD kernels: auto, scalar, sse41, avx2, avx512, neon or neon-dotprod"},
-      {"localization", "threshold", &DaemonConfig::threshold, 0.0, 1.0, "detection threshold xi"},
+      {"localization", "threshold", &DaemonConfig::threshold, 0.0, 1.0,
+       "detection threshold xi, or \"model\": the network model's own (else 0.5)"},
       {"localization", "min_level_dbfs", &DaemonConfig::min_level_dbfs, -200.0, 0.0,
        "level (dBFS RMS) below which frames detect nobody"},
       {"localization", "dead_channel_db", &DaemonConfig::dead_channel_db, 0.0, 200.0,
@@ -177,12 +185,15 @@ void set_real(const Key& key, double value, DaemonConfig& config, const std::str
   if (std::holds_alternative<int DaemonConfig::*>(key.field)) {
     throw ConfigError(where + "key '" + full_name(key) + "': expected an integer");
   }
-  const auto member = std::get<double DaemonConfig::*>(key.field);
   if (!std::isfinite(value) || value < key.min || value > key.max) {
     throw ConfigError(where + "key '" + full_name(key) + "': " + std::to_string(value) +
                       " out of range " + range_text(key));
   }
-  config.*member = value;
+  if (const auto* optional = std::get_if<std::optional<double> DaemonConfig::*>(&key.field)) {
+    config.*(*optional) = value;
+  } else {
+    config.*std::get<double DaemonConfig::*>(key.field) = value;
+  }
 }
 
 // Kept as an integer until range-checked, so that the message quotes the value given
@@ -264,12 +275,19 @@ void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
           throw ConfigError(where + "key '" + full_name(*key) + "': expected a string");
         }
         set_text(*key, **value.as_string(), config, where);
+      } else if (takes_model_value(key->field) && value.is_string()) {
+        if (**value.as_string() != kModelValue) {
+          throw ConfigError(where + "key '" + full_name(*key) + "': '" + **value.as_string() +
+                            "', expected a number or \"model\"");
+        }
+        config.*std::get<std::optional<double> DaemonConfig::*>(key->field) = std::nullopt;
       } else if (value.is_integer()) {
         set_integer(*key, **value.as_integer(), config, where);
       } else if (value.is_floating_point()) {
         set_real(*key, **value.as_floating_point(), config, where);
       } else {
-        throw ConfigError(where + "key '" + full_name(*key) + "': expected a number");
+        throw ConfigError(where + "key '" + full_name(*key) + "': expected a number" +
+                          (takes_model_value(key->field) ? " or \"model\"" : ""));
       }
       config.given_at[full_name(*key)] = file + ":" + std::to_string(value.source().begin.line);
     }
@@ -303,6 +321,10 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
       config.*(*flag) = text == "true";
       continue;
     }
+    if (takes_model_value(key.field) && text == kModelValue) {
+      config.*std::get<std::optional<double> DaemonConfig::*>(key.field) = std::nullopt;
+      continue;
+    }
     long long integer = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), integer);
     if (ec == std::errc() && end == text.data() + text.size()) {
@@ -315,7 +337,8 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
       if (used != text.size()) throw std::invalid_argument(text);
       set_real(key, value, config, where);
     } catch (const std::logic_error&) {
-      throw ConfigError(where + "key '" + full_name(key) + "': '" + text + "' is not a number");
+      throw ConfigError(where + "key '" + full_name(key) + "': '" + text + "' is not a number" +
+                        (takes_model_value(key.field) ? " or \"model\"" : ""));
     }
   }
 }

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <memory>
+#include <utility>
 
 #include "earshot/io/geometry_file.hpp"
 #include "earshot/io/localization_methods.hpp"
@@ -22,8 +24,6 @@ using Clock = std::chrono::steady_clock;
 
 FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& array,
                             const FeatureConfig& framing) {
-  DecodeOptions decode;
-  decode.threshold = static_cast<float>(config.threshold);
   io::MethodOptions method;
   method.model = config.model;
   method.noise = config.noise;
@@ -34,8 +34,12 @@ FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& arr
   gate.dead_channel_db = config.dead_channel_db;
   std::optional<TrackerOptions> tracking;
   if (config.tracking) tracking = config.tracker_options();
-  return FramePipeline(io::make_localizer(config.method, array, method), array.size(), framing,
-                       decode, gate, tracking);
+  std::unique_ptr<Localizer> localizer = io::make_localizer(config.method, array, method);
+  DecodeOptions decode;
+  decode.threshold = config.threshold
+                         ? static_cast<float>(*config.threshold)
+                         : localizer->detection_threshold().value_or(kDefaultDetectionThreshold);
+  return FramePipeline(std::move(localizer), array.size(), framing, decode, gate, tracking);
 }
 
 // "earshotd@<host>:<pid>": who publishes, in the writers' user data and the status topic.
@@ -425,10 +429,14 @@ void Daemon::print_start_line() const {
                      : options_.pace == io::ReplayPace::fast ? ", fast"
                                                              : ", real time";
   const std::string dds = dds_ ? ", DDS as " + instance_ : "";
-  std::fprintf(stderr, "earshotd %s: %s%s%s on %s, array '%s'%s, kernels %s%s\n", kVersion,
-               config_.method.c_str(), model.c_str(), precision.c_str(),
+  const char* whose = config_.threshold                             ? ""
+                      : pipeline_.localizer().detection_threshold() ? " (the model's)"
+                                                                    : " (the default)";
+  std::fprintf(stderr, "earshotd %s: %s%s%s on %s, array '%s'%s, kernels %s, threshold %.3g%s%s\n",
+               kVersion, config_.method.c_str(), model.c_str(), precision.c_str(),
                input_->description().c_str(), array_.name().c_str(), pace,
-               to_string(config_.kernels()), dds.c_str());
+               to_string(config_.kernels()),
+               static_cast<double>(pipeline_.decode_options().threshold), whose, dds.c_str());
 }
 
 void Daemon::print_final_report() const {

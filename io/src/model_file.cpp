@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "earshot/core/network_localizer.hpp"
 #include "earshot/core/quantization.hpp"
@@ -152,6 +154,27 @@ T required(const toml::table& table, const std::string& key, const std::filesyst
   return *value;
 }
 
+// [detection]: optional (models made before it have none).
+void parse_detection(const toml::table& root, ModelFile& model, const std::filesystem::path& path) {
+  const toml::node* detection = root.get("detection");
+  if (detection == nullptr) return;
+  if (!detection->is_table()) {
+    throw FileError(quoted(path) + ": model metadata: 'detection' is not a table");
+  }
+  const double threshold = required<double>(root, "detection.threshold", path);
+  if (!(threshold > 0.0 && threshold < 1.0)) {
+    throw FileError(quoted(path) + ": model metadata: 'detection.threshold' is " +
+                    std::to_string(threshold) + ", expected a likelihood between 0 and 1");
+  }
+  model.detection_threshold = threshold;
+  if (const toml::node* chosen_on = root.at_path("detection.chosen_on").node()) {
+    if (!chosen_on->is_string()) {
+      throw FileError(quoted(path) + ": model metadata: 'detection.chosen_on' is not a string");
+    }
+    model.threshold_chosen_on = **chosen_on->as_string();
+  }
+}
+
 void parse_metadata(ModelFile& model, const std::filesystem::path& path) {
   toml::table root;
   try {
@@ -200,6 +223,7 @@ void parse_metadata(ModelFile& model, const std::filesystem::path& path) {
     }
     model.positions.push_back(v);
   }
+  parse_detection(root, model, path);
 }
 
 std::string position_text(const Vec3& p) {
@@ -209,6 +233,40 @@ std::string position_text(const Vec3& p) {
 }
 
 }  // namespace
+
+void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on) {
+  if (!(threshold > 0.0 && threshold < 1.0)) {
+    throw std::invalid_argument("detection threshold " + std::to_string(threshold) +
+                                ": expected a likelihood between 0 and 1");
+  }
+  // The text as train/ and `earshot quantize` wrote it, less any [detection] table (a
+  // second one would not parse), plus the new one: the rest keeps its layout and numbers.
+  std::istringstream in(model.metadata);
+  std::string text, line;
+  for (bool in_detection = false; std::getline(in, line);) {
+    const std::string::size_type first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line[first] == '[') {
+      in_detection = line.compare(first, 11, "[detection]") == 0;
+    }
+    if (!in_detection) text += line + '\n';
+  }
+  text.erase(text.find_last_not_of(" \t\n") + 1);  // one blank line before the table, always
+  char number[32];
+  const auto written = std::to_chars(number, number + sizeof number, threshold);  // shortest
+  std::ostringstream table;
+  table << "\n\n[detection]\nthreshold = " << std::string(number, written.ptr)
+        << "\nchosen_on = " << toml::value<std::string>(chosen_on) << '\n';
+  text += table.str();
+  try {
+    (void)toml::parse(text);
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument("the model's metadata does not take a [detection] table (" +
+                                std::string(e.description()) + ")");
+  }
+  model.metadata = text;
+  model.detection_threshold = threshold;
+  model.threshold_chosen_on = chosen_on;
+}
 
 std::uint32_t crc32_update(std::uint32_t crc, const unsigned char* data, std::size_t size) {
   static const std::array<std::uint32_t, 256> table = [] {
@@ -451,8 +509,12 @@ std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& p
             ? make_int8_network(model.architecture, model.tensors, features,
                                 int8_kernels(options.isa))
             : make_network(model.architecture, model.tensors, features, float_kernels(options.isa));
-    return std::make_unique<NetworkLocalizer>(std::move(network), array, features,
-                                              feature_kernels(options.isa));
+    auto localizer = std::make_unique<NetworkLocalizer>(std::move(network), array, features,
+                                                        feature_kernels(options.isa));
+    if (model.detection_threshold) {
+      localizer->set_detection_threshold(static_cast<float>(*model.detection_threshold));
+    }
+    return localizer;
   } catch (const std::invalid_argument& e) {
     throw FileError(quoted(path) + ": " + e.what());
   }

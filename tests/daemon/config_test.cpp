@@ -225,6 +225,43 @@ TEST(DaemonConfig, ADirectoryIsNotAConfigurationFile) {
   }
 }
 
+TEST(DaemonConfig, TheThresholdIsANumberOrTheModels) {
+  // "model" (the shipped file's value and the default) leaves it to the model file.
+  EXPECT_FALSE(DaemonConfig{}.threshold.has_value());
+  DaemonConfig config;
+  config.threshold = 0.3;
+  testing::TempDir dir;
+  const std::filesystem::path file = dir / "threshold.toml";
+  testing::write_text(file, "[localization]\nthreshold = \"model\"\n");
+  load_config_file(file, config);
+  EXPECT_FALSE(config.threshold.has_value());
+  testing::write_text(file, "[localization]\nthreshold = 0.35\n");
+  load_config_file(file, config);
+  EXPECT_EQ(config.threshold, std::optional<double>(0.35));
+  EXPECT_THAT(error_of("[localization]\nthreshold = \"modle\"\n"),
+              HasSubstr("key 'localization.threshold': 'modle', expected a number or \"model\""));
+  EXPECT_THAT(error_of("[localization]\nthreshold = true\n"),
+              HasSubstr("key 'localization.threshold': expected a number or \"model\""));
+
+  CLI::App app;
+  ConfigOverrides overrides;
+  overrides.add_to(app);
+  app.parse(std::vector<std::string>{"model", "--localization.threshold"});
+  config.threshold = 0.3;
+  overrides.apply(config);
+  EXPECT_FALSE(config.threshold.has_value());
+  CLI::App bad;
+  ConfigOverrides bad_overrides;
+  bad_overrides.add_to(bad);
+  bad.parse(std::vector<std::string>{"half", "--localization.threshold"});
+  try {
+    bad_overrides.apply(config);
+    ADD_FAILURE() << "'half' was taken as a threshold";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'half' is not a number or \"model\""));
+  }
+}
+
 TEST(DaemonConfig, CommandLineOverridesEveryKey) {
   CLI::App app;
   ConfigOverrides overrides;
@@ -238,7 +275,8 @@ TEST(DaemonConfig, CommandLineOverridesEveryKey) {
   overrides.apply(config);
   EXPECT_EQ(config.device, "hw:1");
   EXPECT_TRUE(config.lock_memory);
-  EXPECT_DOUBLE_EQ(config.threshold, 0.25);
+  ASSERT_TRUE(config.threshold.has_value());
+  EXPECT_DOUBLE_EQ(*config.threshold, 0.25);
 
   CLI::App bad;
   ConfigOverrides bad_overrides;

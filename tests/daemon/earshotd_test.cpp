@@ -215,6 +215,49 @@ TEST(Earshotd, AModelGivenToABaselineIsWarnedAboutAndNotNamedAsInUse) {
   EXPECT_EQ(run.err.find("unused.eshm"), run.err.rfind("unused.eshm")) << run.err;
 }
 
+// A model's own detection threshold (`earshot model --set-threshold`) is earshotd's
+// default for it; the configuration's localization.threshold overrides it.
+TEST(Earshotd, AModelsThresholdIsTheDefaultAndTheConfigurationOverridesIt) {
+  testing::TempDir dir;
+  const auto clip = write_source_clip(dir);
+  const std::string shipped = testing::source_tree("models/tsnn-gccfb.eshm").string();
+  const CliRun set =
+      testing::run_program(EARSHOT_TOOL,
+                           "model " + shipped + " --set-threshold 0.95 --chosen-on test --out " +
+                               (dir / "high.eshm").string(),
+                           dir);
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  const auto run = [&](const std::string& model, const std::string& threshold) {
+    testing::write_text(dir / "tsnn.toml", "[localization]\nmethod = \"tsnn\"\nmodel = \"" + model +
+                                               "\"\nthreshold = " + threshold + "\n");
+    return testing::run_program(EARSHOT_CLI,
+                                "--config " + (dir / "tsnn.toml").string() + " --replay " +
+                                    clip.string() + " --pace fast --tracking.enabled false",
+                                dir);
+  };
+  const CliRun own = run((dir / "high.eshm").string(), "\"model\"");
+  ASSERT_EQ(own.exit_code, 0) << own.err;
+  EXPECT_THAT(own.err, HasSubstr(", threshold 0.95 (the model's)"));
+  const CliRun given = run(shipped, "0.95");
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  EXPECT_THAT(given.err, HasSubstr(", threshold 0.95,"));
+  const CliRun lower = run((dir / "high.eshm").string(), "0.05");
+  ASSERT_EQ(lower.exit_code, 0) << lower.err;
+  EXPECT_THAT(lower.err, HasSubstr(", threshold 0.05,"));
+  // Same network, same threshold: the same peaks; the lower threshold finds more.
+  const auto peaks = [](const CliRun& r) {
+    std::vector<std::vector<double>> all;
+    for (const JsonFrame& f : parse_jsonl(r.out)) all.push_back(f.azimuths);
+    return all;
+  };
+  EXPECT_EQ(peaks(own), peaks(given));
+  std::size_t high_count = 0, low_count = 0;
+  for (const auto& f : peaks(own)) high_count += f.size();
+  for (const auto& f : peaks(lower)) low_count += f.size();
+  EXPECT_GT(high_count, 0u);
+  EXPECT_GT(low_count, high_count) << "the clip's network output has weaker side peaks";
+}
+
 TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);

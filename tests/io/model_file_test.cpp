@@ -184,6 +184,46 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   EXPECT_THAT(error_of(dir / "arch.eshm"), HasSubstr("unknown network architecture 'rnn'"));
 }
 
+TEST(ModelFile, TheDetectionThresholdIsStoredReadAndReplaced) {
+  testing::TempDir dir;
+  write_bytes(dir / "m.eshm", model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f)));
+  io::ModelFile model = io::read_model_file(dir / "m.eshm");
+  EXPECT_FALSE(model.detection_threshold.has_value());  // made before [detection]
+  io::set_detection_threshold(model, 0.41, "valid-mixed-noise");
+  io::set_detection_threshold(model, 0.43, "valid");  // replaces: one [detection] table
+  io::write_model_file(dir / "t.eshm", model);
+  const io::ModelFile back = io::read_model_file(dir / "t.eshm");
+  EXPECT_EQ(back.detection_threshold, std::optional<double>(0.43));
+  EXPECT_EQ(back.threshold_chosen_on, "valid");
+  EXPECT_EQ(back.architecture, NetworkArchitecture::mlp_gcc);  // the rest kept
+  EXPECT_EQ(back.positions.size(), 4u);
+  // The rest of the text as it was, one [detection] table, its number as given.
+  EXPECT_EQ(back.metadata.rfind(pepper_metadata(), 0), 0u) << back.metadata;
+  EXPECT_EQ(back.metadata.substr(pepper_metadata().size()),
+            "\n[detection]\nthreshold = 0.43\nchosen_on = 'valid'\n");
+  EXPECT_DOUBLE_EQ(back.positions[0].x, -0.0267);
+  EXPECT_THROW(io::set_detection_threshold(model, 1.0, "valid"), std::invalid_argument);
+  EXPECT_THROW(io::set_detection_threshold(model, 0.0, "valid"), std::invalid_argument);
+  // The network a daemon builds from the file carries it.
+  const auto localizer = io::load_network_localizer(dir / "t.eshm", ArrayGeometry::pepper(),
+                                                    io::NetworkOptions{Precision::float32});
+  EXPECT_EQ(localizer->detection_threshold(), std::optional<float>(0.43f));
+
+  write_bytes(dir / "high.eshm", model_bytes(pepper_metadata() + "[detection]\nthreshold = 1.5\n",
+                                             testing::uniform_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(
+      error_of(dir / "high.eshm"),
+      HasSubstr("'detection.threshold' is 1.500000, expected a likelihood between 0 and 1"));
+  write_bytes(dir / "text.eshm",
+              model_bytes(pepper_metadata() + "[detection]\nthreshold = \"low\"\n",
+                          testing::uniform_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(error_of(dir / "text.eshm"),
+              HasSubstr("'detection.threshold' is missing or not a number"));
+  write_bytes(dir / "flat.eshm", model_bytes("detection = 0.5\n" + pepper_metadata(),
+                                             testing::uniform_mlp(0.01f, 0.0f)));
+  EXPECT_THAT(error_of(dir / "flat.eshm"), HasSubstr("'detection' is not a table"));
+}
+
 // The shipped models against PyTorch's eval-mode output for the same frames, exported
 // by train/train.py --golden (tests/data/models/). 1e-4: float32 sums in another order.
 class ShippedModelGolden : public ::testing::TestWithParam<std::string> {};

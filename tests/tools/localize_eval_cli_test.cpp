@@ -171,6 +171,39 @@ TEST(LocalizeCli, TrackGivesTheSpeakerOneIdentityPerFileAndEvalReadsIt) {
   EXPECT_THAT(bad.err, HasSubstr("bad.csv':2: track_id 'x', expected a non-negative integer"));
 }
 
+// With --track and no --threshold, the tracks start from the peaks above the model's own
+// threshold (earshotd's default); without one in the model, above 0.5.
+TEST(LocalizeCli, TrackUsesTheModelsThresholdUnlessGivenOne) {
+  testing::TempDir dir;
+  const std::string shipped = testing::source_tree("models/tsnn-gccfb.eshm").string();
+  const std::string clip = testing::test_data("ref_two_speakers.wav").string();
+  CliRun run = run_cli("model " + shipped + " --set-threshold 0.9 --chosen-on test --out " +
+                           (dir / "high.eshm").string(),
+                       dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("high.eshm: detection threshold 0.9 (chosen on test)"));
+  run = run_cli("model " + (dir / "high.eshm").string(), dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("detection threshold: 0.9 (chosen on test)"));
+  const CliRun own = run_cli(
+      "localize --method tsnn --track --model " + (dir / "high.eshm").string() + " " + clip, dir);
+  const CliRun given = run_cli(
+      "localize --method tsnn --track --threshold 0.9 --model " + shipped + " " + clip, dir);
+  const CliRun half = run_cli(
+      "localize --method tsnn --track --threshold 0.5 --model " + shipped + " " + clip, dir);
+  ASSERT_EQ(own.exit_code, 0) << own.err;
+  EXPECT_EQ(own.out, given.out);
+  EXPECT_NE(own.out, half.out);
+  // --set-threshold needs the split it was chosen on and where to write.
+  run =
+      run_cli("model " + shipped + " --set-threshold 0.4 --out " + (dir / "x.eshm").string(), dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_THAT(run.err, HasSubstr("needs --chosen-on"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.eshm"));
+  run = run_cli("model " + shipped + " --set-threshold 1.5 --chosen-on v --out x.eshm", dir);
+  EXPECT_NE(run.exit_code, 0);
+}
+
 // --joints turns every peak into the robot's base frame by the head's pose at the frame's
 // middle: a level head held at yaw 30 deg adds 30 deg to every azimuth (the pitched case is
 // tests/core/head_pose_test.cpp's, on every target).

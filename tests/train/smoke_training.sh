@@ -56,6 +56,22 @@ for arch in mlp cnn tsnn; do
     fi
   done
 done
+# scripts/choose_threshold.py stores the best-F1 threshold `earshot eval` gives for the
+# int8 model's predictions (localized above at threshold 0, as the script does).
+"$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
+  --method tsnn --set "$tmp/set" --chosen-on smoke --out "$tmp/tsnn-threshold.eshm"
+expected=$("$earshot" eval --gt "$tmp/set/frames.csv" "$tmp/tsnn-int8.csv" |
+  awk '/^Unknown number/ { u = 1 } u && $1 == "tsnn-int8" { print $6; exit }')
+echo "best-F1 threshold of the smoke TSNN: $expected"
+test -n "$expected"
+"$earshot" model "$tmp/tsnn-threshold.eshm" |
+  grep -F "detection threshold: $(printf '%.4g' "$expected") (chosen on smoke (best F1, int8))"
+# ... and refuses a test split by name, writing nothing.
+mkdir -p "$tmp/test"
+if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
+  --method tsnn --set "$tmp/test" --out "$tmp/never.eshm" 2>"$tmp/threshold-test.log"; then exit 1; fi
+grep -F "refusing to choose a threshold on a test split" "$tmp/threshold-test.log"
+test ! -e "$tmp/never.eshm"
 # Resuming a finished run trains nothing more and exports the same model.
 "$python" "$src/train/train.py" --arch mlp --train "$tmp/features" --valid "$tmp/features" \
   --out "$tmp/mlp-again.eshm" --epochs 1 --batch 16 --max-batches 2 \

@@ -23,8 +23,11 @@ double azimuth_to_tenths(double azimuth_deg);
 void encode_likelihood(std::span<const double> source_azimuths_deg, std::span<float> out,
                        double sigma_deg = 8.0);
 
+// docs/DESIGN.md's xi, for a method whose maker chose none (Localizer::detection_threshold).
+inline constexpr float kDefaultDetectionThreshold = 0.5f;
+
 struct DecodeOptions {
-  float threshold = 0.5f;          // xi: a prediction's score must exceed it
+  float threshold = kDefaultDetectionThreshold;  // xi: a prediction's score must exceed it
   double neighbourhood_deg = 8.0;  // sigma_n: it must be the maximum within this distance
   std::size_t max_predictions = 10;
 };

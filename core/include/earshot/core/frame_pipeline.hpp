@@ -79,6 +79,7 @@ class FramePipeline {
   std::size_t hop_frames() const { return framing_.hop; }
   std::size_t window_frames() const { return framing_.window; }
   const Localizer& localizer() const { return *localizer_; }
+  const DecodeOptions& decode_options() const { return decode_; }
 
   // Takes interleaved frames from the start of `chunk`, whose first frame has stream
   // index `first_frame`, until the chunk ends or a window is complete; returns how many

@@ -4,6 +4,7 @@
 // implement it, so tools and the daemon choose a method by name.
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -17,6 +18,9 @@ class Localizer {
   virtual std::size_t input_size() const = 0;
   // Writes kAzimuthBins scores; higher means more likely a source. No allocation.
   virtual void localize(std::span<const float> interleaved_window, std::span<float> scores) = 0;
+  // The detection threshold chosen for these scores when the method was made (a network's
+  // model file holds one chosen on its validation split); none: kDefaultDetectionThreshold.
+  virtual std::optional<float> detection_threshold() const { return std::nullopt; }
 };
 
 }  // namespace earshot

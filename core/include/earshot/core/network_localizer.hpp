@@ -26,6 +26,8 @@ class NetworkLocalizer final : public Localizer {
   Network& network() { return *network_; }
   std::size_t input_size() const override { return extractor_.input_size(); }
   void localize(std::span<const float> interleaved_window, std::span<float> scores) override;
+  std::optional<float> detection_threshold() const override { return detection_threshold_; }
+  void set_detection_threshold(std::optional<float> threshold) { detection_threshold_ = threshold; }
 
   const Network& network() const { return *network_; }
   const FeatureExtractor& extractor() const { return extractor_; }
@@ -34,6 +36,7 @@ class NetworkLocalizer final : public Localizer {
   std::unique_ptr<Network> network_;
   FeatureExtractor extractor_;
   std::vector<float> features_;
+  std::optional<float> detection_threshold_;
 };
 
 }  // namespace earshot

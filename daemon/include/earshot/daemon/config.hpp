@@ -35,8 +35,9 @@ struct DaemonConfig {
   std::string noise;            // noise-only recording for gevd-music
   Precision precision = Precision::int8;  // networks: int8 (quantized) or float (reference)
   std::optional<Isa> isa;  // SIMD kernels; none: auto (kernels(): the best, or $EARSHOT_ISA)
-  // docs/DESIGN.md's xi for the networks' likelihoods; SRP-PHAT wants 0.7 (docs/BASELINES.md).
-  double threshold = 0.5;
+  // docs/DESIGN.md's xi; none ("model"): the network model's own (chosen on its validation
+  // split), else kDefaultDetectionThreshold. SRP-PHAT wants 0.7 (docs/BASELINES.md).
+  std::optional<double> threshold;
   // The signal gate (core/signal_gate.hpp): frames quieter than this, or with a microphone
   // this far below the others, are not localized.
   double min_level_dbfs = -85.0;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,16 @@ struct ModelFile {
   std::vector<Vec3> positions;  // metres, array frame, channel order
   std::string metadata;         // the TOML text as stored (training details included)
   TensorMap tensors;
+  // [detection]: the likelihood threshold xi chosen for this model on a validation split
+  // (`earshot model --set-threshold`), and which split; none in older models.
+  std::optional<double> detection_threshold;
+  std::string threshold_chosen_on;
 };
+
+// Stores `threshold` (within (0, 1), else std::invalid_argument) and where it was chosen
+// in the model's [detection] metadata, replacing any there was; the rest of the metadata
+// text is kept as it is.
+void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on);
 
 // Which tensors to keep: every one (to rewrite or inspect a model), or only those a float
 // or an int8 network reads (a daemon then never holds the weights it does not run).
