@@ -10,7 +10,9 @@ when its stamp says it was made by the same binary from the same audio and model
 --force), and `earshot eval` on them all. GEVD-MUSIC's noise
 recording is the first noise-only clip of the validation split (never a test clip; the fan
 and the room, not one of the clips of digital silence or sensor noise only).
-Nothing here is tuned on the test split: thresholds are swept by `earshot eval`.
+Nothing here is tuned on the test split: thresholds are swept by `earshot eval`, and the
+networks' detection threshold (what earshotd uses) is each model's own, chosen on its
+validation split (scripts/choose_threshold.py) and read from the model file.
 """
 
 import argparse
@@ -28,10 +30,14 @@ import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "train"))
+from earshot_train import model_file  # noqa: E402  (the models' detection thresholds)
+
 NETWORKS = ["tsnn", "cnn", "mlp"]  # int8, the default precision
 FLOAT_NETWORKS = [f"{m}-float" for m in NETWORKS]  # the float reference of the same models
 MODEL_FILES = report_cache.MODEL_FILES
 BASELINES = ["srp-phat", "srp-nonlin", "mvdr-snr", "sevd-music", "gevd-music"]
+THRESHOLDS = {}  # method -> its detection threshold (detection_thresholds(), set by main)
 TITLES = {"tsnn": "TSNN-GCCFB", "cnn": "CNN-GCCFB", "mlp": "MLP-GCC", "srp-phat": "SRP-PHAT",
           "srp-nonlin": "SRP-NONLIN", "mvdr-snr": "MVDR-SNR", "sevd-music": "SEVD-MUSIC",
           "gevd-music": "GEVD-MUSIC", "tsnn-float": "TSNN-GCCFB (float)",
@@ -45,6 +51,19 @@ PAPER = {"mlp": (4.89, 0.92, 4.18, 0.94, 9.21, 0.77), "cnn": (4.80, 0.90, 4.11, 
          "mvdr-snr": (23.17, 0.76, 21.22, 0.79, 35.19, 0.55),
          "sevd-music": (29.07, 0.66, 27.59, 0.69, 38.14, 0.47),
          "gevd-music": (25.43, 0.64, 23.18, 0.67, 39.28, 0.44)}
+
+
+def detection_thresholds():
+    """method -> the threshold earshotd uses for it: a network model's own (its float
+    reference shares it), 0.5 for a baseline (earshotd's default, `earshot eval`'s)."""
+    thresholds = {m: model_file.DEFAULT_DETECTION_THRESHOLD for m in BASELINES}
+    for m in NETWORKS:
+        try:
+            own = model_file.detection_threshold(ROOT / "models" / MODEL_FILES[m])
+        except ValueError as e:
+            sys.exit(f"accuracy_report: {e}")
+        thresholds[m] = thresholds[f"{m}-float"] = own
+    return thresholds
 
 
 def run(command, **kwargs):
@@ -101,6 +120,8 @@ def main():
     parser.add_argument("--force", action="store_true", help="recompute every method")
     parser.add_argument("--methods", default=",".join(NETWORKS + FLOAT_NETWORKS + BASELINES))
     args = parser.parse_args()
+    global THRESHOLDS
+    THRESHOLDS = detection_thresholds()
     earshot = args.earshot
     test_dir, valid_dir, work = pathlib.Path(args.set), pathlib.Path(args.valid), pathlib.Path(args.work)
     methods = args.methods.split(",")
@@ -123,13 +144,14 @@ def main():
                         work / "reference", out.with_name("accuracy-reference-pr.svg"))
     differences = likelihood_differences(args, methods, test_dir)
     phantoms = phantom_shares(methods, test_dir, work)
-    # What earshotd publishes by default: the networks' tracks ([tracking] defaults).
+    # What earshotd publishes by default: the networks' tracks ([tracking] defaults, the
+    # model's threshold, given explicitly so that the stamp covers it).
     for m in NETWORKS:
         if m in methods:
             tracks = work / f"{m}-tracks.csv"
             audio = sorted((test_dir / "audio").glob("*.wav"))
-            command = [earshot, "localize", "--method", m, "--threshold", "0.5", "--track",
-                       *[str(p) for p in audio]]
+            command = [earshot, "localize", "--method", m, "--threshold", str(THRESHOLDS[m]),
+                       "--track", *[str(p) for p in audio]]
             inputs = report_cache.localize_inputs(earshot, m, audio)
             if args.force or not report_cache.fresh(tracks, command, inputs):
                 run_to_file(command, tracks)
@@ -156,6 +178,13 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
     # The report names files relative to the repository, never the machine's own paths.
     evaluation = evaluation.replace(str(ROOT) + "/", "")
     known, unknown, quiet = eval_output.parse(evaluation, TITLES)
+    # The source-free frames with a detection at each network's own threshold (eval
+    # takes one threshold for all its files, 0.5 by default: the baselines').
+    for m in methods:
+        if THRESHOLDS[m] != model_file.DEFAULT_DETECTION_THRESHOLD and m in quiet:
+            own = run([args.earshot, "eval", "--gt", str(ground_truth), "--threshold",
+                       str(THRESHOLDS[m]), str(work / f"{m}.csv")]).stdout
+            quiet[m][0] = eval_output.parse(own, {m})[2][m][0]
     return known, unknown, quiet, evaluation, plot
 
 
@@ -168,20 +197,23 @@ def run_to_file(command, out):
     return result
 
 
-def phantom_shares(methods, test_dir, work, threshold=0.5, suffix=""):
+def phantom_shares(methods, test_dir, work, suffix=""):
     """method -> (share of frames of noise-only clips, share of the source-free frames of
-    speech clips (pauses), with a prediction scoring >= threshold), from the CSVs
-    work/<method><suffix>.csv."""
+    speech clips (pauses), with a prediction scoring at least the method's threshold, or
+    with a track), from the CSVs work/<method><suffix>.csv."""
     with open(test_dir / "clips.csv", newline="") as f:
         noise_only = {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
     with open(test_dir / "frames.csv", newline="") as f:
         quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f) if int(r["n_sources"]) == 0]
     shares = {}
     for m in methods:
+        # Every track row is published; raw peaks count from the method's threshold, >= as
+        # in `earshot eval`'s table.
+        at = 0.0 if suffix == "-tracks" else THRESHOLDS[m]
         detected = set()
         with open(work / f"{m}{suffix}.csv", newline="") as f:
             for r in csv.DictReader(f):
-                if float(r["score"]) >= threshold:
+                if float(r["score"]) >= at:
                     detected.add((r["clip"], int(r["frame"])))
         counts = {True: [0, 0], False: [0, 0]}  # noise-only clip? -> [frames, with a detection]
         for key in quiet:
@@ -259,31 +291,32 @@ def goal_lines(known, unknown, quiet, phantoms):
     for m in NETWORKS:
         if m in phantoms:
             frames = round(phantoms[m][0] * phantoms[m][2])
-            check(frames == 0, f"{TITLES[m]}: no detection in noise-only clips at ξ = 0.5: "
+            check(frames == 0, f"{TITLES[m]}: no detection in noise-only clips at its "
+                               f"ξ = {THRESHOLDS[m]:.4g}: "
                                f"{frames} of {phantoms[m][2]} frames have one")
         if f"{m}-tracks" in phantoms:
             t = phantoms[f"{m}-tracks"]
             frames = round(t[0] * t[2])
             check(frames == 0, f"{TITLES[m]}, tracked (earshotd's default output): no detection "
-                               f"in noise-only clips at ξ = 0.5: {frames} of {t[2]} frames have one")
+                               f"in noise-only clips: {frames} of {t[2]} frames have one")
     for m in NETWORKS:
         if m in quiet:
             check(quiet[m][0] == 0.0,
-                  f"{TITLES[m]}: no detection in a source-free frame at the default threshold "
-                  f"ξ = 0.5: {100 * quiet[m][0]:.2f} % of them have one")
+                  f"{TITLES[m]}: no detection in a source-free frame at its threshold "
+                  f"ξ = {THRESHOLDS[m]:.4g}: {100 * quiet[m][0]:.2f} % of them have one")
     return lines
 
 
 def table(methods, known, unknown, quiet):
     rows = ["| method | MAE | ACC | N = 1 MAE | ACC | N = 2 MAE | ACC | AP | best F1 | precision | recall "
-            "| N = 0 with a detection, ξ = 0.5 / at best F1 |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+            "| ξ | N = 0 with a detection, at ξ / at best F1 |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for m in methods:
         k, u, q = known.get(m), unknown.get(m), quiet.get(m)
         if k and u and q:
             rows.append(f"| {TITLES[m]} | {k[0]:.2f}° | {k[1]:.3f} | {k[2]:.2f}° | {k[3]:.3f} | "
                         f"{k[4]:.2f}° | {k[5]:.3f} | {u[0]:.3f} | {u[1]:.3f} | {u[2]:.3f} | "
-                        f"{u[3]:.3f} | {100 * q[0]:.1f} % / {100 * q[1]:.1f} % |")
+                        f"{u[3]:.3f} | {THRESHOLDS[m]:.4g} | {100 * q[0]:.1f} % / {100 * q[1]:.1f} % |")
     return "\n".join(rows)
 
 
@@ -315,11 +348,13 @@ not one of its clips of silence).
 
 {table(methods, known, unknown, quiet)}
 
-Precision and recall are taken at the threshold of best F1. The last column is the share of
-frames without a source (silence, noise only) in which the method reports a speaker: at
-ξ = 0.5, earshotd's default threshold (meaningful for the networks, whose scores are
-likelihoods; the baselines' scores have their own scale), and at the method's best-F1
-threshold.
+Precision and recall are taken at the threshold of best F1. ξ is the detection threshold
+earshotd uses: a network's own, stored in its model file, where `scripts/choose_threshold.py`
+put the threshold of best F1 on the model's validation split (never the test split); 0.5
+for the baselines, whose scores have their own scale (earshotd's default). The last column
+is the share of frames without a source (silence, noise only) in which the method reports
+a speaker, at ξ and at the method's best-F1 threshold on this split. (The `earshot eval`
+output at the end takes one ξ, 0.5, for every file.)
 
 For comparison, the paper's results with a known number of sources (real recordings of
 loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
@@ -334,13 +369,13 @@ loudspeakers on Pepper, SSLR; the networks trained on 506 k real frames):
 
 ## Phantom speakers (simulated test split)
 
-Frames without a source, with a detection at ξ = 0.5 (earshotd's default threshold), split
+Frames without a source, with a detection at the method's ξ (the table above), split
 by where they come from: clips with no speaker at all (the fan, the room, sensor noise;
 digital silence and near-silence below -85 dBFS are closed by the signal gate and have no
 prediction),
 and the pauses of clips with speakers (between words, reverberation tails, where the
 ground truth's voice activity says nobody speaks). "Tracked" is what earshotd publishes
-by default: `earshot localize --track` at ξ = 0.5, the tracks heard in each frame (a track
+by default: `earshot localize --track` at the model's ξ, the tracks heard in each frame (a track
 is born only after enough evidence; docs/TRACKING.md):
 
 {phantom_lines(methods, phantoms)}

@@ -2,9 +2,22 @@
 """Chooses a network model's detection threshold on a validation split and stores it in the
 model (`earshot model --set-threshold`), so that earshotd and `localize --track` use it.
 
-The threshold is the one of best F1 (`earshot eval`'s unknown-number table) over every frame
-of the split, with the model run as it ships (int8 unless --precision float). Each network's
-likelihoods have their own scale, so one fixed 0.5 for all of them is too high for some.
+Each network's likelihoods have their own scale, so one fixed 0.5 for all of them is too
+high for some. The model is run as it ships (int8 unless --precision float), and the
+threshold is the one that makes the best of what earshotd publishes:
+
+  --for tracks (the default: earshotd publishes tracks): every threshold of --grid is
+      tried with `localize --track` (earshotd's [tracking] defaults); of those that publish
+      no track in any frame of the split's speaker-free clips (issue 16's "no phantom
+      speakers", kept on the validation split), the highest whose tracks, all of them, have
+      an F1 within --tolerance (0.005) of the best: F1 is flat near its peak (its
+      differences there are within the split's noise), and a higher threshold keeps fewer
+      phantoms in the raw peaks (earshotd with tracking off). All of them:
+      earshotd publishes every track it hears, whatever its score, so the F1 is taken with
+      every track's score set to 1 before `earshot eval` (one point, no sweep). The swept
+      "tracked best F1" of docs/TRACKING.md would favour ever lower thresholds, cutting
+      the extra tracks by a score earshotd never applies.
+  --for peaks (earshotd with tracking off): the threshold of best F1 of the raw peaks.
 
   scripts/choose_threshold.py --model models/tsnn-gccfb.eshm --method tsnn \\
       --set out/sim/valid-mixed-noise --out models/tsnn-gccfb.eshm
@@ -13,6 +26,7 @@ Never choose it on the test split: the reports score the model there.
 """
 
 import argparse
+import csv
 import pathlib
 import subprocess
 import sys
@@ -35,24 +49,83 @@ def run(command):
     return result.stdout
 
 
-def best_f1(earshot, model, method, precision, split, work):
-    """(threshold, F1, precision, recall) of best F1 of the model on the split."""
-    truth = split / "frames.csv"
-    audio = sorted((split / "audio").glob("*.wav"))
-    if not truth.is_file() or not audio:
-        fail(f"{split}: expected a simulated split (frames.csv and audio/*.wav)")
-    predictions = work / f"{method}.csv"
-    run([earshot, "localize", "--method", method, "--model", model, "--precision", precision,
-         "--out", predictions, *audio])
+def grid(text):
+    """FIRST:LAST:STEP -> the thresholds from FIRST to LAST (included), each in (0, 1)."""
+    try:
+        first, last, step = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}': expected FIRST:LAST:STEP, e.g. 0.3:0.6:0.025")
+    if not (0.0 < first <= last < 1.0 and step > 0.0):
+        raise argparse.ArgumentTypeError(f"'{text}': expected 0 < FIRST <= LAST < 1 and STEP > 0")
+    count = int(round((last - first) / step)) + 1
+    return [round(first + k * step, 6) for k in range(count) if first + k * step <= last + 1e-9]
+
+
+def unknown_row(earshot, truth, predictions, method):
+    """(AP, best F1, precision, recall, threshold, predictions) of one CSV."""
     _, unknown, _ = eval_output.parse(run([earshot, "eval", "--gt", truth, predictions]),
                                       {method})
     if method not in unknown or unknown[method][4] is None:
-        fail(f"earshot eval gave no best-F1 threshold for {predictions}")
-    f1, p, r, threshold = unknown[method][1:5]
+        fail(f"earshot eval gave no best-F1 point for {predictions}")
+    return unknown[method]
+
+
+def best_for_peaks(args, truth, audio, work):
+    """(threshold, F1, precision, recall) of the raw peaks' best F1."""
+    predictions = work / f"{args.method}.csv"
+    run([args.earshot, "localize", "--method", args.method, "--model", args.model,
+         "--precision", args.precision, "--out", predictions, *audio])
+    f1, p, r, threshold = unknown_row(args.earshot, truth, predictions, args.method)[1:5]
     if not 0.0 < threshold < 1.0:
-        fail(f"the best-F1 threshold on {split} is {threshold}: not a likelihood in (0, 1); "
+        fail(f"the best-F1 threshold on {args.set} is {threshold}: not a likelihood in (0, 1); "
              "is this a network?")
     return threshold, f1, p, r
+
+
+def speaker_free_clips(split):
+    """The clips of the split with no speaker at all (clips.csv n_sources 0)."""
+    with open(split / "clips.csv", newline="") as f:
+        return {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
+
+
+def every_track_counts(tracks, out, no_speaker):
+    """`localize --track`'s CSV with every score 1, so that `earshot eval` scores them all;
+    returns the frames of the clips in no_speaker that have a track (phantoms)."""
+    phantoms = set()
+    with open(tracks, newline="") as f, open(out, "w", newline="") as g:
+        reader, writer = csv.reader(f), csv.writer(g, lineterminator="\n")
+        writer.writerow(next(reader))
+        for row in reader:
+            writer.writerow(row[:3] + ["1"] + row[4:])
+            if row[0] in no_speaker:
+                phantoms.add((row[0], row[1]))
+    return len(phantoms)
+
+
+def best_for_tracks(args, truth, audio, work):
+    """(threshold, F1, precision, recall) of the grid's threshold whose tracks score best."""
+    results = []  # (threshold, F1, precision, recall) of the thresholds without phantoms
+    no_speaker = speaker_free_clips(args.set)
+    if not no_speaker:
+        fail(f"{args.set / 'clips.csv'}: no clip without a speaker to check phantoms on")
+    for k, threshold in enumerate(args.grid):
+        tracks, predictions = work / "tracks.csv", work / f"{args.method}.csv"
+        run([args.earshot, "localize", "--method", args.method, "--model", args.model,
+             "--precision", args.precision, "--threshold", threshold, "--track",
+             "--out", tracks, *audio])
+        phantoms = every_track_counts(tracks, predictions, no_speaker)
+        f1, p, r = unknown_row(args.earshot, truth, predictions, args.method)[1:4]
+        print(f"[{k + 1}/{len(args.grid)}] threshold {threshold:.4g}: F1 of every track {f1:.4f} "
+              f"(precision {p:.4f}, recall {r:.4f}), {phantoms} speaker-free frames with a "
+              f"track", file=sys.stderr, flush=True)
+        if phantoms == 0:
+            results.append((threshold, f1, p, r))
+    if not results:
+        fail(f"every threshold of the grid publishes tracks in {args.set}'s speaker-free clips")
+    best_f1 = max(f1 for _, f1, _, _ in results)
+    if best_f1 <= 0.0:
+        fail(f"no threshold of the grid without phantom tracks finds a speaker in {args.set}")
+    return max((r for r in results if r[1] >= best_f1 - args.tolerance), key=lambda r: r[0])
 
 
 def main():
@@ -63,6 +136,15 @@ def main():
     parser.add_argument("--method", required=True, choices=["tsnn", "cnn", "mlp"],
                         help="the model's network")
     parser.add_argument("--precision", default="int8", choices=["int8", "float"])
+    parser.add_argument("--for", dest="output", default="tracks", choices=["tracks", "peaks"],
+                        help="what the threshold is chosen for (default: tracks, earshotd's "
+                             "default output)")
+    parser.add_argument("--grid", type=grid, default=grid("0.1:0.6:0.025"),
+                        help="with --for tracks: the thresholds tried, FIRST:LAST:STEP "
+                             "(default 0.1:0.6:0.025)")
+    parser.add_argument("--tolerance", type=float, default=0.005,
+                        help="with --for tracks: the highest threshold within this much F1 of "
+                             "the best wins (default 0.005; 0: the best)")
     parser.add_argument("--set", required=True, type=pathlib.Path,
                         help="validation split (`earshot sim` output)")
     parser.add_argument("--chosen-on", help="the split's name in the model (default: the "
@@ -72,16 +154,21 @@ def main():
     args = parser.parse_args()
     if args.set.resolve().name == "test":
         fail(f"{args.set}: refusing to choose a threshold on a test split")
+    truth = args.set / "frames.csv"
+    audio = sorted((args.set / "audio").glob("*.wav"))
+    if not truth.is_file() or not audio:
+        fail(f"{args.set}: expected a simulated split (frames.csv and audio/*.wav)")
     with tempfile.TemporaryDirectory() as work:
-        threshold, f1, p, r = best_f1(args.earshot, args.model, args.method, args.precision,
-                                      args.set, pathlib.Path(work))
-    # Four decimals, as eval prints it: the model's metadata says what eval said.
+        choose = best_for_tracks if args.output == "tracks" else best_for_peaks
+        threshold, f1, p, r = choose(args, truth, audio, pathlib.Path(work))
     chosen_on = args.chosen_on or args.set.resolve().name
-    print(f"{args.model} on {args.set}: best F1 {f1:.4f} (precision {p:.4f}, recall {r:.4f}) "
-          f"at threshold {threshold:.4f}")
-    print(run([args.earshot, "model", args.model, "--set-threshold", f"{threshold:.4f}",
-               "--chosen-on", f"{chosen_on} (best F1, {args.precision})", "--out", args.out]),
-          end="")
+    what = "F1 of every track" if args.output == "tracks" else "best F1 of the peaks"
+    print(f"{args.model} on {args.set}: {what} {f1:.4f} (precision {p:.4f}, recall {r:.4f}) "
+          f"at threshold {threshold:.4g}")
+    # Four decimals at most, as eval prints its thresholds.
+    written = run([args.earshot, "model", args.model, "--set-threshold", f"{threshold:.4g}",
+                   "--chosen-on", f"{chosen_on} ({what}, {args.precision})", "--out", args.out])
+    print(written.strip().splitlines()[-1])  # "OUT: detection threshold ... (chosen on ...)"
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ clip's tracks. One command:
 It generates the data sets when --work has none (data/specs/test.toml, moving.toml and
 turns.toml: about 12 minutes on two cores, most of it the head turns), runs `earshot localize` raw (every
 peak, for the threshold sweep) and with --track (earshotd's [tracking] defaults at the
-networks' threshold 0.5, SRP-PHAT's 0.7), in the array's frame and, on the moving set, in
+networks' own thresholds (in their model files), SRP-PHAT's 0.7), in the array's frame and, on the moving set, in
 the robot base's (--joints), then `earshot eval` and scripts/motion_report.py on them.
 """
 
@@ -23,6 +23,23 @@ import sys
 import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "train"))
+from earshot_train import model_file  # noqa: E402  (the models' detection thresholds)
+
+# SRP-PHAT's scores are not likelihoods: docs/BASELINES.md's threshold for it.
+SRP_PHAT_THRESHOLD = 0.7
+
+
+def threshold_of(method):
+    """earshotd's detection threshold for a method: a network model's own (its model file),
+    SRP-PHAT's 0.7; as text, exactly as given to `localize --threshold`."""
+    if method == "srp-phat":
+        return str(SRP_PHAT_THRESHOLD)
+    try:
+        return str(model_file.detection_threshold(
+            ROOT / "models" / report_cache.MODEL_FILES[method]))
+    except ValueError as e:
+        sys.exit(f"tracking_report: {e}")
 PYTHON = "/usr/bin/python3"
 
 
@@ -97,12 +114,13 @@ def phantom_rows(earshot, static, clips, work):
     no_speaker = {k for k in quiet if kind[k[0]] != "speech"}
     pauses = set(quiet) - no_speaker
     rows = []
-    for method, threshold in [("tsnn", 0.5), ("cnn", 0.5), ("mlp", 0.5), ("srp-phat", 0.7)]:
+    for method in ("tsnn", "cnn", "mlp", "srp-phat"):
+        threshold = threshold_of(method)
         raw = localize(earshot, method, clips, work / f"static-{method}-array-raw.csv", [])
         tracked = localize(earshot, method, clips, work / f"static-{method}-array-tracks.csv",
-                           ["--threshold", str(threshold), "--track"])
+                           ["--threshold", threshold, "--track"])
         counts = []
-        for predictions, at in ((raw, threshold), (tracked, 0.0)):
+        for predictions, at in ((raw, float(threshold)), (tracked, 0.0)):
             hit = frames_with_detection(predictions, at)
             counts.append((len(hit & no_speaker), len(hit & pauses)))
         rows.append((method, threshold, counts))
@@ -130,7 +148,8 @@ def main():
     for name, clips, truth, frames in [
             ("static test split", static_clips, static / "frames.csv", [("array", [])]),
             ("moving set", moving_clips, None, [("base", joints), ("array", [])])]:
-        for method, threshold in [("tsnn", "0.5"), ("srp-phat", "0.7")]:
+        for method in ("tsnn", "srp-phat"):
+            threshold = threshold_of(method)
             for frame, extra in frames:
                 gt = truth or (moving / ("frames_base.csv" if frame == "base" else "frames.csv"))
                 tag = f"{name.split()[0]}-{method}-{frame}"
@@ -157,7 +176,7 @@ def main():
     turn_clips = sorted((turns / "audio").glob("*.wav"))
     turn_joints = ["--joints", turns / "joints"]
     head_turns = {}
-    for kind, extra in (("raw", []), ("tracks", ["--threshold", "0.5", "--track"])):
+    for kind, extra in (("raw", []), ("tracks", ["--threshold", threshold_of("tsnn"), "--track"])):
         predictions = localize(args.earshot, "tsnn", turn_clips,
                                work / f"turns-tsnn-base-{kind}.csv", [*turn_joints, *extra])
         head_turns[kind] = run([PYTHON, ROOT / "scripts/motion_report.py", "--set", turns,

@@ -241,9 +241,9 @@ TEST(Earshotd, AModelsThresholdIsTheDefaultAndTheConfigurationOverridesIt) {
   const CliRun given = run(shipped, "0.95");
   ASSERT_EQ(given.exit_code, 0) << given.err;
   EXPECT_THAT(given.err, HasSubstr(", threshold 0.95,"));
-  const CliRun lower = run((dir / "high.eshm").string(), "0.05");
+  const CliRun lower = run((dir / "high.eshm").string(), "0.0");
   ASSERT_EQ(lower.exit_code, 0) << lower.err;
-  EXPECT_THAT(lower.err, HasSubstr(", threshold 0.05,"));
+  EXPECT_THAT(lower.err, HasSubstr(", threshold 0,"));
   // Same network, same threshold: the same peaks; the lower threshold finds more.
   const auto peaks = [](const CliRun& r) {
     std::vector<std::vector<double>> all;
@@ -255,7 +255,7 @@ TEST(Earshotd, AModelsThresholdIsTheDefaultAndTheConfigurationOverridesIt) {
   for (const auto& f : peaks(own)) high_count += f.size();
   for (const auto& f : peaks(lower)) low_count += f.size();
   EXPECT_GT(high_count, 0u);
-  EXPECT_GT(low_count, high_count) << "the clip's network output has weaker side peaks";
+  EXPECT_GT(low_count, high_count) << "at 0 every local maximum of the likelihood is a peak";
 }
 
 TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {

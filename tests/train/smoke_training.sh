@@ -56,16 +56,46 @@ for arch in mlp cnn tsnn; do
     fi
   done
 done
-# scripts/choose_threshold.py stores the best-F1 threshold `earshot eval` gives for the
-# int8 model's predictions (localized above at threshold 0, as the script does).
+# scripts/choose_threshold.py --for peaks stores the best-F1 threshold `earshot eval` gives
+# for the int8 model's predictions (localized above at threshold 0, as the script does).
 "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
-  --method tsnn --set "$tmp/set" --chosen-on smoke --out "$tmp/tsnn-threshold.eshm"
+  --method tsnn --set "$tmp/set" --for peaks --chosen-on smoke --out "$tmp/tsnn-threshold.eshm"
 expected=$("$earshot" eval --gt "$tmp/set/frames.csv" "$tmp/tsnn-int8.csv" |
   awk '/^Unknown number/ { u = 1 } u && $1 == "tsnn-int8" { print $6; exit }')
 echo "best-F1 threshold of the smoke TSNN: $expected"
 test -n "$expected"
-"$earshot" model "$tmp/tsnn-threshold.eshm" |
-  grep -F "detection threshold: $(printf '%.4g' "$expected") (chosen on smoke (best F1, int8))"
+"$earshot" model "$tmp/tsnn-threshold.eshm" | grep -F \
+  "detection threshold: $(printf '%.4g' "$expected") (chosen on smoke (best F1 of the peaks, int8))"
+# --for tracks: of the grid's thresholds without a track in a speaker-free clip, the one
+# whose tracks, every one counted, have the best F1; recomputed here with awk and eval, for
+# the shipped TSNN (the smoke one finds nobody: refused below).
+free_clips=$(awk -F, 'NR > 1 && $8 == 0 { print $1 }' "$tmp/set/clips.csv")
+test -n "$free_clips"
+best="" best_f1=-1
+for t in 0.3 0.5 0.7; do
+  "$earshot" localize --method tsnn --threshold "$t" --track "$tmp"/set/audio/*.wav \
+    >"$tmp/tracks-$t.csv"
+  if tail -n +2 "$tmp/tracks-$t.csv" | cut -d, -f1 | grep -xFf <(printf '%s\n' $free_clips) >/dev/null; then
+    continue  # a phantom track: not a candidate
+  fi
+  awk -F, 'BEGIN { OFS = "," } NR > 1 { $4 = 1 } { print }' "$tmp/tracks-$t.csv" >"$tmp/tsnn.csv"
+  f1=$("$earshot" eval --gt "$tmp/set/frames.csv" "$tmp/tsnn.csv" |
+    awk '/^Unknown number/ { u = 1 } u && $1 == "tsnn" { print $3; exit }')
+  if awk -v a="$f1" -v b="$best_f1" 'BEGIN { exit !(a >= b) }'; then best=$t best_f1=$f1; fi
+done
+echo "threshold of the shipped TSNN's best tracks on the smoke set: $best (F1 $best_f1)"
+test -n "$best"
+"$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$src/models/tsnn-gccfb.eshm" \
+  --method tsnn --set "$tmp/set" --grid 0.3:0.7:0.2 --tolerance 0 --chosen-on smoke \
+  --out "$tmp/tsnn-tracks.eshm"
+"$earshot" model "$tmp/tsnn-tracks.eshm" |
+  grep -F "detection threshold: $best (chosen on smoke (F1 of every track, int8))"
+if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
+  --method tsnn --set "$tmp/set" --grid 0.3:0.9:0.2 --out "$tmp/never.eshm" 2>"$tmp/tracks.log"; then
+  exit 1
+fi
+grep -E "no threshold of the grid without phantom tracks finds a speaker|every threshold of the grid publishes tracks" \
+  "$tmp/tracks.log"
 # ... and refuses a test split by name, writing nothing.
 mkdir -p "$tmp/test"
 if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \

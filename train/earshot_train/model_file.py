@@ -1,4 +1,5 @@
-"""Writing earshot model files (format: docs/MODEL_FORMAT.md; reader: io/model_file.cpp).
+"""Writing earshot model files, and reading their metadata back (format: docs/MODEL_FORMAT.md;
+the C++ reader: io/model_file.cpp).
 
 Layout, little-endian:
     magic "EARSHOTM" | u32 format version | u32 flags (0) | u64 file size in bytes
@@ -71,6 +72,48 @@ def write(path, metadata, tensors):
     with open(tmp, "wb") as f:
         f.write(data)
     os.replace(tmp, path)
+
+
+# earshotd's threshold for a model without [detection] (core/doa_coding.hpp).
+DEFAULT_DETECTION_THRESHOLD = 0.5
+
+
+def read_metadata(path):
+    """The metadata (a dict) of a model file of version 1 or 2, after the checks the C++
+    reader makes of the whole file: magic, version, size and CRC-32. ValueError naming the
+    file otherwise."""
+    with open(path, "rb") as f:
+        data = f.read()
+    header = len(MAGIC) + 4 + 4 + 8
+    if len(data) < header + 4 + 4 or data[:len(MAGIC)] != MAGIC:
+        raise ValueError(f"{path}: not an earshot model file")
+    version, _, size = struct.unpack_from("<IIQ", data, len(MAGIC))
+    if version not in (1, 2):
+        raise ValueError(f"{path}: model format version {version}, expected 1 or 2")
+    if size != len(data):
+        raise ValueError(f"{path}: the header says {size} bytes, the file has {len(data)}")
+    if struct.unpack_from("<I", data, size - 4)[0] != zlib.crc32(data[:size - 4]) & 0xFFFFFFFF:
+        raise ValueError(f"{path}: corrupt model file: checksum mismatch")
+    (length,) = struct.unpack_from("<I", data, header)
+    if header + 4 + length > size - 4:
+        raise ValueError(f"{path}: the metadata runs past the end of the file")
+    try:
+        return tomllib.loads(data[header + 4:header + 4 + length].decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise ValueError(f"{path}: model metadata is not valid TOML ({e})") from e
+
+
+def detection_threshold(path):
+    """The model's own detection threshold ([detection] threshold, `earshot model
+    --set-threshold`), or earshotd's default for a model without one."""
+    detection = read_metadata(path).get("detection")
+    if detection is None:
+        return DEFAULT_DETECTION_THRESHOLD
+    threshold = detection.get("threshold") if isinstance(detection, dict) else None
+    if not isinstance(threshold, (int, float)) or not 0.0 < threshold < 1.0:
+        raise ValueError(f"{path}: model metadata: 'detection.threshold' is {threshold!r}, "
+                         "expected a likelihood between 0 and 1")
+    return float(threshold)
 
 
 def read_positions(geometry_toml):
