@@ -1,7 +1,8 @@
 // The shipped networks on the reference clips (made by another simulator, not ours):
 // each must find the labelled speakers and stay quiet on noise.
 //
-// Criterion, at the decoding threshold xi = 0.5 of docs/DESIGN.md: of all (frame, true
+// Criterion, at each model's own detection threshold xi (earshotd's default; chosen on the
+// model's validation split and stored in it, docs/DESIGN.md): of all (frame, true
 // source) pairs of the speech clips, more than half have a prediction within 5 degrees;
 // every frame of the noise-only clip has no prediction at all (no phantom speaker).
 
@@ -33,7 +34,7 @@ ClipScore score_clip(Localizer& localizer, const std::string& clip, const io::Gr
   std::vector<float> scores(kAzimuthBins);
   std::array<Prediction, 10> found{};
   DecodeOptions decode;
-  decode.threshold = 0.5f;
+  decode.threshold = localizer.detection_threshold().value_or(kDefaultDetectionThreshold);
   ClipScore s;
   for (std::size_t f = 0; f < frame_count(audio.frames, framing); ++f) {
     const auto t = truth.frames.find({clip, f});
@@ -62,6 +63,10 @@ class ShippedModelOnReference : public ::testing::TestWithParam<NetworkArchitect
 TEST_P(ShippedModelOnReference, FindsTheSpeakersAndIsQuietOnNoise) {
   const std::filesystem::path path = io::shipped_model_path(GetParam());
   auto localizer = io::load_network_localizer(path, ArrayGeometry::pepper());
+  // Every shipped model carries its threshold, a likelihood that leaves room both ways.
+  ASSERT_TRUE(localizer->detection_threshold().has_value());
+  EXPECT_GT(*localizer->detection_threshold(), 0.2f);
+  EXPECT_LT(*localizer->detection_threshold(), 0.8f);
   const io::GroundTruth truth = io::read_ground_truth(testing::test_data("gt_frames.csv"));
   ClipScore speech;
   for (const char* clip : {"ref_one_speaker", "ref_two_speakers"}) {
