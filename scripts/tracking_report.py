@@ -8,8 +8,9 @@ clip's tracks. One command:
 It generates the data sets when --work has none (data/specs/test.toml, moving.toml and
 turns.toml: about 12 minutes on two cores, most of it the head turns), runs `earshot localize` raw (every
 peak, for the threshold sweep) and with --track (earshotd's [tracking] defaults at the
-networks' own thresholds (in their model files), SRP-PHAT's 0.7), in the array's frame and, on the moving set, in
-the robot base's (--joints), then `earshot eval` and scripts/motion_report.py on them.
+networks' own thresholds, from their model files, and SRP-PHAT's 0.7), in the array's
+frame and, on the moving set, in the robot base's (--joints), then `earshot eval` and
+scripts/motion_report.py on them.
 """
 
 import argparse
@@ -23,6 +24,7 @@ import sys
 import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+PYTHON = "/usr/bin/python3"
 sys.path.insert(0, str(ROOT / "train"))
 from earshot_train import model_file  # noqa: E402  (the models' detection thresholds)
 
@@ -40,7 +42,6 @@ def threshold_of(method):
             ROOT / "models" / report_cache.MODEL_FILES[method]))
     except ValueError as e:
         sys.exit(f"tracking_report: {e}")
-PYTHON = "/usr/bin/python3"
 
 
 def run(command):

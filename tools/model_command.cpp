@@ -126,7 +126,6 @@ int run_model(const ModelOptions& options) {
     if (shown) std::printf("  %s\n", line.c_str());
   }
   if (!options.compare.empty()) int8_vs_float(model, array, options);
-  if (options.set_threshold) write_with_threshold(model, options);
   if (!options.golden.empty() && golden_difference(*network, options.golden) > options.tolerance) {
     std::fprintf(stderr,
                  "earshot model: the C++ forward pass differs from PyTorch's by more "
@@ -134,6 +133,8 @@ int run_model(const ModelOptions& options) {
                  options.tolerance);
     return 1;
   }
+  // Last, so that a model failing its golden check is never written.
+  if (options.set_threshold) write_with_threshold(model, options);
   return 0;
 }
 

@@ -202,6 +202,14 @@ TEST(LocalizeCli, TrackUsesTheModelsThresholdUnlessGivenOne) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.eshm"));
   run = run_cli("model " + shipped + " --set-threshold 1.5 --chosen-on v --out x.eshm", dir);
   EXPECT_NE(run.exit_code, 0);
+  // A model that fails its --golden check is not written.
+  run = run_cli(
+      "model " + shipped + " --golden " + testing::test_data("models/tsnn-gccfb-golden").string() +
+          " --tolerance 0 --set-threshold 0.4 --chosen-on v --out " + (dir / "y.eshm").string(),
+      dir);
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("differs from PyTorch's by more than 0"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "y.eshm"));
 }
 
 // --joints turns every peak into the robot's base frame by the head's pose at the frame's
