@@ -28,6 +28,7 @@
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/evaluation_files.hpp"
+#include "earshot/io/model_file.hpp"
 #include "support/dds_isolation.hpp"
 #include "support/test_support.hpp"
 #include "tools/cli_runner.hpp"
@@ -221,12 +222,10 @@ TEST(Earshotd, AModelsThresholdIsTheDefaultAndTheConfigurationOverridesIt) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);
   const std::string shipped = testing::source_tree("models/tsnn-gccfb.eshm").string();
-  const CliRun set =
-      testing::run_program(EARSHOT_TOOL,
-                           "model " + shipped + " --set-threshold 0.95 --chosen-on test --out " +
-                               (dir / "high.eshm").string(),
-                           dir);
-  ASSERT_EQ(set.exit_code, 0) << set.err;
+  // As `earshot model --set-threshold` writes it (the tool is not built for every target).
+  io::ModelFile high = io::read_model_file(shipped);
+  io::set_detection_threshold(high, 0.95, "test");
+  io::write_model_file(dir / "high.eshm", high);
   const auto run = [&](const std::string& model, const std::string& threshold) {
     testing::write_text(dir / "tsnn.toml", "[localization]\nmethod = \"tsnn\"\nmodel = \"" + model +
                                                "\"\nthreshold = " + threshold + "\n");
