@@ -30,8 +30,6 @@ import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "train"))
-from earshot_train import model_file  # noqa: E402  (the models' detection thresholds)
 
 NETWORKS = ["tsnn", "cnn", "mlp"]  # int8, the default precision
 FLOAT_NETWORKS = [f"{m}-float" for m in NETWORKS]  # the float reference of the same models
@@ -56,13 +54,9 @@ PAPER = {"mlp": (4.89, 0.92, 4.18, 0.94, 9.21, 0.77), "cnn": (4.80, 0.90, 4.11, 
 def detection_thresholds():
     """method -> the threshold earshotd uses for it: a network model's own (its float
     reference shares it), 0.5 for a baseline (earshotd's default, `earshot eval`'s)."""
-    thresholds = {m: model_file.DEFAULT_DETECTION_THRESHOLD for m in BASELINES}
+    thresholds = {m: report_cache.DEFAULT_DETECTION_THRESHOLD for m in BASELINES}
     for m in NETWORKS:
-        try:
-            own = model_file.detection_threshold(ROOT / "models" / MODEL_FILES[m])
-        except ValueError as e:
-            sys.exit(f"accuracy_report: {e}")
-        thresholds[m] = thresholds[f"{m}-float"] = own
+        thresholds[m] = thresholds[f"{m}-float"] = report_cache.detection_threshold(m)
     return thresholds
 
 
@@ -181,7 +175,7 @@ def evaluate_set(args, methods, audio, ground_truth, noise, work, plot):
     # The source-free frames with a detection at each network's own threshold (eval
     # takes one threshold for all its files, 0.5 by default: the baselines').
     for m in methods:
-        if THRESHOLDS[m] != model_file.DEFAULT_DETECTION_THRESHOLD and m in quiet:
+        if THRESHOLDS[m] != report_cache.DEFAULT_DETECTION_THRESHOLD and m in quiet:
             own = run([args.earshot, "eval", "--gt", str(ground_truth), "--threshold",
                        str(THRESHOLDS[m]), str(work / f"{m}.csv")]).stdout
             quiet[m][0] = eval_output.parse(own, {m})[2][m][0]

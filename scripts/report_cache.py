@@ -6,10 +6,24 @@ for a newer one, as happened once to ACCURACY.md's reference-clip section."""
 import hashlib
 import os
 import pathlib
+import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "train"))
+from earshot_train import model_file  # noqa: E402  (the models' detection thresholds)
+
 # The shipped model of each network (models/).
 MODEL_FILES = {"tsnn": "tsnn-gccfb.eshm", "cnn": "cnn-gccfb.eshm", "mlp": "mlp-gcc.eshm"}
+DEFAULT_DETECTION_THRESHOLD = model_file.DEFAULT_DETECTION_THRESHOLD
+
+
+def detection_threshold(network):
+    """The shipped model's own detection threshold (what earshotd uses for it); a damaged
+    model ends the report with a message naming the file."""
+    try:
+        return model_file.detection_threshold(ROOT / "models" / MODEL_FILES[network])
+    except ValueError as e:
+        sys.exit(f"{pathlib.Path(sys.argv[0]).stem}: {e}")
 
 
 def localize_inputs(earshot, method, audio):

@@ -25,8 +25,6 @@ import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PYTHON = "/usr/bin/python3"
-sys.path.insert(0, str(ROOT / "train"))
-from earshot_train import model_file  # noqa: E402  (the models' detection thresholds)
 
 # SRP-PHAT's scores are not likelihoods: docs/BASELINES.md's threshold for it.
 SRP_PHAT_THRESHOLD = 0.7
@@ -37,11 +35,7 @@ def threshold_of(method):
     SRP-PHAT's 0.7; as text, exactly as given to `localize --threshold`."""
     if method == "srp-phat":
         return str(SRP_PHAT_THRESHOLD)
-    try:
-        return str(model_file.detection_threshold(
-            ROOT / "models" / report_cache.MODEL_FILES[method]))
-    except ValueError as e:
-        sys.exit(f"tracking_report: {e}")
+    return str(report_cache.detection_threshold(method))
 
 
 def run(command):
