@@ -28,3 +28,40 @@ def parse(text, methods):
             if parts and parts[0] in methods and len(parts) >= width + 1:
                 table[parts[0]] = [cell(v) for v in parts[1:width + 1]]
     return tables
+
+
+TRACK_FIGURES = ("MOTA", "MOTP", "IDF1", "IDP", "IDR")  # then the counts
+TRACK_COUNTS = ("IDSW", "FM", "tracks", "false", "missed", "speakers")
+MEDIAN_SWITCHES = "median identity switches per speaker and clip:"
+
+
+def parse_tracks(text, methods):
+    """The Tracks table (`earshot eval --tracks`) for the rows of `methods`: per method a
+    dict of its CLEAR-MOT and IDF1 figures (floats), its counts (ints; "missed" and
+    "speakers" from its "M of S" column) and "median", its median identity switches per
+    speaker and clip (the line under the table lists one per row, in row order). A method
+    without a row is absent."""
+    rows, order, in_table = {}, [], False
+    for line in text.splitlines():
+        if line.startswith("Tracks ("):
+            in_table = True
+            continue
+        if not in_table:
+            continue
+        if MEDIAN_SWITCHES in line:
+            medians = line.split(MEDIAN_SWITCHES, 1)[1].split()
+            if len(medians) != len(order):
+                raise ValueError(f"earshot eval: {len(medians)} median identity switches "
+                                 f"for {len(order)} rows of tracks")
+            for name, median in zip(order, medians):
+                if name in rows:
+                    rows[name]["median"] = float(median)
+            break
+        parts = line.split()
+        if len(parts) == 13 and parts[11] == "of":
+            order.append(parts[0])
+            if parts[0] in methods:
+                row = dict(zip(TRACK_FIGURES, map(float, parts[1:6])))
+                row.update(zip(TRACK_COUNTS, map(int, parts[6:11] + parts[12:13])))
+                rows[parts[0]] = row
+    return rows

@@ -17,10 +17,10 @@ import argparse
 import csv
 import datetime
 import pathlib
-import re
 import subprocess
 import sys
 
+import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -66,22 +66,20 @@ def localize(earshot, method, clips, out, extra):
     return out
 
 
-def best_f1(eval_text):
-    """(AP, best F1) of the only method in an `earshot eval` report."""
-    block = eval_text.split("Unknown number of sources", 1)[1]
-    row = block.splitlines()[2].split()
-    return float(row[1]), float(row[2])
+def best_f1(eval_text, name):
+    """(AP, best F1) of `name`'s row of an `earshot eval` report."""
+    unknown = eval_output.parse(eval_text, {name})[1]
+    if name not in unknown:
+        sys.exit(f"tracking_report: earshot eval reported no unknown-count row for {name}")
+    return unknown[name][0], unknown[name][1]
 
 
-def track_row(eval_text):
-    """MOTA, MOTP, IDF1, IDSW, FM, tracks, false, missed, speakers, median switches."""
-    block = eval_text.split("Tracks (", 1)[1].splitlines()
-    f = block[2].split()
-    median = re.search(r"median identity switches per speaker and clip: ([0-9.]+)",
-                       eval_text).group(1)
-    return {"MOTA": float(f[1]), "MOTP": float(f[2]), "IDF1": float(f[3]), "IDSW": int(f[6]),
-            "FM": int(f[7]), "tracks": int(f[8]), "false": int(f[9]), "missed": int(f[10]),
-            "speakers": int(f[12]), "median": median}
+def track_row(eval_text, name):
+    """`name`'s row of the Tracks table of an `earshot eval --tracks` report."""
+    rows = eval_output.parse_tracks(eval_text, {name})
+    if name not in rows or "median" not in rows[name]:
+        sys.exit(f"tracking_report: earshot eval --tracks reported no tracks row for {name}")
+    return rows[name]
 
 
 def raw_and_tracks(reports):
@@ -156,8 +154,9 @@ def main():
                 if name == "moving set" and method == "tsnn" and frame == "base":
                     plot = ["--track-plot", ROOT / "docs/tracking-moving.svg"]
                 track_eval = run([args.earshot, "eval", "--gt", gt, "--tracks", *plot, tracked])
-                rows.append((name, method, frame, *best_f1(raw_eval), best_f1(track_eval)[1],
-                             track_row(track_eval), threshold))
+                rows.append((name, method, frame, *best_f1(raw_eval, raw.stem),
+                             best_f1(track_eval, tracked.stem)[1],
+                             track_row(track_eval, tracked.stem), threshold))
 
     phantoms = phantom_rows(args.earshot, static, static_clips, work)
 
@@ -205,7 +204,7 @@ def main():
             f"{tracked_f1:.3f} | {'yes' if tracked_f1 >= raw_f1 else 'no'} | {t['MOTA']:.3f} | "
             f"{t['MOTP']:.2f} | {t['IDF1']:.3f} | {t['IDSW']} | {t['FM']} | "
             f"{t['tracks']} / {t['speakers']} | {t['false']} | {t['missed']} of {t['speakers']} | "
-            f"{t['median']} |")
+            f"{t['median']:g} |")
     lines += [
         "",
         "`tracks / speakers` near 1 with few fragmentations is ODAS's behaviour (SST: a track "

@@ -31,6 +31,8 @@ srp-phat               0.8862       0.8421
 Tracks (a track and a speaker correspond within 20 deg; CLEAR-MOT, IDF1)
 method              MOTA    MOTP   IDF1    IDP    IDR   IDSW     FM  tracks   false     missed
 tsnn               0.483    2.77  0.640  0.941  0.485     31    419     141       6    25 of 135
+srp-phat          -0.210   4.05  0.312  0.402  0.255    112    871     310      95    61 of 135
+                  median identity switches per speaker and clip: 0 1.5
 """
 
 
@@ -48,6 +50,30 @@ class Parse(unittest.TestCase):
         known, unknown, quiet = eval_output.parse(REPORT, {"tsnn", "gevd-music"})
         for table in (known, unknown, quiet):
             self.assertEqual(set(table), {"tsnn"})
+
+
+class ParseTracks(unittest.TestCase):
+    def test_each_row_and_its_median_in_row_order(self):
+        rows = eval_output.parse_tracks(REPORT, {"tsnn", "srp-phat"})
+        self.assertEqual(rows["tsnn"], {
+            "MOTA": 0.483, "MOTP": 2.77, "IDF1": 0.640, "IDP": 0.941, "IDR": 0.485,
+            "IDSW": 31, "FM": 419, "tracks": 141, "false": 6, "missed": 25, "speakers": 135,
+            "median": 0.0})
+        self.assertEqual(rows["srp-phat"]["MOTA"], -0.210)
+        self.assertEqual(rows["srp-phat"]["missed"], 61)
+        self.assertEqual(rows["srp-phat"]["median"], 1.5)
+
+    def test_only_the_methods_asked_for(self):
+        self.assertEqual(set(eval_output.parse_tracks(REPORT, {"srp-phat", "mlp"})),
+                         {"srp-phat"})
+
+    def test_a_report_without_tracks_has_no_rows(self):
+        self.assertEqual(eval_output.parse_tracks(REPORT.split("Tracks (")[0], {"tsnn"}), {})
+
+    def test_a_median_line_that_does_not_match_its_rows_is_refused(self):
+        broken = REPORT.replace("clip: 0 1.5", "clip: 0")
+        with self.assertRaisesRegex(ValueError, "1 median identity switches for 2 rows"):
+            eval_output.parse_tracks(broken, {"tsnn"})
 
 
 if __name__ == "__main__":
