@@ -3,8 +3,9 @@
 is closed (no prediction) unless its level is at least MARGIN dB above the lowest level of
 the last WINDOW frames (itself included: a causal floor, as earshotd could track it). For
 each (window, margin), `earshot eval`'s known-number MAE and ACC, its AP and best F1, and
-the frames of noise-only clips with a detection at earshotd's threshold (0.5). A markdown
-table on stdout.
+the frames of noise-only clips with a detection at --threshold (default 0.5, earshotd's for
+a model without its own; give a shipped model's `[detection] threshold` to count what
+earshotd would publish with it). A markdown table on stdout.
 
     /usr/bin/python3 scripts/noise_floor_gate.py --set out/sim/test out/tsnn.csv out/mlp.csv
 
@@ -29,7 +30,7 @@ import eval_output  # scripts/eval_output.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 WINDOW_SAMPLES, HOP_SAMPLES = 8192, 4096  # docs/DESIGN.md, "Frames and timing"
-THRESHOLD = 0.5  # earshotd's default
+DEFAULT_THRESHOLD = 0.5  # earshotd's for a model without its own
 WINDOWS = [12, 24, 47]  # frames: 1, 2 and 4 s
 MARGINS_DB = [0.5, 1.0, 2.0, 3.0]
 
@@ -95,10 +96,10 @@ def read_predictions(path):
         return [row for row in reader if row]
 
 
-def noise_only_detections(rows, noise_clips):
-    """Frames of noise-only clips with a prediction scoring >= THRESHOLD."""
+def noise_only_detections(rows, noise_clips, threshold):
+    """Frames of noise-only clips with a prediction scoring >= threshold."""
     return len({(r[0], r[1]) for r in rows
-                if r[0] in noise_clips and r[3] and float(r[3]) >= THRESHOLD})
+                if r[0] in noise_clips and r[3] and float(r[3]) >= threshold})
 
 
 def eval_numbers(earshot, truth, path, method):
@@ -124,6 +125,8 @@ def main():
     parser.add_argument("--margins", type=number_list(float), default=MARGINS_DB,
                         help="margins above the floor in dB, comma-separated "
                              "(default: 0.5,1,2,3)")
+    parser.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD,
+                        help="detection threshold for the noise-only count (default: 0.5)")
     parser.add_argument("predictions", nargs="+", help="earshot localize CSVs")
     args = parser.parse_args()
     set_dir = pathlib.Path(args.set)
@@ -132,6 +135,8 @@ def main():
             fail(f"{set_dir / name}: no such file (a set made by `earshot sim`)")
     if any(w < 1 for w in args.windows) or any(m < 0 for m in args.margins):
         fail("--windows must be 1 or more frames and --margins 0 dB or more")
+    if not 0.0 < args.threshold < 1.0:
+        fail(f"--threshold {args.threshold}: expected a likelihood between 0 and 1")
     with open(set_dir / "clips.csv", newline="") as f:
         clips = list(csv.DictReader(f))
     # Clips without a speaker: the noise, and the silence and near-silence that the signal
@@ -153,7 +158,8 @@ def main():
             fail(f"{set_dir / 'frames.csv'}: {listed} frames of {clip}, its audio has {len(lv)}")
     noise_frames = sum(len(levels[c]) for c in noise_clips)
     print("| method | floor window | margin | frames closed | with a source | MAE | ACC | AP "
-          f"| best F1 | noise-only frames with a detection (of {noise_frames}) |")
+          f"| best F1 | noise-only frames with a detection at {args.threshold:g} "
+          f"(of {noise_frames}) |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     # The frames each setting closes: the same for every method.
     settings = [(None, None)] + [(w, m) for w in args.windows for m in args.margins]
@@ -181,7 +187,7 @@ def main():
                     ("", f"{window} ({window * HOP_SAMPLES / 48000:.1f} s)", f"{margin:g} dB")
                 print(f"| {method}{label[0]} | {label[1]} | {label[2]} | {len(closed)} | "
                       f"{len(closed & with_source)} | {mae:.2f}° | {acc:.3f} | {ap:.3f} | "
-                      f"{f1:.3f} | {noise_only_detections(kept, noise_clips)} |")
+                      f"{f1:.3f} | {noise_only_detections(kept, noise_clips, args.threshold)} |")
 
 
 if __name__ == "__main__":

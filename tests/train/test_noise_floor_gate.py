@@ -49,6 +49,18 @@ class OpenFrames(unittest.TestCase):
                          [False, False, True, True])
 
 
+class NoiseOnlyDetections(unittest.TestCase):
+    def test_frames_of_noise_only_clips_with_a_score_at_the_threshold_or_above(self):
+        # (clip, frame, azimuth, score): two peaks in frame 0 of "n" count once; an empty
+        # score is a frame without a peak; clip "s" has a speaker and is not counted.
+        rows = [["n", "0", "10", "0.40"], ["n", "0", "50", "0.30"], ["n", "1", "", ""],
+                ["n", "2", "90", "0.325"], ["n", "3", "90", "0.32"], ["s", "0", "0", "0.9"]]
+        self.assertEqual(noise_floor_gate.noise_only_detections(rows, {"n"}, 0.5), 0)
+        self.assertEqual(noise_floor_gate.noise_only_detections(rows, {"n"}, 0.325), 2)
+        self.assertEqual(noise_floor_gate.noise_only_detections(rows, {"n"}, 0.3), 3)
+        self.assertEqual(noise_floor_gate.noise_only_detections(rows, {"n", "s"}, 0.5), 1)
+
+
 class FrameLevels(unittest.TestCase):
     def test_levels_of_two_overlapping_frames(self):
         with tempfile.TemporaryDirectory() as tmp:
