@@ -76,7 +76,10 @@ def best_f1(eval_text, name):
 
 def track_row(eval_text, name):
     """`name`'s row of the Tracks table of an `earshot eval --tracks` report."""
-    rows = eval_output.parse_tracks(eval_text, {name})
+    try:
+        rows = eval_output.parse_tracks(eval_text, {name})
+    except ValueError as error:
+        sys.exit(f"tracking_report: {error}")
     if name not in rows or "median" not in rows[name]:
         sys.exit(f"tracking_report: earshot eval --tracks reported no tracks row for {name}")
     return rows[name]
