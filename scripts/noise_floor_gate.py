@@ -27,10 +27,10 @@ import wave
 import numpy as np
 
 import eval_output  # scripts/eval_output.py
+import report_cache  # scripts/report_cache.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 WINDOW_SAMPLES, HOP_SAMPLES = 8192, 4096  # docs/DESIGN.md, "Frames and timing"
-DEFAULT_THRESHOLD = 0.5  # earshotd's for a model without its own
 WINDOWS = [12, 24, 47]  # frames: 1, 2 and 4 s
 MARGINS_DB = [0.5, 1.0, 2.0, 3.0]
 
@@ -125,8 +125,10 @@ def main():
     parser.add_argument("--margins", type=number_list(float), default=MARGINS_DB,
                         help="margins above the floor in dB, comma-separated "
                              "(default: 0.5,1,2,3)")
-    parser.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD,
-                        help="detection threshold for the noise-only count (default: 0.5)")
+    parser.add_argument("--threshold", type=float,
+                        default=report_cache.DEFAULT_DETECTION_THRESHOLD,
+                        help="detection threshold for the noise-only count (default: "
+                             "%(default)s, earshotd's for a model without its own)")
     parser.add_argument("predictions", nargs="+", help="earshot localize CSVs")
     args = parser.parse_args()
     set_dir = pathlib.Path(args.set)
