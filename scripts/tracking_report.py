@@ -80,8 +80,11 @@ def track_row(eval_text, name):
         rows = eval_output.parse_tracks(eval_text, {name})
     except ValueError as error:
         sys.exit(f"tracking_report: {error}")
-    if name not in rows or "median" not in rows[name]:
+    if name not in rows:
         sys.exit(f"tracking_report: earshot eval --tracks reported no tracks row for {name}")
+    if "median" not in rows[name]:
+        sys.exit(f"tracking_report: earshot eval --tracks reported a tracks row for {name} "
+                 f"but no line of median identity switches under the table")
     return rows[name]
 
 

@@ -277,6 +277,8 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   earshot_python_test(TrainingSpeed.AllocatorAndBenchmark train test_training_speed train)
   # scripts/eval_output.py, the report scripts' reader of earshot eval's tables.
   earshot_python_test(EvalOutput.ReadsEveryTable train test_eval_output train)
+  # scripts/tracking_report.py names what of a tracks row is missing.
+  earshot_python_test(TrackingReport.NamesWhatIsMissing train test_tracking_report train)
   # scripts/noise_floor_gate.py's floor and frame levels on hand-computed cases.
   earshot_python_test(NoiseFloorGate.FloorAndLevels train test_noise_floor_gate train)
   # The model-file metadata reader the reports take each model's detection threshold from.
