@@ -40,8 +40,9 @@ def parse_tracks(text, methods):
     dict of its CLEAR-MOT and IDF1 figures (floats), its counts (ints; "missed" and
     "speakers" from its "M of S" column) and "median", its median identity switches per
     speaker and clip (the line under the table lists one per row, in row order). A method
-    without a row is absent."""
-    rows, order, in_table = {}, [], False
+    without a row is absent; a table whose median line is missing or does not match its
+    rows is refused (ValueError), so every row returned has its median."""
+    rows, order, in_table, medians_read = {}, [], False, False
     for line in text.splitlines():
         if line.startswith("Tracks ("):
             in_table = True
@@ -56,6 +57,7 @@ def parse_tracks(text, methods):
             for name, median in zip(order, medians):
                 if name in rows:
                     rows[name]["median"] = float(median)
+            medians_read = True
             break
         parts = line.split()
         if len(parts) == 13 and parts[11] == "of":
@@ -64,4 +66,7 @@ def parse_tracks(text, methods):
                 row = dict(zip(TRACK_FIGURES, map(float, parts[1:6])))
                 row.update(zip(TRACK_COUNTS, map(int, parts[6:11] + parts[12:13])))
                 rows[parts[0]] = row
+    if order and not medians_read:
+        raise ValueError(f"earshot eval: {len(order)} rows of tracks but no line of median "
+                         f"identity switches under them")
     return rows

@@ -82,9 +82,6 @@ def track_row(eval_text, name):
         sys.exit(f"tracking_report: {error}")
     if name not in rows:
         sys.exit(f"tracking_report: earshot eval --tracks reported no tracks row for {name}")
-    if "median" not in rows[name]:
-        sys.exit(f"tracking_report: earshot eval --tracks reported a tracks row for {name} "
-                 f"but no line of median identity switches under the table")
     return rows[name]
 
 

@@ -70,6 +70,11 @@ class ParseTracks(unittest.TestCase):
     def test_a_report_without_tracks_has_no_rows(self):
         self.assertEqual(eval_output.parse_tracks(REPORT.split("Tracks (")[0], {"tsnn"}), {})
 
+    def test_a_table_without_its_median_line_is_refused(self):
+        cut = REPORT.split("                  median identity")[0]
+        with self.assertRaisesRegex(ValueError, "2 rows of tracks but no line of median"):
+            eval_output.parse_tracks(cut, {"tsnn"})
+
     def test_a_median_line_that_does_not_match_its_rows_is_refused(self):
         broken = REPORT.replace("clip: 0 1.5", "clip: 0")
         with self.assertRaisesRegex(ValueError, "1 median identity switches for 2 rows"):

@@ -22,7 +22,8 @@ class TrackRow(unittest.TestCase):
 
     def test_a_row_without_the_median_line(self):
         cut = REPORT.split("                  median identity")[0]
-        with self.assertRaisesRegex(SystemExit, "a tracks row for tsnn but no line of median"):
+        with self.assertRaisesRegex(SystemExit, "2 rows of tracks but no line of median "
+                                                "identity switches under them"):
             tracking_report.track_row(cut, "tsnn")
 
     def test_a_median_line_that_does_not_match_its_rows(self):
