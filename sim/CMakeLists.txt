@@ -10,6 +10,7 @@ add_library(earshot_sim
   src/voice_activity.cpp
   src/resample.cpp
   src/speech_sources.cpp
+  src/voice_change.cpp
   src/dataset_spec.cpp
   src/dataset_generator.cpp)
 add_library(earshot::sim ALIAS earshot_sim)

@@ -104,6 +104,7 @@ if(EARSHOT_BUILD_TESTS)
       sim/scene_test.cpp
       sim/normal_noise_test.cpp
       sim/voice_activity_test.cpp
+      sim/voice_change_test.cpp
       sim/dataset_generator_test.cpp)
     target_link_libraries(earshot_sim_tests PRIVATE earshot_test_support earshot::sim
                                                     GTest::gtest_main)

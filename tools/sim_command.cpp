@@ -124,7 +124,9 @@ ClipRows rows_of(const sim::GeneratedClip& clip, double fs, bool moving) {
     rows.sources += clip.name + "," + std::to_string(s.id) + "," + azimuth_text(s.azimuth_deg, 3) +
                     "," + format("%.3f", s.elevation_deg) + "," + format("%.3f", s.distance_m) +
                     "," + format("%.3f", start) + "," + format("%.3f", end) + "," + intervals +
-                    "," + s.signal + "\n";
+                    "," + s.signal + "," + format("%.4f", s.voice_change.speed) + "," +
+                    format("%.2f", s.voice_change.low_shelf_db) + "," +
+                    format("%.2f", s.voice_change.high_shelf_db) + "\n";
     const bool moves = s.moving() || clip.head.turns();
     activity.push_back(
         {s.id, s.azimuth_deg, s.active,
@@ -321,8 +323,9 @@ void run_sim(const SimOptions& options) {
 
   write_text_atomically(
       out / "sources.csv",
-      "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal", rows,
-      &ClipRows::sources);
+      "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal,speed,"
+      "low_shelf_db,high_shelf_db",
+      rows, &ClipRows::sources);
   write_text_atomically(out / "clips.csv",
                         "clip,seconds,rt60_s,room_x,room_y,room_z,snr_db,n_sources,kind,"
                         "level_dbfs,clipped,point_noises,ego_noise_m,ego_recording",

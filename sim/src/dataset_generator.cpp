@@ -16,6 +16,7 @@
 #include "earshot/sim/room_acoustics.hpp"
 #include "earshot/sim/scene.hpp"
 #include "earshot/sim/speech_sources.hpp"
+#include "earshot/sim/voice_change.hpp"
 
 namespace earshot::sim {
 
@@ -343,6 +344,31 @@ std::vector<float> DatasetGenerator::recorded_ego_noise(Draw& draw, GeneratedCli
   return ego;
 }
 
+namespace {
+
+// Draws a speaker's voice change (only what the spec asks for, so a spec without it keeps
+// its clips) and applies it to the stretch of the signal that the clip can use: a long
+// recording is not resampled whole.
+std::vector<float> vary_voice(Draw& draw, const DatasetSpec& spec, std::vector<float> dry,
+                              std::size_t clip_samples, VoiceChange& change) {
+  const bool speed = spec.speech_speed.min != 1.0 || spec.speech_speed.max != 1.0;
+  const bool shelves = spec.speech_shelf_db.min != 0.0 || spec.speech_shelf_db.max != 0.0;
+  if (!speed && !shelves) return dry;
+  if (speed) change.speed = draw.uniform(spec.speech_speed);
+  if (shelves) {
+    change.low_shelf_db = draw.uniform(spec.speech_shelf_db);
+    change.high_shelf_db = draw.uniform(spec.speech_shelf_db);
+  }
+  // The clip's length at the new speed, and a margin for the resampler's and filters' start.
+  const auto needed =
+      static_cast<std::size_t>(std::ceil(static_cast<double>(clip_samples) * change.speed)) + 1024;
+  std::span<const float> used(dry);
+  if (dry.size() > needed) used = used.subspan(draw.index(dry.size() - needed + 1), needed);
+  return change_voice(used, kFs, change);
+}
+
+}  // namespace
+
 void DatasetGenerator::render_sources(Draw& draw, const Room& room, const PlacedArray& placed,
                                       GeneratedClip& clip, std::vector<float>& speech,
                                       std::vector<std::uint8_t>& speech_active) const {
@@ -357,7 +383,8 @@ void DatasetGenerator::render_sources(Draw& draw, const Room& room, const Placed
     }
     // Its signal: recorded or synthetic speech, a random stretch of it placed at a
     // random time, so that sources overlap partly or fully.
-    std::vector<float> dry = source_signal(draw, source);
+    std::vector<float> dry =
+        vary_voice(draw, spec_, source_signal(draw, source), clip.samples, source.voice_change);
     std::size_t start = 0;
     if (dry.size() > clip.samples) {
       const std::size_t skip = draw.index(dry.size() - clip.samples + 1);

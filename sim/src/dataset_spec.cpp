@@ -31,7 +31,7 @@ class SpecReader {
         {"sources",
          {"count_weights", "distance", "elevation", "min_separation", "speech_dir", "speech_files",
           "synthetic_fraction", "voices", "variants", "flite_voices", "flite_fraction", "pitch",
-          "speed", "texts"}},
+          "speed", "texts", "speech_speed", "speech_shelf_db"}},
         {"noise",
          {"snr_db", "diffuse_to_fan_db", "sensor_db", "point_noises", "point_noise_db",
           "recordings"}},
@@ -151,6 +151,8 @@ class SpecReader {
     s.pitch = range("sources", "pitch", s.pitch, 0, 99);
     s.speed = range("sources", "speed", s.speed, 80, 450);
     s.texts = strings("sources", "texts", {});
+    s.speech_speed = range("sources", "speech_speed", s.speech_speed, 0.5, 2.0);
+    s.speech_shelf_db = range("sources", "speech_shelf_db", s.speech_shelf_db, -24.0, 24.0);
     if (s.synthetic_fraction < 1 && s.speech_files.empty() && total > s.count_weights[0]) {
       fail("sources.speech_files", "empty, but synthetic_fraction < 1 asks for recorded speech",
            *section("sources"));

@@ -8,7 +8,8 @@
 
 namespace earshot::sim {
 
-std::vector<float> resample(std::span<const float> mono, double from_hz, double to_hz) {
+std::vector<float> resample(std::span<const float> mono, double from_hz, double to_hz,
+                            ResampleQuality quality) {
   if (!(from_hz > 0) || !(to_hz > 0))
     throw std::invalid_argument("resample: rates must be positive");
   if (from_hz == to_hz || mono.empty()) return {mono.begin(), mono.end()};
@@ -21,7 +22,9 @@ std::vector<float> resample(std::span<const float> mono, double from_hz, double 
   data.data_out = out.data();
   data.output_frames = static_cast<long>(out.size());
   data.src_ratio = ratio;
-  if (const int err = src_simple(&data, SRC_SINC_BEST_QUALITY, 1); err != 0) {
+  const int converter =
+      quality == ResampleQuality::best ? SRC_SINC_BEST_QUALITY : SRC_SINC_MEDIUM_QUALITY;
+  if (const int err = src_simple(&data, converter, 1); err != 0) {
     throw std::runtime_error(std::string("resample: ") + src_strerror(err));
   }
   out.resize(static_cast<std::size_t>(data.output_frames_gen));

@@ -48,6 +48,14 @@ std::string slurp_binary(const std::filesystem::path& p) {
   return s.str();
 }
 
+// The index-th comma-separated field of a CSV row (none of ours is quoted).
+std::string field(const std::string& row, std::size_t index) {
+  std::istringstream in(row);
+  std::string value;
+  for (std::size_t k = 0; k <= index; ++k) std::getline(in, value, ',');
+  return value;
+}
+
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);
@@ -129,7 +137,8 @@ TEST(SimCli, GroundTruthAgreesWithTheSpecAndTheSources) {
   const auto sources = lines_of(testing::slurp(dir / "set" / "sources.csv"));
   ASSERT_GE(sources.size(), 4u);  // header + 1 or 2 sources in each of 3 clips
   EXPECT_EQ(sources[0],
-            "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal");
+            "clip,source_id,azimuth_deg,elevation_deg,distance_m,start_s,end_s,active_s,signal,"
+            "speed,low_shelf_db,high_shelf_db");
   for (std::size_t k = 1; k < sources.size(); ++k) {
     std::istringstream row(sources[k]);
     std::string clip, id, az, el, dist;
@@ -319,7 +328,7 @@ TEST(SimCli, SyntheticVoicesComeFromEspeakVariantsAndFlite) {
   const auto sources = lines_of(testing::slurp(dir / "set" / "sources.csv"));
   ASSERT_EQ(sources.size(), 7u);  // the header and 3 clips of 2 speakers
   for (std::size_t k = 1; k < sources.size(); ++k) {
-    const std::string signal = sources[k].substr(sources[k].rfind(',') + 1);
+    const std::string signal = field(sources[k], 8);
     const bool espeak = signal.starts_with("espeak:en-us+f3:") ||
                         signal.starts_with("espeak:en-us+m2:") ||
                         signal.starts_with("espeak:fr+f3:") || signal.starts_with("espeak:fr+m2:");
@@ -332,6 +341,42 @@ TEST(SimCli, SyntheticVoicesComeFromEspeakVariantsAndFlite) {
                            "distinct voices \\(0 recorded speakers, [1-6] synthetic\\)"));
 }
 
+// sources.speech_speed and speech_shelf_db: every speaker's speed and shelves are drawn in
+// their ranges and written to sources.csv; a spec without them writes the identity.
+TEST(SimCli, VoiceChangesAreDrawnInTheirRangesAndRecorded) {
+  SKIP_UNDER_EMULATION();
+  testing::TempDir dir;
+  std::string spec = tiny_spec(6, "speech_speed = [0.9, 1.1]\nspeech_shelf_db = [-6.0, 6.0]\n");
+  spec.replace(spec.find("clips = 3"), 9, "clips = 6");
+  testing::write_text(dir / "varied.toml", spec);
+  testing::write_text(dir / "plain.toml", tiny_spec(6));
+  for (const char* name : {"varied", "plain"}) {
+    const auto run =
+        testing::run_cli("sim --spec " + (dir / (std::string(name) + ".toml")).string() +
+                             " --out " + (dir / name).string(),
+                         dir);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+  }
+  const auto varied = lines_of(testing::slurp(dir / "varied" / "sources.csv"));
+  ASSERT_GE(varied.size(), 7u);  // 6 clips of 1 or 2 speakers
+  std::set<std::string> speeds;
+  for (std::size_t k = 1; k < varied.size(); ++k) {
+    const double speed = std::stod(field(varied[k], 9));
+    EXPECT_GE(speed, 0.9);
+    EXPECT_LE(speed, 1.1);
+    for (std::size_t shelf : {10u, 11u}) {
+      EXPECT_GE(std::stod(field(varied[k], shelf)), -6.0) << varied[k];
+      EXPECT_LE(std::stod(field(varied[k], shelf)), 6.0) << varied[k];
+    }
+    speeds.insert(field(varied[k], 9));
+  }
+  EXPECT_EQ(speeds.size(), varied.size() - 1);  // drawn per speaker
+  const auto plain = lines_of(testing::slurp(dir / "plain" / "sources.csv"));
+  for (std::size_t k = 1; k < plain.size(); ++k) {
+    EXPECT_TRUE(plain[k].ends_with(",1.0000,0.00,0.00")) << plain[k];
+  }
+}
+
 // The shipped specs need nothing but the repository's data/ folder: copied alone into an
 // empty folder (no ../shared beside it), every one of them plans.
 TEST(SimCli, TheShippedSpecsPlanFromTheRepositoryAlone) {
@@ -342,7 +387,8 @@ TEST(SimCli, TheShippedSpecsPlanFromTheRepositoryAlone) {
     std::filesystem::copy(data / folder, dir / "clone" / "data" / folder,
                           std::filesystem::copy_options::recursive);
   }
-  for (const char* split : {"train", "valid", "test", "train-mixed-noise", "valid-mixed-noise"}) {
+  for (const char* split : {"train", "valid", "test", "train-mixed-noise", "valid-mixed-noise",
+                            "train-varied-voices"}) {
     const auto spec = dir / "clone" / "data" / "specs" / (std::string(split) + ".toml");
     const auto run = testing::run_cli("sim --plan --spec " + spec.string(), dir);
     EXPECT_EQ(run.exit_code, 0) << split << ": " << run.err;
@@ -371,6 +417,10 @@ TEST(SimCli, BadSpecsAreRefusedNamingTheKey) {
       {tiny_spec(1).replace(tiny_spec(1).find("vctk_p287_004.flac"), 18, "no_such_file.flac"),
        "key 'sources.speech_files': 'no_such_file.flac' is not in"},
       {tiny_spec(1, "distance = [nan, nan]\n"), "key 'sources.distance': expected finite numbers"},
+      {tiny_spec(1, "speech_speed = [0.3, 1.0]\n"),
+       "key 'sources.speech_speed': outside [0.500000, 2.000000]"},
+      {tiny_spec(1, "speech_shelf_db = [6.0, -6.0]\n"),
+       "key 'sources.speech_shelf_db': min is larger than max"},
       // Found by the fuzzer: an integer a double cannot hold exactly crashed the reader
       // ("bad optional access"); it is a number, refused by its size.
       {tiny_spec(1, "", "size_min = [5.0, 300000000000000002, 0.6]\n"), "key 'room.size_min'"},

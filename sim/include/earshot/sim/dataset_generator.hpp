@@ -18,6 +18,7 @@
 #include "earshot/sim/room_acoustics.hpp"
 #include "earshot/sim/scene.hpp"
 #include "earshot/sim/voice_activity.hpp"
+#include "earshot/sim/voice_change.hpp"
 
 namespace earshot::sim {
 
@@ -27,6 +28,7 @@ struct GeneratedSource {
   double azimuth_deg = 0, elevation_deg = 0, distance_m = 0;
   std::vector<Interval> active;  // clip samples
   std::string signal;            // the speech file, or "espeak:<voice>:<pitch>:<speed>" (or flite:)
+  VoiceChange voice_change;      // what sources.speech_speed and speech_shelf_db drew
   // Room coordinates at the clip's start; a walker goes at `velocity` (m/s) for the
   // first walk_s seconds of the clip, then stands (zero velocity: it stands throughout).
   Vec3 start_in_room;

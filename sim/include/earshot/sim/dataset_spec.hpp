@@ -50,6 +50,11 @@ struct DatasetSpec {
   Range pitch{35, 65};
   Range speed{140, 180};
   std::vector<std::string> texts;
+  // Every speaker's dry signal changed (voice_change.hpp), drawn per speaker: played this
+  // many times faster, and each of its two shelves set to a gain drawn from this range.
+  // At [1, 1] and [0, 0] nothing is drawn, and a spec makes the clips it made before.
+  Range speech_speed{1.0, 1.0};
+  Range speech_shelf_db{0.0, 0.0};
   // [noise]
   Range snr_db{0.0, 20.0};
   // The robot's own noise comes from the noise sources its array geometry declares
