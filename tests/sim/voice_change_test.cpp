@@ -79,8 +79,8 @@ TEST(VoiceChange, SpeedScalesFrequencyAndLength) {
 }
 
 TEST(VoiceChange, SpeedAndShelvesTogether) {
-  // A 100 Hz tone, sped up by 1.1 to 110 Hz, sits deep in the low shelf (+6 dB, 0.2 dB
-  // short of it at 110 Hz by the shelf's own response) and far below the high one.
+  // A 100 Hz tone sped up by 1.1 is a 110 Hz tone, deep in the low shelf (+6 dB) and far
+  // below the high one (-6 dB): its gain is the one the same shelves give a 110 Hz tone.
   const std::vector<float> y = change_voice(sine(100.0, 1.0), kFs, {1.1, 6.0, -6.0});
   EXPECT_NEAR(frequency_of(y), 110.0, 0.2);
   std::vector<float> reference = sine(110.0, 1.0);
@@ -94,8 +94,6 @@ TEST(VoiceChange, SpeedAndShelvesTogether) {
 TEST(VoiceChange, TheIdentityChangesNothingAndBadArgumentsAreRefused) {
   const std::vector<float> x = sine(300.0, 0.1);
   EXPECT_EQ(change_voice(x, kFs, {}), x);
-  EXPECT_TRUE(VoiceChange{}.is_identity());
-  EXPECT_FALSE((VoiceChange{1.0, 0.0, 1.0}.is_identity()));
   EXPECT_THROW(change_voice(x, kFs, {0.0, 0.0, 0.0}), std::invalid_argument);
   std::vector<float> y = x;
   EXPECT_THROW(apply_shelf(y, kFs, 30000.0, 3.0, true), std::invalid_argument);

@@ -3,8 +3,9 @@
 // and pitch together, as speed perturbation does for speech recognition) and tilted by
 // two shelving filters, drawn per speaker (`sources.speech_speed`, `sources.speech_shelf_db`).
 // A network trained on a few dozen recorded voices otherwise learns their spectra: the
-// shipped TSNN-GCCFB placed 0.62 of the sources of new clips in its training voices within
-// 5 deg, and 0.55 of the same clips in other voices (docs/TRAINING.md).
+// mixed-noise TSNN-GCCFB of 2026-12-23 placed 0.62 of the sources of new clips in its
+// training voices within 5 deg, and 0.55 of the same clips in other voices
+// (docs/TRAINING.md, "More voices").
 
 #include <span>
 #include <vector>
@@ -19,7 +20,6 @@ struct VoiceChange {
   double speed = 1.0;          // > 1: faster and higher
   double low_shelf_db = 0.0;   // gain well below kLowShelfHz
   double high_shelf_db = 0.0;  // gain well above kHighShelfHz
-  bool is_identity() const { return speed == 1.0 && low_shelf_db == 0.0 && high_shelf_db == 0.0; }
 };
 
 // The dry signal changed: resampled to 1/speed of its length, then through both shelves.
