@@ -5,11 +5,12 @@ the simulated test split, with the precision/recall plot. One command:
     /usr/bin/python3 scripts/accuracy_report.py
 
 It generates the test split from data/specs/test.toml when --set has none (about 2 min),
-runs `earshot localize` for every method (two at a time; a method's CSV in --work is reused
-when its stamp says it was made by the same binary from the same audio and model, unless
---force), and `earshot eval` on them all. GEVD-MUSIC's noise
-recording is the first noise-only clip of the validation split (never a test clip; the fan
-and the room, not one of the clips of digital silence or sensor noise only).
+runs `earshot localize` for every method (two at a time; a method's CSV in --work, and a
+network's int8-vs-float comparison, is reused when its stamp says it was made by the same
+binary from the same audio and model, unless --force), and `earshot eval` on them all.
+GEVD-MUSIC's noise recording is the first noise-only clip of the validation split (never
+a test clip; the fan and the room, not one of the clips of digital silence or sensor noise
+only).
 Nothing here is tuned on the test split: thresholds are swept by `earshot eval`, and the
 networks' detection threshold (what earshotd uses) is each model's own, chosen on its
 validation split (scripts/choose_threshold.py) and read from the model file.
@@ -136,7 +137,7 @@ def main():
     real = evaluate_set(args, methods, sorted(reference.glob("ref_*.wav")),
                         reference / "gt_frames.csv", reference / "ref_noise_only.wav",
                         work / "reference", out.with_name("accuracy-reference-pr.svg"))
-    differences = likelihood_differences(args, methods, test_dir)
+    differences = likelihood_differences(args, methods, test_dir, work)
     phantoms = phantom_shares(methods, test_dir, work)
     # What earshotd publishes by default: the networks' tracks ([tracking] defaults, the
     # model's threshold, given explicitly so that the stamp covers it).
@@ -219,15 +220,24 @@ def phantom_shares(methods, test_dir, work, suffix=""):
     return shares
 
 
-def likelihood_differences(args, methods, test_dir):
-    """network -> `earshot model --int8-vs-float` line over every test frame."""
+def likelihood_differences(args, methods, test_dir, work):
+    """network -> `earshot model --int8-vs-float` line over every test frame; its output is
+    cached in work like the CSVs (a few minutes a network)."""
     lines = {}
+    audio = sorted((test_dir / "audio").glob("*.wav"))
     for m in NETWORKS:
         if m in methods and f"{m}-float" in methods:
-            out = run([args.earshot, "model", str(ROOT / "models" / MODEL_FILES[m]),
-                       "--int8-vs-float", str(test_dir / "audio")]).stdout
-            found = re.search(r"int8 vs float: .*", out)
-            lines[m] = found.group(0) if found else "?"
+            command = [args.earshot, "model", str(ROOT / "models" / MODEL_FILES[m]),
+                       "--int8-vs-float", str(test_dir / "audio")]
+            inputs = report_cache.localize_inputs(args.earshot, m, audio)
+            out = work / f"{m}-int8-vs-float.txt"
+            if args.force or not report_cache.fresh(out, command, inputs):
+                run_to_file(command, out)
+                report_cache.record(out, command, inputs)
+            found = re.search(r"int8 vs float: .*", out.read_text())
+            if not found:
+                sys.exit(f"accuracy_report: {out} holds no 'int8 vs float:' line")
+            lines[m] = found.group(0)
             print(f"{m}: {lines[m]}", file=sys.stderr)
     return lines
 
