@@ -388,7 +388,7 @@ TEST(SimCli, TheShippedSpecsPlanFromTheRepositoryAlone) {
                           std::filesystem::copy_options::recursive);
   }
   for (const char* split : {"train", "valid", "test", "train-mixed-noise", "valid-mixed-noise",
-                            "train-varied-voices"}) {
+                            "train-varied-voices", "train-fan-mix"}) {
     const auto spec = dir / "clone" / "data" / "specs" / (std::string(split) + ".toml");
     const auto run = testing::run_cli("sim --plan --spec " + spec.string(), dir);
     EXPECT_EQ(run.exit_code, 0) << split << ": " << run.err;
