@@ -148,9 +148,7 @@ def main():
             command = [earshot, "localize", "--method", m, "--threshold", str(THRESHOLDS[m]),
                        "--track", *[str(p) for p in audio]]
             inputs = report_cache.localize_inputs(earshot, m, audio)
-            if args.force or not report_cache.fresh(tracks, command, inputs):
-                run_to_file(command, tracks)
-                report_cache.record(tracks, command, inputs)
+            run_unless_fresh(args, command, inputs, tracks)
             phantoms[f"{m}-tracks"] = phantom_shares([m], test_dir, work, suffix="-tracks")[m]
     write_report(args, methods, test, real, differences, phantoms, noise)
 
@@ -192,6 +190,14 @@ def run_to_file(command, out):
     return result
 
 
+def run_unless_fresh(args, command, inputs, out):
+    """Runs command into out (whole, then its stamp) unless out's stamp says it was made by
+    this command from these inputs as they are, or --force asks for it again."""
+    if args.force or not report_cache.fresh(out, command, inputs):
+        run_to_file(command, out)
+        report_cache.record(out, command, inputs)
+
+
 def phantom_shares(methods, test_dir, work, suffix=""):
     """method -> (share of frames of noise-only clips, share of the source-free frames of
     speech clips (pauses), with a prediction scoring at least the method's threshold, or
@@ -231,9 +237,7 @@ def likelihood_differences(args, methods, test_dir, work):
                        "--int8-vs-float", str(test_dir / "audio")]
             inputs = report_cache.localize_inputs(args.earshot, m, audio)
             out = work / f"{m}-int8-vs-float.txt"
-            if args.force or not report_cache.fresh(out, command, inputs):
-                run_to_file(command, out)
-                report_cache.record(out, command, inputs)
+            run_unless_fresh(args, command, inputs, out)
             found = re.search(r"int8 vs float: .*", out.read_text())
             if not found:
                 sys.exit(f"accuracy_report: {out} holds no 'int8 vs float:' line")
