@@ -284,6 +284,8 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   earshot_python_test(NoiseFloorGate.FloorAndLevels train test_noise_floor_gate train)
   # The model-file metadata reader the reports take each model's detection threshold from.
   earshot_python_test(ModelMetadata.ThresholdAndDamagedFiles train test_model_metadata train)
+  # train.py --init FILE.eshm: a model file (quantized too) rebuilt as the network it holds.
+  earshot_python_test(InitFromModelFile.RebuildsTheExportedNetwork train test_init_from_model_file train)
   # The mixed-noise specs stay copies of train.toml and valid.toml but for the noise mix.
   earshot_python_test(MixedNoiseSpecs.DifferOnlyInTheNoiseMix train test_mixed_noise_specs train)
   # One definition of the DDS messages: the IDL, the ROS 2 .msg files and docs/DDS.md agree.

@@ -14,7 +14,8 @@ last one. The exported model is the end-to-end epoch with the lowest validation 
 Features are memory-mapped, not loaded: a split of any size streams from disk. With
 --train-spec instead of --train, every epoch trains on clips of its own, simulated from the
 spec with the epoch's seed and prepared in --scratch (--epoch-clips clips, --passes passes
-over them); --init starts from a checkpoint's weights. On a CPU
+over them); --init starts from a checkpoint's weights or a model file's (a shipped model,
+quantized or not: fine-tuning it). On a CPU
 with bf16 units the matrix products run in bf16 (--precision; weights, Adam and the loss
 stay fp32). The run is seeded: the same data, seed, precision and thread count give the
 same model.
@@ -41,7 +42,8 @@ if __name__ == "__main__":
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from earshot_train import benchmark, dataset, export, metrics, networks, training  # noqa: E402
+from earshot_train import (benchmark, dataset, export, metrics, model_file,  # noqa: E402
+                           networks, training)
 from earshot_train.fresh_data import FreshData  # noqa: E402
 from earshot_train.progress import ProgressBar  # noqa: E402
 
@@ -114,6 +116,27 @@ def check_same_data(checkpoint, recorded, data, names):
                      f"{data[split]}): {remedy}, or start afresh without --resume")
 
 
+CALIBRATION_FRAMES = 8192  # frames whose statistics rebuild a model file's batch norms
+
+
+def is_model_file(path):
+    with open(path, "rb") as f:
+        return f.read(len(model_file.MAGIC)) == model_file.MAGIC
+
+
+def init_from_model_file(model, path, features):
+    """Weights from a model file; its folded batch norms rebuilt from the statistics of
+    evenly spaced frames of the first epoch's training data (export.load)."""
+    index = np.unique(np.linspace(0, len(features) - 1, min(CALIBRATION_FRAMES, len(features)))
+                      .astype(int))
+    try:
+        export.load(model, path, features[index])
+    except (OSError, ValueError) as error:
+        sys.exit(f"train.py: --init {path}: {error}")
+    print(f"train.py: starting from {path} (batch norms from {len(index)} training frames)",
+          file=sys.stderr)
+
+
 def init_from(model, checkpoint):
     """Weights from a checkpoint of the same architecture (its best end-to-end epoch, else
     its last); the optimizer starts afresh."""
@@ -133,7 +156,8 @@ def main():
     parser.add_argument("--arch", choices=sorted(networks.SHORT_NAMES))
     parser.add_argument("--train", help="prepared features (train/prepare.py)")
     parser.add_argument("--init", help="start from this checkpoint's weights (its best "
-                                       "end-to-end epoch, else its last): fine-tuning")
+                                       "end-to-end epoch, else its last) or this model "
+                                       "file's (.eshm): fine-tuning")
     parser.add_argument("--valid", help="prepared validation features")
     parser.add_argument("--out", help="model file to write (.eshm)")
     parser.add_argument("--epochs", type=int, default=10, help="(end-to-end) epochs")
@@ -246,8 +270,20 @@ def main():
             done, history, best = state["done"], state["history"], state.get("best")
             stale = state.get("stale", 0)
             print(f"resumed after {done} of {len(schedule)} epochs", file=sys.stderr)
+    init_model_file = None  # loaded once the first epoch's training frames are at hand
     if args.init and done == 0:
-        init_from(model, args.init)
+        try:
+            from_file = is_model_file(args.init)
+        except OSError as error:
+            sys.exit(f"train.py: --init {args.init}: {error.strerror}")
+        if from_file:
+            try:  # refused now, not after the first epoch's clips are made
+                export.checked_tensors(model, args.init)
+            except ValueError as error:
+                sys.exit(f"train.py: --init {args.init}: {error}")
+            init_model_file = args.init
+        else:
+            init_from(model, args.init)
     started = time.monotonic()
     if args.export_only:
         if not checkpoints or not args.resume:
@@ -272,6 +308,9 @@ def main():
                 features, targets = fresh.data_for(step)
             except dataset.DataError as error:
                 sys.exit(f"train.py: epoch {step + 1}'s data: {error}")
+        if init_model_file:
+            init_from_model_file(model, init_model_file, features)
+            init_model_file = None
         passes = args.passes  # 1 with --train (checked above)
         losses = []
         for p in range(passes):

@@ -19,6 +19,7 @@ import numpy as np
 MAGIC = b"EARSHOTM"
 FORMAT_VERSION = 1
 TYPE_FLOAT32 = 1
+TYPE_INT8 = 2  # quantized weights (earshot quantize, format version 2)
 
 # docs/DESIGN.md's feature settings: the C++ reader refuses a model whose settings differ from
 # the ones it computes.
@@ -78,10 +79,10 @@ def write(path, metadata, tensors):
 DEFAULT_DETECTION_THRESHOLD = 0.5
 
 
-def read_metadata(path):
-    """The metadata (a dict) of a model file of version 1 or 2, after the checks the C++
-    reader makes of the whole file: magic, version, size and CRC-32. ValueError naming the
-    file otherwise."""
+def _checked_contents(path):
+    """The bytes of a model file of version 1 or 2 and the offset of its metadata length,
+    after the checks the C++ reader makes of the whole file: magic, version, size and
+    CRC-32. ValueError naming the file otherwise."""
     with open(path, "rb") as f:
         data = f.read()
     header = len(MAGIC) + 4 + 4 + 8
@@ -97,10 +98,62 @@ def read_metadata(path):
     (length,) = struct.unpack_from("<I", data, header)
     if header + 4 + length > size - 4:
         raise ValueError(f"{path}: the metadata runs past the end of the file")
+    return data, header
+
+
+def read_metadata(path):
+    """The metadata (a dict) of a model file of version 1 or 2 (checked as
+    _checked_contents says). ValueError naming the file otherwise."""
+    data, header = _checked_contents(path)
+    (length,) = struct.unpack_from("<I", data, header)
     try:
         return tomllib.loads(data[header + 4:header + 4 + length].decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
         raise ValueError(f"{path}: model metadata is not valid TOML ({e})") from e
+
+
+def read_float_tensors(path):
+    """{name: float32 array} of a model file's float tensors (a quantized file's int8
+    weights and their scales are skipped: its float weights are kept beside them).
+    ValueError naming the file and the tensor for one that runs past the end, repeats or
+    has an unknown type."""
+    data, offset = _checked_contents(path)
+    end = len(data) - 4
+
+    def take(fmt, what):
+        nonlocal offset
+        if offset + struct.calcsize(fmt) > end:
+            raise ValueError(f"{path}: {what} runs past the end of the file")
+        values = struct.unpack_from(fmt, data, offset)
+        offset += struct.calcsize(fmt)
+        return values
+
+    (length,) = take("<I", "the metadata length")
+    offset += length
+    (count,) = take("<I", "the tensor count")
+    tensors, seen = {}, set()
+    for index in range(count):
+        (name_length,) = take("<I", f"tensor {index}'s name length")
+        if offset + name_length > end:
+            raise ValueError(f"{path}: tensor {index}'s name runs past the end of the file")
+        name = data[offset:offset + name_length].decode("utf-8", errors="replace")
+        offset += name_length
+        kind, rank = take("<II", f"tensor '{name}'")
+        if kind not in (TYPE_FLOAT32, TYPE_INT8) or not 1 <= rank <= 8:
+            raise ValueError(f"{path}: tensor '{name}' has type {kind} and rank {rank}, "
+                             "expected type 1 (float32) or 2 (int8) and rank 1 to 8")
+        dims = take(f"<{rank}I", f"tensor '{name}'s dimensions")
+        size = int(np.prod(dims)) * (4 if kind == TYPE_FLOAT32 else 1)
+        if offset + size > end:
+            raise ValueError(f"{path}: tensor '{name}' runs past the end of the file")
+        if name in seen:
+            raise ValueError(f"{path}: tensor '{name}' appears twice")
+        seen.add(name)
+        if kind == TYPE_FLOAT32:
+            tensors[name] = np.frombuffer(data, dtype="<f4", count=size // 4,
+                                          offset=offset).reshape(dims).astype(np.float32)
+        offset += size
+    return tensors
 
 
 def detection_threshold(path):
