@@ -155,6 +155,21 @@ assert history[1]["frames"] == frames, (history[1]["frames"], frames)
 assert [h["passes"] for h in history] == [2, 2], history
 PY
 "$earshot" model "$tmp/mlp-fresh.eshm" | grep -F 'initialized_from = "mlp-gcc-last.pt"'
+# Fine-tuning a model file, here the quantized smoke MLP-GCC (--init FILE.eshm): its batch
+# norms are rebuilt from the first epoch's fresh frames; a file of another network is
+# refused, naming it.
+"$python" "$src/train/train.py" "${fresh[@]}" --epochs 1 --init "$tmp/mlp-int8.eshm" \
+  --out "$tmp/mlp-tuned.eshm" --checkpoints "$tmp/tuned-checkpoints" 2>"$tmp/tuned.log"
+grep -F "starting from $tmp/mlp-int8.eshm (batch norms from" "$tmp/tuned.log"
+"$earshot" model "$tmp/mlp-tuned.eshm" | grep -F 'initialized_from = "mlp-int8.eshm"'
+if "$python" "$src/train/train.py" "${fresh[@]}" --arch cnn --epochs 1 --init "$tmp/mlp-int8.eshm" \
+  --out "$tmp/cnn-tuned.eshm" --checkpoints "$tmp/tuned-checkpoints" 2>"$tmp/tuned-cnn.log"; then
+  echo "smoke_training: --init with a model file of another network was accepted" >&2
+  exit 1
+fi
+grep -F -e "--init $tmp/mlp-int8.eshm: $tmp/mlp-int8.eshm: a model of architecture 'mlp-gcc', expected 'cnn-gccfb'" \
+  "$tmp/tuned-cnn.log"
+test ! -e "$tmp/cnn-tuned.eshm"
 # Resuming after the spec changed is refused: its clips would not be the same.
 echo "# changed" >>"$tmp/spec.toml"
 if "$python" "$src/train/train.py" "${fresh[@]}" --epochs 3 --resume 2>"$tmp/fresh-other.log"; then
