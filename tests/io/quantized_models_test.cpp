@@ -225,7 +225,7 @@ TEST(QuantizedModelFile, Int8NeedsAQuantizedModel) {
 // 2026-12-18; TSNN's 0.041 with its epoch 5, 0.051 with epoch 8, 0.034 for the mixed-noise
 // fine-tune shipped on 2026-12-23, 0.035 for the varied-voices fine-tune shipped on
 // 2026-12-24; 0.048 for the CNN trained on the mixed noise, shipped on 2026-12-23, 0.043 for
-// its epoch 16, shipped on 2026-12-24; 0.150 for the MLP-GCC fine-tuned on the fan mix,
+// its epoch 16, shipped on 2026-12-24; 0.138 for the MLP-GCC fine-tuned on the fan mix,
 // shipped on 2026-12-24). MLP-GCC's is the loosest: its
 // plain GCC-PHAT input is heavy-tailed (median |x| about one step of the 6-bit signed input), so
 // one bin of one frame can move by a quarter; on the whole test split its MAE and ACC stay within
