@@ -229,7 +229,7 @@ TEST(QuantizedModelFile, Int8NeedsAQuantizedModel) {
 // shipped on 2026-12-24). MLP-GCC's is the loosest: its
 // plain GCC-PHAT input is heavy-tailed (median |x| about one step of the 6-bit signed input), so
 // one bin of one frame can move by a quarter; on the whole test split its MAE and ACC stay within
-// 0.15 deg and 0.007 of float.
+// 0.23 deg and 0.007 of float (the fan-mix model; 0.15 deg for the one before).
 double int8_bound(const std::string& arch) { return arch == "mlp-gcc" ? 0.30 : 0.06; }
 
 class ShippedInt8 : public ::testing::TestWithParam<std::string> {};
