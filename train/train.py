@@ -124,15 +124,13 @@ def is_model_file(path):
         return f.read(len(model_file.MAGIC)) == model_file.MAGIC
 
 
-def init_from_model_file(model, path, features):
-    """Weights from a model file; its folded batch norms rebuilt from the statistics of
-    evenly spaced frames of the first epoch's training data (export.load)."""
+def init_from_model_file(model, path, tensors, features):
+    """Weights from a model file (its checked tensors); its folded batch norms rebuilt from
+    the statistics of evenly spaced frames of the first epoch's training data
+    (export.load_tensors)."""
     index = np.unique(np.linspace(0, len(features) - 1, min(CALIBRATION_FRAMES, len(features)))
                       .astype(int))
-    try:
-        export.load(model, path, features[index])
-    except (OSError, ValueError) as error:
-        sys.exit(f"train.py: --init {path}: {error}")
+    export.load_tensors(model, tensors, features[index])
     print(f"train.py: starting from {path} (batch norms from {len(index)} training frames)",
           file=sys.stderr)
 
@@ -270,19 +268,17 @@ def main():
             done, history, best = state["done"], state["history"], state.get("best")
             stale = state.get("stale", 0)
             print(f"resumed after {done} of {len(schedule)} epochs", file=sys.stderr)
-    init_model_file = None  # loaded once the first epoch's training frames are at hand
+    init_tensors = None  # a model file's, loaded once the first epoch's frames are at hand
     if args.init and done == 0:
         try:
             from_file = is_model_file(args.init)
+            if from_file:  # checked now, not after the first epoch's clips are made
+                init_tensors = export.checked_tensors(model, args.init)
         except OSError as error:
             sys.exit(f"train.py: --init {args.init}: {error.strerror}")
-        if from_file:
-            try:  # refused now, not after the first epoch's clips are made
-                export.checked_tensors(model, args.init)
-            except ValueError as error:
-                sys.exit(f"train.py: --init {args.init}: {error}")
-            init_model_file = args.init
-        else:
+        except ValueError as error:
+            sys.exit(f"train.py: --init {args.init}: {error}")
+        if not from_file:
             init_from(model, args.init)
     started = time.monotonic()
     if args.export_only:
@@ -308,9 +304,9 @@ def main():
                 features, targets = fresh.data_for(step)
             except dataset.DataError as error:
                 sys.exit(f"train.py: epoch {step + 1}'s data: {error}")
-        if init_model_file:
-            init_from_model_file(model, init_model_file, features)
-            init_model_file = None
+        if init_tensors is not None:
+            init_from_model_file(model, args.init, init_tensors, features)
+            init_tensors = None
         passes = args.passes  # 1 with --train (checked above)
         losses = []
         for p in range(passes):

@@ -39,6 +39,11 @@ def _folded(module):
     return isinstance(module, torch.nn.Sequential)
 
 
+def _weighted(module):
+    """The layer whose weight and bias the file holds (of a folded block, its first)."""
+    return module[0] if _folded(module) else module
+
+
 def tensors_of(model):
     tensors = []
     for name, module in _layers(model):
@@ -60,7 +65,7 @@ def checked_tensors(model, path):
                          f"'{model.architecture}'")
     tensors = model_file.read_float_tensors(path)
     for name, module in _layers(model):
-        layer = module[0] if _folded(module) else module
+        layer = _weighted(module)
         for part in ("weight", "bias"):
             key, target = f"{name}.{part}", getattr(layer, part)
             if key not in tensors:
@@ -76,18 +81,23 @@ def checked_tensors(model, path):
 
 def load(model, path, calibration):
     """The weights of model file `path` (of model's architecture; float tensors, so a
-    quantized file too) into `model`, to train on from there. Export folded each batch
-    norm into the layer before it, so the norms are rebuilt: statistics of the layer's
-    output z on the frames `calibration` [N][...], running mean mu and variance var,
-    weight sqrt(var + eps) and bias mu. In eval mode the network then computes exactly
-    the file's function (norm(z) = z), and in training mode nearly (batch statistics near
-    mu and var), so training continues from the file's network rather than from a
-    perturbed one. ValueError as checked_tensors says."""
-    tensors = checked_tensors(model, path)
+    quantized file too) into `model`, to train on from there (load_tensors). ValueError as
+    checked_tensors says."""
+    load_tensors(model, checked_tensors(model, path), calibration)
+
+
+def load_tensors(model, tensors, calibration):
+    """`tensors` (checked_tensors of a file) into `model`. Export folded each batch norm
+    into the layer before it, so the norms are rebuilt: statistics of the layer's output z
+    on the frames `calibration` [N][...], running mean mu and variance var, weight
+    sqrt(var + eps) and bias mu. In eval mode the network then computes exactly the file's
+    function (norm(z) = z), and in training mode nearly (batch statistics near mu and
+    var), so training continues from the file's network rather than from a perturbed
+    one."""
     norms = []
     with torch.no_grad():
         for name, module in _layers(model):
-            layer = module[0] if _folded(module) else module
+            layer = _weighted(module)
             for part in ("weight", "bias"):
                 target = getattr(layer, part)
                 target.copy_(torch.from_numpy(tensors[f"{name}.{part}"]).reshape(target.shape))

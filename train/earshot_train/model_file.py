@@ -113,8 +113,9 @@ def read_metadata(path):
 
 
 def read_float_tensors(path):
-    """{name: float32 array} of a model file's float tensors (a quantized file's int8
-    weights and their scales are skipped: its float weights are kept beside them).
+    """{name: float32 array} of a model file's float tensors: a quantized file's int8
+    weights are skipped (its float weights are kept beside them; their float scales come
+    back with the rest).
     ValueError naming the file and the tensor for one that runs past the end, repeats or
     has an unknown type."""
     data, offset = _checked_contents(path)
