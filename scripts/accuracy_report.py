@@ -117,7 +117,9 @@ def main():
     args = parser.parse_args()
     global THRESHOLDS
     THRESHOLDS = detection_thresholds()
-    earshot = args.earshot
+    # The binary's path is part of every cache stamp: resolved, so that `--earshot
+    # build/host/tools/earshot` and the default reuse the same CSVs.
+    args.earshot = earshot = str(pathlib.Path(args.earshot).resolve())
     test_dir, valid_dir, work = pathlib.Path(args.set), pathlib.Path(args.valid), pathlib.Path(args.work)
     methods = args.methods.split(",")
     for split, directory in (("test", test_dir), ("valid", valid_dir)):

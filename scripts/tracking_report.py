@@ -129,6 +129,7 @@ def main():
     parser.add_argument("--work", default=ROOT / "out/tracking", type=pathlib.Path)
     parser.add_argument("--out", default=ROOT / "docs/TRACKING.md", type=pathlib.Path)
     args = parser.parse_args()
+    args.earshot = args.earshot.resolve()  # part of every cache stamp (as in accuracy_report.py)
     if not args.earshot.exists():
         sys.exit(f"tracking_report: {args.earshot}: no such file; build first (cmake --preset host)")
     work = args.work
