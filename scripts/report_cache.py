@@ -1,11 +1,20 @@
 """A report's cached outputs, remade when what they were made from changed: each output has
-a stamp beside it (<output>.stamp) naming its inputs (the command, and every input file's
-size and modification time). A CSV made with an earlier model is therefore never reused
-for a newer one, as happened once to ACCURACY.md's reference-clip section."""
+a stamp beside it (<output>.stamp), a digest of its command and of its input files' contents.
+A CSV made with an earlier model is therefore never reused for a newer one, as happened once
+to ACCURACY.md's reference-clip section.
+
+Contents, not modification times: rebuilding earshot after a commit that changed no code
+must not re-run every baseline (about 75 CPU-minutes for ACCURACY.md). The binary's
+`--version` names the git commit it was built from, so that revision (and the build id,
+which hashes it) is left out of the binary's digest (Program); anything else that differs
+in the binary makes it new: a revision of another length ("-dirty") moves what follows it
+and so makes a new binary too."""
 
 import hashlib
 import os
 import pathlib
+import re
+import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -26,24 +35,71 @@ def detection_threshold(network):
         sys.exit(f"{pathlib.Path(sys.argv[0]).stem}: {e}")
 
 
+class Program(str):
+    """An executable input (a path): its digest leaves out the revision its `--version`
+    prints ("earshot 0.1.0 (git a67fe46cc74b)"), which every commit changes."""
+
+
 def localize_inputs(earshot, method, audio):
     """What an `earshot localize` output depends on: the binary, the audio and, for a
     network (a -float suffix names the same model), its shipped model."""
     network = method[:-len("-float")] if method.endswith("-float") else method
-    inputs = [earshot, *audio]
+    inputs = [Program(earshot), *audio]
     if network in MODEL_FILES:
         inputs.append(ROOT / "models" / MODEL_FILES[network])
     return inputs
 
 
+_digests = {}  # (path, size, mtime, program) -> digest: a report asks for the same audio often
+
+
+def revision(program):
+    """The git revision `program --version` names, or None when it names none."""
+    try:
+        out = subprocess.run([program, "--version"], capture_output=True, text=True,
+                             check=True, timeout=60).stdout
+    except (OSError, subprocess.SubprocessError) as e:
+        sys.exit(f"{pathlib.Path(sys.argv[0]).stem}: cannot run {program} --version: {e}")
+    found = re.search(r"\(git ([^)\s]+)\)", out)
+    return found.group(1) if found else None
+
+
+# An ELF GNU build-id note (little-endian): name size 4, descriptor size, type 3
+# (NT_GNU_BUILD_ID), "GNU\0", then the descriptor, a hash of the whole binary, revision included.
+BUILD_ID_NOTE = re.compile(rb"\x04\0\0\0([\x01-\x40])\0\0\0\x03\0\0\0GNU\0", re.DOTALL)
+
+
+def without_revision(data, rev):
+    """A program's bytes with its revision string and its build id (which hashes that
+    string) zeroed, so two builds of one source tree at two commits compare equal."""
+    data = bytearray(data.replace(rev.encode(), b"\0" * len(rev)))
+    note = BUILD_ID_NOTE.search(data, 0, 65536)  # the notes come first, after the headers
+    if note:
+        data[note.end():note.end() + note.group(1)[0]] = bytes(note.group(1)[0])
+    return bytes(data)
+
+
+def file_digest(path, program=False):
+    """SHA-256 of the file's contents; of a program's, without its revision (and build id)."""
+    s = os.stat(path)
+    key = (path, s.st_size, s.st_mtime_ns, program)
+    if key not in _digests:
+        data = pathlib.Path(path).read_bytes()
+        rev = revision(path) if program else None
+        if rev:
+            data = without_revision(data, rev)
+        _digests[key] = hashlib.sha256(data).hexdigest()
+    return _digests[key]
+
+
 def stamp(command, files):
-    """A digest of the command and of each file's path, size and modification time."""
+    """A digest of the command and of each file's absolute path and contents."""
     h = hashlib.sha256()
     for part in command:
         h.update(str(part).encode() + b"\0")
-    for f in sorted(str(p) for p in files):
-        s = os.stat(f)
-        h.update(f"{f}\0{s.st_size}\0{s.st_mtime_ns}\0".encode())
+    named = sorted((os.path.abspath(f), isinstance(f, Program)) for f in files)
+    for path, program in named:
+        h.update(f"{path}\0{file_digest(path, program)}\0".encode())
     return h.hexdigest()
 
 

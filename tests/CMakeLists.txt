@@ -280,6 +280,8 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   earshot_python_test(EvalOutput.ReadsEveryTable train test_eval_output train)
   # scripts/tracking_report.py names what of a tracks row is missing.
   earshot_python_test(TrackingReport.NamesWhatIsMissing train test_tracking_report train)
+  # scripts/report_cache.py's stamps: contents and absolute paths, not the revision.
+  earshot_python_test(ReportCache.StampsFollowContents train test_report_cache train)
   # scripts/noise_floor_gate.py's floor and frame levels on hand-computed cases.
   earshot_python_test(NoiseFloorGate.FloorAndLevels train test_noise_floor_gate train)
   # The model-file metadata reader the reports take each model's detection threshold from.
