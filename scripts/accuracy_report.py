@@ -7,7 +7,8 @@ the simulated test split, with the precision/recall plot. One command:
 It generates the test split from data/specs/test.toml when --set has none (about 2 min),
 runs `earshot localize` for every method (two at a time; a method's CSV in --work, and a
 network's int8-vs-float comparison, is reused when its stamp says it was made by the same
-binary from the same audio and model, unless --force), and `earshot eval` on them all.
+binary, its git revision aside, from the same audio and model: scripts/report_cache.py;
+unless --force), and `earshot eval` on them all.
 GEVD-MUSIC's noise recording is the first noise-only clip of the validation split (never
 a test clip; the fan and the room, not one of the clips of digital silence or sensor noise
 only).

@@ -54,8 +54,8 @@ def data_set(earshot, spec, out):
 
 
 def localize(earshot, method, clips, out, extra):
-    """out, remade unless its stamp says it came from this binary, these clips, this model
-    and these joint states (scripts/report_cache.py)."""
+    """out, remade unless its stamp says it came from this binary (its revision aside),
+    these clips, this model and these joint states (scripts/report_cache.py)."""
     command = [earshot, "localize", "--method", method, *extra, "--out", out, *clips]
     inputs = report_cache.localize_inputs(earshot, method, clips)
     if "--joints" in extra:
