@@ -5,6 +5,7 @@ hashes it, but to nothing else of the program."""
 
 import os
 import stat
+import struct
 import sys
 import tempfile
 import unittest
@@ -55,8 +56,7 @@ class ReportCache(unittest.TestCase):
 
     def test_the_build_id_that_hashes_the_revision_is_left_out(self):
         def elf(build_id, rev, tail=b""):
-            note = (20).to_bytes(4, "little").join([(4).to_bytes(4, "little"),
-                                                    (3).to_bytes(4, "little")])
+            note = struct.pack("<III", 4, 20, 3)  # name size, descriptor size, NT_GNU_BUILD_ID
             return b"\x7fELF" + bytes(60) + note + b"GNU\0" + build_id + b"code" + rev + tail
         a = elf(bytes(range(20)), b"a67fe46cc74b")
         b = elf(bytes(range(100, 120)), b"854e8e6d5908")
