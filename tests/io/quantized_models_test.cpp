@@ -226,11 +226,11 @@ TEST(QuantizedModelFile, Int8NeedsAQuantizedModel) {
 // fine-tune shipped on 2026-12-23, 0.035 for the varied-voices fine-tune shipped on
 // 2026-12-24, 0.037 for its epoch 20; 0.048 for the CNN trained on the mixed noise, shipped on
 // 2026-12-23, 0.043 for its epoch 16, shipped on 2026-12-24, 0.042 for its varied-voices fine-tune,
-// shipped on 2026-12-24; 0.138 for the MLP-GCC fine-tuned on the fan mix, shipped on 2026-12-24).
-// MLP-GCC's is the loosest: its plain GCC-PHAT input is heavy-tailed (median |x| about one step of
-// the 6-bit signed input), so one bin of one frame can move by a quarter; on the whole test split
-// its MAE and ACC stay within 0.23 deg and 0.007 of float (the fan-mix model; 0.15 deg for the one
-// before).
+// shipped on 2026-12-24, 0.0385 for that fine-tune's epoch 14; 0.138 for the MLP-GCC fine-tuned on
+// the fan mix, shipped on 2026-12-24). MLP-GCC's is the loosest: its plain GCC-PHAT input is
+// heavy-tailed (median |x| about one step of the 6-bit signed input), so one bin of one frame can
+// move by a quarter; on the whole test split its MAE and ACC stay within 0.23 deg and 0.007 of
+// float (the fan-mix model; 0.15 deg for the one before).
 double int8_bound(const std::string& arch) { return arch == "mlp-gcc" ? 0.30 : 0.06; }
 
 class ShippedInt8 : public ::testing::TestWithParam<std::string> {};
