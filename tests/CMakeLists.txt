@@ -284,6 +284,8 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   earshot_python_test(ReportCache.StampsFollowContents train test_report_cache train)
   # scripts/noise_floor_gate.py's floor and frame levels on hand-computed cases.
   earshot_python_test(NoiseFloorGate.FloorAndLevels train test_noise_floor_gate train)
+  # scripts/temporal_average.py's causal average, peak decoding and head turn, by hand.
+  earshot_python_test(TemporalAverage.AveragesDecodesAndTurns train test_temporal_average train)
   # The model-file metadata reader the reports take each model's detection threshold from.
   earshot_python_test(ModelMetadata.ThresholdAndDamagedFiles train test_model_metadata train)
   # train.py --init FILE.eshm: a model file (quantized too) rebuilt as the network it holds.
