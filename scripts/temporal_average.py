@@ -17,6 +17,13 @@ each K with `earshot eval` against the set's truth, at the model's own threshold
 K = 1 is the network as it is, for the comparison in one run. Unlike `earshot localize`,
 every frame is scored (no signal gate), and the arithmetic is float, not int8.
 
+With --peaks instead of --model, the maps are rebuilt from an `earshot localize` CSV of
+any method (every local maximum, at most 10 a frame: run it without --threshold), each as
+the upper envelope of its peaks, a Gaussian of the likelihood coding's width (8 degrees)
+above the method's lowest score: a proxy for the methods whose maps this script cannot
+compute (the classical baselines), faithful where a map is such bumps (a network's;
+docs/TRAINING.md measures how faithful), an approximation elsewhere.
+
 With --joints (a set made with a turning head: data/specs/moving.toml), each frame's
 likelihood is first turned into the robot base's frame by the head's yaw at the frame's
 middle (the joint states interpolated in time, the map shifted by the yaw with linear
@@ -167,19 +174,84 @@ def turn(likelihood, yaws_deg):
     return result
 
 
+def read_truth_clips(path):
+    """[(clip, first frame, frame count)] of a per-frame truth CSV (clip,frame,...; each
+    clip's frames together and in order from 0)."""
+    clips, seen = [], set()
+    try:
+        with open(path, newline="") as f:
+            for line, row in enumerate(csv.DictReader(f), start=2):
+                try:
+                    clip, frame = row["clip"], int(row["frame"])
+                except (KeyError, TypeError, ValueError):
+                    fail(f"{path}:{line}: expected clip,frame,... with a whole frame number")
+                if clips and clips[-1][0] == clip:
+                    name, first, frames = clips[-1]
+                    if frame != frames:
+                        fail(f"{path}:{line}: frame {frame} of clip {clip}, expected {frames}")
+                    clips[-1] = (name, first, frames + 1)
+                else:
+                    if clip in seen or frame != 0:
+                        fail(f"{path}:{line}: clip {clip} frame {frame}: expected each clip's "
+                             "frames together, from 0")
+                    seen.add(clip)
+                    clips.append((clip, clips[-1][1] + clips[-1][2] if clips else 0, 1))
+    except OSError as e:
+        fail(f"{path}: cannot read it ({e.strerror})")
+    if not clips:
+        fail(f"{path}: no frames")
+    return clips
+
+
+def maps_from_peaks(path, clips, sigma_deg=8.0, bins=360):
+    """(maps [frames][bins], floor) rebuilt from a localize CSV: per frame the upper envelope
+    of (score - floor) * exp(-d^2 / sigma^2) over its peaks, d the distance in degrees on
+    the circle, floor just below the lowest score (and 0), so that every peak stands above
+    the empty bins at 0. Add the floor back to a decoded score for the method's scale."""
+    where = {clip: (first, frames) for clip, first, frames in clips}
+    rows = []
+    try:
+        with open(path, newline="") as f:
+            for line, row in enumerate(csv.DictReader(f), start=2):
+                try:
+                    clip, frame = row["clip"], int(row["frame"])
+                    azimuth, score = float(row["azimuth_deg"]), float(row["score"])
+                except (KeyError, TypeError, ValueError):
+                    fail(f"{path}:{line}: expected clip,frame,azimuth_deg,score with numbers")
+                if clip not in where or not 0 <= frame < where[clip][1]:
+                    fail(f"{path}:{line}: clip {clip} frame {frame} is not in the truth")
+                if not (np.isfinite(azimuth) and np.isfinite(score) and -180 < azimuth <= 180):
+                    fail(f"{path}:{line}: expected an azimuth in (-180, 180] and a finite score")
+                rows.append((where[clip][0] + frame, azimuth, score))
+    except OSError as e:
+        fail(f"{path}: cannot read it ({e.strerror})")
+    if not rows:
+        fail(f"{path}: no peaks")
+    floor = min(0.0, min(r[2] for r in rows)) - 1e-6
+    total = clips[-1][1] + clips[-1][2]
+    maps = np.zeros((total, bins), dtype=np.float32)
+    grid = np.arange(bins) * (360.0 / bins)
+    for frame, azimuth, score in rows:
+        d = np.abs((grid - azimuth + 180.0) % 360.0 - 180.0)
+        bump = ((score - floor) * np.exp(-(d * d) / (sigma_deg * sigma_deg))).astype(np.float32)
+        np.maximum(maps[frame], bump, out=maps[frame])
+    return maps, floor
+
+
 def azimuth_of_bin(b):
     """Bin b (b degrees) as an azimuth in (-180, 180], as `earshot localize` writes it."""
     return float(b) if b <= 180 else float(b - 360)
 
 
-def write_predictions(path, likelihood, clips):
-    """`earshot localize`'s CSV (clip,frame,azimuth_deg,score) of the decoded peaks."""
+def write_predictions(path, likelihood, clips, offset=0.0):
+    """`earshot localize`'s CSV (clip,frame,azimuth_deg,score) of the decoded peaks, each
+    score plus `offset`."""
     with open(path, "w", newline="") as f:
         f.write("clip,frame,azimuth_deg,score\n")
         for clip, first, frames in clips:
             for frame, peaks in enumerate(decode(likelihood[first:first + frames])):
                 for b, score in peaks:
-                    f.write(f"{clip},{frame},{azimuth_of_bin(b):g},{score:.6f}\n")
+                    f.write(f"{clip},{frame},{azimuth_of_bin(b):g},{score + offset:.6f}\n")
 
 
 def network_output(model_path, features_dir):
@@ -211,10 +283,14 @@ def network_output(model_path, features_dir):
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--model", required=True, help="network model file (.eshm)")
-    parser.add_argument("--features", required=True, help="the set's prepared features")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--model", help="network model file (.eshm): its float maps")
+    source.add_argument("--peaks", help="an `earshot localize` CSV: maps rebuilt from its peaks")
+    parser.add_argument("--features", help="the set's prepared features (with --model)")
     parser.add_argument("--set", required=True, help="the set (frames.csv, the truth)")
     parser.add_argument("--truth", help="per-frame truth (default: SET/frames.csv)")
+    parser.add_argument("--threshold", type=float,
+                        help="earshot eval's xi (default: the model's own; with --peaks 0.5)")
     parser.add_argument("--frames", type=frame_counts, default=[1, 2, 3, 5],
                         help="frame counts K to average over (default 1,2,3,5)")
     parser.add_argument("--joints", help="folder of <clip>.csv head joint states: average in "
@@ -227,23 +303,34 @@ def main():
     truth = pathlib.Path(args.truth or pathlib.Path(args.set) / "frames.csv")
     if not truth.is_file():
         fail(f"{truth}: no such file (the set's per-frame truth)")
-    try:
-        threshold = model_file.detection_threshold(args.model)
-    except (OSError, ValueError) as e:
-        fail(f"{args.model}: {e}")
-    likelihood = network_output(args.model, args.features)
-    clips = read_clips(args.features, len(likelihood))
+    offset = 0.0
+    if args.model:
+        if not args.features:
+            fail("--model needs --features (the set prepared by train/prepare.py)")
+        try:
+            threshold = model_file.detection_threshold(args.model)
+        except (OSError, ValueError) as e:
+            fail(f"{args.model}: {e}")
+        likelihood = network_output(args.model, args.features)
+        clips = read_clips(args.features, len(likelihood))
+        stem, what = pathlib.Path(args.model).stem.split("-")[0], "float maps"
+    else:
+        threshold = 0.5
+        clips = read_truth_clips(truth)
+        likelihood, offset = maps_from_peaks(args.peaks, clips)
+        stem, what = pathlib.Path(args.peaks).stem, "maps rebuilt from its peaks"
+    if args.threshold is not None:
+        threshold = args.threshold
     if args.joints:
         for clip, first, frames in clips:
             yaws = read_yaws(pathlib.Path(args.joints) / f"{clip}.csv", frames)
             likelihood[first:first + frames] = turn(likelihood[first:first + frames], yaws)
     work = pathlib.Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
-    stem = pathlib.Path(args.model).stem.split("-")[0]
     files = []
     for count in args.frames:
         path = work / f"{stem}-k{count}.csv"
-        write_predictions(path, causal_average(likelihood, clips, count), clips)
+        write_predictions(path, causal_average(likelihood, clips, count), clips, offset)
         files.append(path)
     command = [str(args.earshot), "eval", "--gt", str(truth), "--threshold", str(threshold),
                *map(str, files)]
@@ -251,8 +338,8 @@ def main():
     if result.returncode != 0:
         fail(f"{' '.join(command)} failed:\n{result.stderr}")
     frame_of = "the robot base's frame" if args.joints else "the array's frame"
-    print(f"{args.model} on {args.set}, float, likelihood averaged over the last K frames "
-          f"in {frame_of} (rows {stem}-kK), threshold {threshold}:")
+    print(f"{args.model or args.peaks} on {args.set}, {what}, averaged over the last K "
+          f"frames in {frame_of} (rows {stem}-kK), threshold {threshold}:")
     print(result.stdout, end="")
 
 

@@ -101,6 +101,45 @@ class BaseFrame(unittest.TestCase):
         self.assertIn("no joint state within 0.5 s of frame 17 (1.536 s)", str(e.exception))
 
 
+class FromPeaks(unittest.TestCase):
+    def write(self, name, text):
+        folder = Path(tempfile.mkdtemp())
+        (folder / name).write_text(text)
+        return folder / name
+
+    def test_maps_are_the_envelope_of_bumps_above_the_floor(self):
+        clips = [("a", 0, 2)]
+        peaks = self.write("p.csv", "clip,frame,azimuth_deg,score\na,0,10,-0.5\n"
+                           "a,0,-170,1.5\na,1,20,0.5\n")
+        maps, floor = ta.maps_from_peaks(peaks, clips)
+        self.assertAlmostEqual(floor, -0.5 - 1e-6, places=9)
+        # Frame 0: 2.0 above the floor at 190 (-170), 1e-6 at 10; 8 degrees off a peak
+        # is exp(-1) of it.
+        self.assertAlmostEqual(float(maps[0, 190]), 2.0 + 1e-6, places=5)
+        self.assertAlmostEqual(float(maps[0, 198]), (2.0 + 1e-6) * np.exp(-1.0), places=5)
+        self.assertAlmostEqual(float(maps[1, 20]), 1.0 + 1e-6, places=5)
+        # Decoded and written back on the method's scale.
+        peaks_of_frame = ta.decode(maps)[0]
+        self.assertEqual(peaks_of_frame[0][0], 190)
+        self.assertAlmostEqual(peaks_of_frame[0][1] + floor, 1.5, places=5)
+
+    def test_names_a_peak_outside_the_truth(self):
+        peaks = self.write("p.csv", "clip,frame,azimuth_deg,score\na,2,10,0.5\n")
+        with self.assertRaises(SystemExit) as e:
+            ta.maps_from_peaks(peaks, [("a", 0, 2)])
+        self.assertIn("p.csv:2: clip a frame 2 is not in the truth", str(e.exception))
+
+    def test_clips_of_the_truth(self):
+        truth = self.write("f.csv", "clip,frame,n_sources,azimuths_deg\na,0,0,\na,1,0,\n"
+                           "b,0,1,10\n")
+        self.assertEqual(ta.read_truth_clips(truth), [("a", 0, 2), ("b", 2, 1)])
+        truth = self.write("f.csv", "clip,frame,n_sources,azimuths_deg\na,0,0,\nb,0,0,\n"
+                           "a,1,0,\n")
+        with self.assertRaises(SystemExit) as e:
+            ta.read_truth_clips(truth)
+        self.assertIn("f.csv:4: clip a frame 1", str(e.exception))
+
+
 class ClipsTable(unittest.TestCase):
     def write(self, text):
         folder = Path(tempfile.mkdtemp())
