@@ -175,39 +175,31 @@ def turn(likelihood, yaws_deg):
 
 
 def read_truth_clips(path):
-    """[(clip, first frame, frame count)] of a per-frame truth CSV (clip,frame,...; each
-    clip's frames together and in order from 0)."""
-    clips, seen = [], set()
+    """[(clip, first frame, frame count)] of a per-frame truth CSV, read and checked by
+    train/'s reader (dataset.read_frames_csv), the clips in their order there."""
+    from earshot_train import dataset
     try:
-        with open(path, newline="") as f:
-            for line, row in enumerate(csv.DictReader(f), start=2):
-                try:
-                    clip, frame = row["clip"], int(row["frame"])
-                except (KeyError, TypeError, ValueError):
-                    fail(f"{path}:{line}: expected clip,frame,... with a whole frame number")
-                if clips and clips[-1][0] == clip:
-                    name, first, frames = clips[-1]
-                    if frame != frames:
-                        fail(f"{path}:{line}: frame {frame} of clip {clip}, expected {frames}")
-                    clips[-1] = (name, first, frames + 1)
-                else:
-                    if clip in seen or frame != 0:
-                        fail(f"{path}:{line}: clip {clip} frame {frame}: expected each clip's "
-                             "frames together, from 0")
-                    seen.add(clip)
-                    clips.append((clip, clips[-1][1] + clips[-1][2] if clips else 0, 1))
+        clips = dataset.read_frames_csv(path)
     except OSError as e:
         fail(f"{path}: cannot read it ({e.strerror})")
+    except dataset.DataError as e:
+        fail(str(e))
+    except ValueError as e:
+        fail(f"{path}: expected rows clip,frame,n_sources,azimuths_deg of numbers ({e})")
     if not clips:
         fail(f"{path}: no frames")
-    return clips
+    result, first = [], 0
+    for clip, frames in clips.items():
+        result.append((clip, first, len(frames)))
+        first += len(frames)
+    return result
 
 
-def maps_from_peaks(path, clips, sigma_deg=8.0, bins=360):
+def maps_from_peaks(path, clips):
     """(maps [frames][bins], floor) rebuilt from a localize CSV: per frame the upper envelope
-    of (score - floor) * exp(-d^2 / sigma^2) over its peaks, d the distance in degrees on
-    the circle, floor just below the lowest score (and 0), so that every peak stands above
-    the empty bins at 0. Add the floor back to a decoded score for the method's scale."""
+    of (score - floor) times the likelihood coding of its azimuth (dataset.encode_likelihood:
+    exp(-d^2 / sigma^2), sigma 8 degrees) over its peaks, floor just below the lowest score
+    (and 0), so that every peak stands above the empty bins at 0. Add the floor back to a decoded score for the method's scale."""
     where = {clip: (first, frames) for clip, first, frames in clips}
     rows = []
     try:
@@ -228,12 +220,11 @@ def maps_from_peaks(path, clips, sigma_deg=8.0, bins=360):
     if not rows:
         fail(f"{path}: no peaks")
     floor = min(0.0, min(r[2] for r in rows)) - 1e-6
+    from earshot_train import dataset
     total = clips[-1][1] + clips[-1][2]
-    maps = np.zeros((total, bins), dtype=np.float32)
-    grid = np.arange(bins) * (360.0 / bins)
+    maps = np.zeros((total, dataset.AZIMUTH_BINS), dtype=np.float32)
     for frame, azimuth, score in rows:
-        d = np.abs((grid - azimuth + 180.0) % 360.0 - 180.0)
-        bump = ((score - floor) * np.exp(-(d * d) / (sigma_deg * sigma_deg))).astype(np.float32)
+        bump = np.float32(score - floor) * dataset.encode_likelihood([azimuth])
         np.maximum(maps[frame], bump, out=maps[frame])
     return maps, floor
 

@@ -133,11 +133,11 @@ class FromPeaks(unittest.TestCase):
         truth = self.write("f.csv", "clip,frame,n_sources,azimuths_deg\na,0,0,\na,1,0,\n"
                            "b,0,1,10\n")
         self.assertEqual(ta.read_truth_clips(truth), [("a", 0, 2), ("b", 2, 1)])
-        truth = self.write("f.csv", "clip,frame,n_sources,azimuths_deg\na,0,0,\nb,0,0,\n"
-                           "a,1,0,\n")
+        # A frame out of order is named by train/'s reader (dataset.read_frames_csv).
+        truth = self.write("f.csv", "clip,frame,n_sources,azimuths_deg\na,0,0,\na,2,0,\n")
         with self.assertRaises(SystemExit) as e:
             ta.read_truth_clips(truth)
-        self.assertIn("f.csv:4: clip a frame 1", str(e.exception))
+        self.assertIn("f.csv:3: frame 2 of clip a, expected 1", str(e.exception))
 
 
 class ClipsTable(unittest.TestCase):
