@@ -21,6 +21,7 @@ add_library(earshot_core
   src/music_localizers.cpp
   src/baselines.cpp
   src/frame_pipeline.cpp
+  src/likelihood_average.cpp
   src/signal_gate.cpp
   src/channel_health.cpp
   src/speaker_tracker.cpp

@@ -47,6 +47,7 @@ if(EARSHOT_BUILD_TESTS)
     core/evaluation_test.cpp
     core/baselines_test.cpp
     core/frame_pipeline_test.cpp
+    core/likelihood_average_test.cpp
     core/signal_gate_test.cpp
     core/channel_health_test.cpp
     core/speaker_tracker_test.cpp

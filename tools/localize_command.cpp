@@ -19,6 +19,7 @@
 #include "earshot/core/framing.hpp"
 #include "earshot/core/head_pose.hpp"
 #include "earshot/core/isa.hpp"
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/core/signal_gate.hpp"
 #include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/atomic_file.hpp"
@@ -42,6 +43,7 @@ struct LocalizeOptions {
   std::string precision = "int8";
   std::string isa = "auto";
   SignalGateOptions gate;
+  std::size_t average_frames = 1;  // each map averaged with the frames before (earshotd's)
   std::vector<std::string> inputs;
   std::string out;     // empty: stdout
   bool track = false;  // rows are tracks (with a track_id column), not raw peaks
@@ -100,7 +102,9 @@ struct GateCounts {
 
 // With --track, `tracker` (reset here: every file starts with no speaker) turns each
 // frame's peaks into tracks, and the rows are the tracks heard in the frame.
-// With `poses`, every peak is turned into the robot's base frame first.
+// With `poses`, every peak is turned into the robot's base frame first, and the maps
+// averaged over frames are turned by the head's pose. The average starts again at each
+// file and after each frame the signal gate closed on, as in earshotd.
 void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer& localizer,
                    const LocalizeOptions& options, SpeakerTracker* tracker,
                    const ClipHeadPoses* poses, std::ostream& out, const std::string& output,
@@ -121,21 +125,25 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
     if (!out) throw_output_failure(output, errno);
   };
   if (tracker != nullptr) tracker->reset();
+  LikelihoodAverage average(options.average_frames);
   for (std::size_t f = 0; f < windows.frames(); ++f) {
     const std::span<const float> window = windows.next().first(localizer.input_size());
     // As earshotd: frames the signal gate closes on have no prediction.
     const GateVerdict gate = gate_frame(window, windows.channels(), options.gate).verdict;
     std::size_t n = 0;
+    std::optional<HeadPose> pose;
+    if (poses != nullptr) pose = poses->at(f, framing);
     if (gate != GateVerdict::open) {
       ++(gate == GateVerdict::quiet ? gated.quiet : gated.dead_channel);
+      average.clear();
     } else {
       localizer.localize(window, scores);
+      average.add(scores, pose);
       n = decode_likelihood(scores, decode, found);
     }
-    if (poses != nullptr) {
-      const HeadPose pose = poses->at(f, framing);
+    if (pose) {
       for (std::size_t k = 0; k < n; ++k) {
-        found[k].azimuth_deg = head_to_base_azimuth_deg(found[k].azimuth_deg, pose);
+        found[k].azimuth_deg = head_to_base_azimuth_deg(found[k].azimuth_deg, *pose);
       }
     }
     if (tracker == nullptr) {
@@ -262,6 +270,12 @@ void add_localize_command(CLI::App& app) {
                   "Frames with a channel this many dB below the loudest have no prediction "
                   "(0: never)")
       ->check(CLI::Range(0.0, 200.0))
+      ->capture_default_str();
+  cmd->add_option("--average-frames", options->average_frames,
+                  "Decode each frame's map averaged with the K - 1 frames before it (1: none; "
+                  "restarted at each file and after each gated frame; earshotd's "
+                  "[localization] average_frames)")
+      ->check(CLI::Range(std::size_t{1}, kMaxAverageFrames))
       ->capture_default_str();
   cmd->add_flag("--track", options->track,
                 "Rows are speakers tracked across frames (earshotd's [tracking] defaults, "

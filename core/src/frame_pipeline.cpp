@@ -9,12 +9,14 @@ namespace earshot {
 FramePipeline::FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
                              const FeatureConfig& framing, const DecodeOptions& decode,
                              const SignalGateOptions& gate,
-                             const std::optional<TrackerOptions>& tracking)
+                             const std::optional<TrackerOptions>& tracking,
+                             std::size_t average_frames)
     : localizer_(std::move(localizer)),
       channels_(channels),
       framing_(framing),
       decode_(decode),
       gate_(gate),
+      average_(average_frames),
       window_(framing.window * channels) {
   if (tracking) tracker_.emplace(*tracking);
   framing_.validate();
@@ -32,6 +34,7 @@ FramePipeline::FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t c
 
 void FramePipeline::restart_at(std::uint64_t first_frame) {
   if (started_) ++restarts_;
+  average_.clear();  // the audio before the gap is not this frame's past
   // The new window starts on the hop grid: the first hop boundary at or after the chunk.
   const std::uint64_t hop = framing_.hop;
   window_end_ = (first_frame + hop - 1) / hop * hop;
@@ -70,6 +73,7 @@ void FramePipeline::process(FrameResult& out, const std::optional<HeadPose>& pos
   out.gate = gate_frame(window_, channels_, gate_);
   if (out.gate.verdict == GateVerdict::open) {
     localizer_->localize(window_, out.likelihood);
+    average_.add(out.likelihood, pose);
     out.count = decode_likelihood(out.likelihood, decode_, out.predictions);
     if (pose) {
       for (std::size_t k = 0; k < out.count; ++k) {
@@ -78,6 +82,7 @@ void FramePipeline::process(FrameResult& out, const std::optional<HeadPose>& pos
       }
     }
   } else {
+    average_.clear();
     out.likelihood.fill(0.0f);
     out.count = 0;
   }

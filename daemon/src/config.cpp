@@ -67,6 +67,8 @@ const std::vector<Key>& keys() {
        "level (dBFS RMS) below which frames detect nobody"},
       {"localization", "dead_channel_db", &DaemonConfig::dead_channel_db, 0.0, 200.0,
        "a microphone this many dB below the loudest is dead (0: never)"},
+      {"localization", "average_frames", &DaemonConfig::average_frames, 1, 16,
+       "frames each likelihood map is averaged over, this one and those before (1: none)"},
       {"health", "onset_s", &DaemonConfig::health_onset_s, 0.0, 60.0,
        "seconds a channel fault must last before it is reported"},
       {"health", "release_s", &DaemonConfig::health_release_s, 0.0, 600.0,

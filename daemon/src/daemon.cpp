@@ -39,7 +39,8 @@ FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& arr
   decode.threshold = config.threshold
                          ? static_cast<float>(*config.threshold)
                          : localizer->detection_threshold().value_or(kDefaultDetectionThreshold);
-  return FramePipeline(std::move(localizer), array.size(), framing, decode, gate, tracking);
+  return FramePipeline(std::move(localizer), array.size(), framing, decode, gate, tracking,
+                       static_cast<std::size_t>(config.average_frames));
 }
 
 // "earshotd@<host>:<pid>": who publishes, in the writers' user data and the status topic.

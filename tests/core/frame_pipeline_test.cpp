@@ -9,6 +9,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "earshot/core/baselines.hpp"
@@ -340,6 +341,84 @@ TEST(FramePipeline, TheHeadsPoseTurnsPeaksAndTracksIntoTheBaseFrame) {
   EXPECT_EQ(track_counts, (std::vector<std::size_t>{0, 0, 1, 1, 1}));
   EXPECT_EQ(result.tracks[0].id, 2u);
   EXPECT_NEAR(result.tracks[0].azimuth_deg, 40.0, 1e-6);
+}
+
+TEST(FramePipeline, AveragedMapsAreEmptiedByAGatedFrameAGapAndReset) {
+  // Two frames averaged: each frame's one peak (score 1) shares its frame with the peak
+  // before it (0.5 each), except right after the gate closed, a gap or reset().
+  auto probe = std::make_unique<SteeredProbe>();
+  SteeredProbe& steer = *probe;
+  FramePipeline pipeline(std::move(probe), 2, {}, {.threshold = 0.4f}, {}, std::nullopt, 2);
+  EXPECT_EQ(pipeline.average_frames(), 2u);
+  FrameResult result;
+  const auto scores = [&] {
+    std::vector<std::pair<std::size_t, float>> found;
+    for (std::size_t k = 0; k < result.count; ++k)
+      found.emplace_back(result.predictions[k].bin, result.predictions[k].score);
+    return found;
+  };
+  using Found = std::vector<std::pair<std::size_t, float>>;
+  const std::vector<float> silence(2 * kHop, 0.0f);
+  EXPECT_FALSE(next_frame(pipeline, 0, result, std::nullopt));
+  steer.bin = 10;
+  ASSERT_TRUE(next_frame(pipeline, 1, result, std::nullopt));
+  EXPECT_EQ(scores(), (Found{{10, 1.0f}}));
+  steer.bin = 20;
+  ASSERT_TRUE(next_frame(pipeline, 2, result, std::nullopt));
+  EXPECT_EQ(scores(), (Found{{10, 0.5f}, {20, 0.5f}}));  // equal scores: the lower bin first
+  EXPECT_FLOAT_EQ(result.likelihood[20], 0.5f);          // the map decoded is the average
+  // Two hops of silence: the frame of both is gated, and the average starts again.
+  steer.bin = 30;
+  ASSERT_EQ(pipeline.append(silence, 3 * kHop), kHop);
+  pipeline.process(result);
+  EXPECT_EQ(scores(), (Found{{20, 0.5f}, {30, 0.5f}}));  // half silent: still open
+  ASSERT_EQ(pipeline.append(silence, 4 * kHop), kHop);
+  pipeline.process(result);
+  EXPECT_EQ(result.gate.verdict, GateVerdict::quiet);
+  steer.bin = 40;
+  ASSERT_TRUE(next_frame(pipeline, 5, result, std::nullopt));
+  EXPECT_EQ(scores(), (Found{{40, 1.0f}}));
+  // Hop 6 lost: the window restarts at hop 7, and the average with it.
+  EXPECT_FALSE(next_frame(pipeline, 7, result, std::nullopt));
+  steer.bin = 50;
+  ASSERT_TRUE(next_frame(pipeline, 8, result, std::nullopt));
+  EXPECT_EQ(scores(), (Found{{50, 1.0f}}));
+  pipeline.reset();
+  EXPECT_FALSE(next_frame(pipeline, 9, result, std::nullopt));
+  steer.bin = 60;
+  ASSERT_TRUE(next_frame(pipeline, 10, result, std::nullopt));
+  EXPECT_EQ(scores(), (Found{{60, 1.0f}}));
+}
+
+TEST(FramePipeline, TheAverageFollowsTheRoomWhileTheHeadTurns) {
+  // A speaker at base azimuth 70 while the head turns 3 deg per frame, three frames
+  // averaged: turned by the pose, the three maps agree and the peak keeps its score; in
+  // the array's frame (no pose) it is smeared over three bins a third each, below 0.5.
+  for (const bool posed : {true, false}) {
+    SCOPED_TRACE(posed ? "with the pose" : "without");
+    auto probe = std::make_unique<SteeredProbe>();
+    SteeredProbe& steer = *probe;
+    FramePipeline pipeline(std::move(probe), 2, {}, {}, {}, std::nullopt, 3);
+    FrameResult result;
+    int frames = 0;
+    for (std::uint64_t h = 0; h < 10; ++h) {
+      const int yaw_deg = 3 * frames;
+      steer.bin = static_cast<std::size_t>(70 - yaw_deg);
+      std::optional<HeadPose> pose;
+      if (posed) pose = HeadPose{yaw_deg * std::numbers::pi / 180.0, 0.0};
+      if (!next_frame(pipeline, h, result, pose)) continue;
+      if (++frames < 3) continue;
+      if (posed) {
+        ASSERT_EQ(result.count, 1u) << "frame " << result.frame_index;
+        EXPECT_NEAR(result.predictions[0].azimuth_deg, 70.0, 1e-9);
+        EXPECT_NEAR(result.predictions[0].score, 1.0f, 1e-5f);
+      } else {
+        EXPECT_EQ(result.count, 0u) << "frame " << result.frame_index;
+        EXPECT_NEAR(result.likelihood[steer.bin], 1.0f / 3, 1e-6f);
+      }
+    }
+    EXPECT_EQ(frames, 9);
+  }
 }
 
 TEST(LatencyHistogram, PercentilesWithinTwoPercent) {

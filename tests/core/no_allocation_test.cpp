@@ -8,12 +8,14 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "earshot/core/baselines.hpp"
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/isa.hpp"
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/core/speaker_tracker.hpp"
 #include "earshot/io/model_file.hpp"
 #include "support/test_support.hpp"
@@ -89,6 +91,20 @@ TEST(NoAllocation, PerFrameOfTheSpeakerTracker) {
       peaks[k] = {k == 0 ? 30.0 : anywhere(rng), 0.9f, 0};
     }
     tracker.update({peaks.data(), n}, f * 0.085);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0u);
+}
+
+TEST(NoAllocation, PerFrameOfTheLikelihoodAverage) {
+  // Filling the ring, wrapping it, turning by a pose, a change of frame and a clear.
+  LikelihoodAverage average(5);
+  std::vector<float> map(kAzimuthBins, 0.5f);
+  const std::size_t before = g_allocations.load();
+  for (int f = 0; f < 20; ++f) {
+    std::optional<HeadPose> pose;
+    if (f >= 10) pose = HeadPose{0.01 * f, 0.02};
+    if (f == 15) average.clear();
+    average.add(map, pose);
   }
   EXPECT_EQ(g_allocations.load() - before, 0u);
 }

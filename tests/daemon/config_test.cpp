@@ -50,6 +50,7 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.isa, defaults.isa);
   EXPECT_EQ(config.min_level_dbfs, defaults.min_level_dbfs);
   EXPECT_EQ(config.dead_channel_db, defaults.dead_channel_db);
+  EXPECT_EQ(config.average_frames, defaults.average_frames);
   EXPECT_EQ(config.health_onset_s, defaults.health_onset_s);
   EXPECT_EQ(config.health_release_s, defaults.health_release_s);
   EXPECT_EQ(config.health_clip_fraction, defaults.health_clip_fraction);
@@ -68,7 +69,7 @@ TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   EXPECT_EQ(config.joints_yaw, defaults.joints_yaw);
   EXPECT_EQ(config.joints_pitch, defaults.joints_pitch);
   EXPECT_EQ(config.joints_max_age_s, defaults.joints_max_age_s);
-  EXPECT_EQ(config_keys().size(), 43u);
+  EXPECT_EQ(config_keys().size(), 44u);
 }
 
 TEST(DaemonConfig, TheBaseFrameNeedsDdsAndAUsableJointTopic) {
@@ -160,6 +161,10 @@ TEST(DaemonConfig, ErrorsNameTheKeyAndLine) {
   EXPECT_THAT(error_of("[localization]\nmethod = 'gevd-music'\n"),
               HasSubstr("d.toml':2: key 'localization.method': gevd-music needs a noise-only "
                         "recording: set key 'localization.noise'"));
+  EXPECT_THAT(error_of("[localization]\naverage_frames = 0\n"),
+              HasSubstr("d.toml':2: key 'localization.average_frames': 0 out of range [1, 16]"));
+  EXPECT_THAT(error_of("[localization]\naverage_frames = 2.5\n"), HasSubstr("expected an integer"));
+  EXPECT_EQ(error_of("[localization]\naverage_frames = 16\n"), "(no error)");
   EXPECT_THAT(error_of("[capture\n"), HasSubstr("d.toml':1: "));
   EXPECT_EQ(error_of("[localization]\nthreshold = 0\n"), "(no error)");  // an integer for a float
   // The value as given, not as it comes back through a double (it was -2^63).

@@ -307,6 +307,49 @@ TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
   EXPECT_THAT(raw.out, Not(HasSubstr("track_id")));
 }
 
+#ifdef EARSHOT_TOOL
+// localization.average_frames: earshotd's frame pipeline decodes the same averaged maps
+// as `earshot localize --average-frames` (its own loop over a file): frame by frame the
+// same peaks, and not those of no average.
+TEST(Earshotd, AveragedFramesGiveThePeaksOfLocalizeWithTheSameAverage) {
+  testing::TempDir dir;
+  const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  const auto peaks_of = [&](const std::string& frames) {
+    const CliRun run = run_earshotd("--replay " + clip + " --pace fast --tracking.enabled false " +
+                                        "--localization.average_frames " + frames,
+                                    dir);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    std::vector<std::vector<double>> peaks;
+    for (const JsonFrame& frame : parse_jsonl(run.out)) {
+      EXPECT_EQ(frame.index, peaks.size());
+      peaks.push_back(frame.azimuths);
+    }
+    return peaks;
+  };
+  const std::vector<std::vector<double>> averaged = peaks_of("3"), raw = peaks_of("1");
+  const CliRun localize = testing::run_program(
+      EARSHOT_TOOL, "localize --method srp-phat --threshold 0.7 --average-frames 3 " + clip, dir);
+  ASSERT_EQ(localize.exit_code, 0) << localize.err;
+  std::vector<std::vector<double>> expected(averaged.size());
+  std::istringstream rows(localize.out);
+  std::string line;
+  std::getline(rows, line);  // the header
+  while (std::getline(rows, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream fields(line);
+    std::string name;
+    std::size_t frame = 0;
+    double azimuth = 0;
+    fields >> name >> frame >> azimuth;
+    ASSERT_LT(frame, expected.size()) << line;
+    expected[frame].push_back(azimuth);
+  }
+  ASSERT_GT(averaged.size(), 30u);
+  EXPECT_EQ(averaged, expected);
+  EXPECT_NE(averaged, raw);
+}
+#endif
+
 TEST(Earshotd, ASlowWorkerDropsHopsAndKeepsLatencyBounded) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);

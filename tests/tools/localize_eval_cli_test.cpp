@@ -257,6 +257,84 @@ TEST(LocalizeCli, JointsTurnThePeaksIntoTheBaseFrame) {
   EXPECT_THAT(backwards.err, HasSubstr(":3: time_s 0 does not follow the previous row's"));
 }
 
+std::vector<Row> rows_of(const std::vector<Row>& rows, const std::string& clip, std::size_t frame) {
+  std::vector<Row> found;
+  for (const Row& row : rows)
+    if (row.clip == clip && row.frame == frame) found.push_back(row);
+  return found;
+}
+
+bool same_rows(const std::vector<Row>& a, const std::vector<Row>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].frame != b[k].frame || a[k].azimuth != b[k].azimuth || a[k].score != b[k].score)
+      return false;
+  }
+  return true;
+}
+
+// --average-frames K decodes each frame's map averaged with the K - 1 before it
+// (tests/core/likelihood_average_test.cpp has the arithmetic); here, that the average
+// starts again with each file and after the frames the signal gate closed on.
+TEST(LocalizeCli, AveragedFramesStartAgainAtEachFileAndAfterAGatedFrame) {
+  if (std::string(EARSHOT_EMULATOR).size() > 0) GTEST_SKIP() << "too slow emulated (CI time)";
+  testing::TempDir dir;
+  const std::filesystem::path clip = testing::test_data("ref_one_speaker.wav");
+  std::filesystem::copy_file(clip, dir / "first.wav");
+  std::filesystem::copy_file(clip, dir / "second.wav");
+  const std::string both = (dir / "first.wav").string() + " " + (dir / "second.wav").string();
+  const CliRun plain = run_cli("localize --method srp-phat " + both, dir);
+  const CliRun one = run_cli("localize --method srp-phat --average-frames 1 " + both, dir);
+  const CliRun three = run_cli("localize --method srp-phat --average-frames 3 " + both, dir);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(three.exit_code, 0) << three.err;
+  EXPECT_EQ(one.out, plain.out);  // 1: no average
+  const std::vector<Row> raw = parse_rows(plain.out), averaged = parse_rows(three.out);
+  EXPECT_FALSE(same_rows(raw, averaged));
+  // Each file from its own first frame: the second file's rows are the first's, and
+  // frame 0 is its own map.
+  std::vector<Row> first, second;
+  for (const Row& row : averaged) (row.clip == "first" ? first : second).push_back(row);
+  ASSERT_GT(first.size(), 30u);
+  EXPECT_TRUE(same_rows(first, second));
+  EXPECT_TRUE(same_rows(rows_of(averaged, "first", 0), rows_of(raw, "first", 0)));
+  EXPECT_FALSE(rows_of(raw, "first", 0).empty());
+
+  // The clip, three hops of digital silence (a window and a hop: one frame all silent),
+  // the clip again: the first frame after the gated one is its own map again.
+  const io::AudioClip audio = io::read_audio_file(clip, {});
+  const std::size_t hop = 4096, window = 8192, silent = 3 * hop;
+  std::vector<float> spliced = audio.interleaved;
+  spliced.resize(spliced.size() + silent * 4, 0.0f);
+  spliced.insert(spliced.end(), audio.interleaved.begin(), audio.interleaved.end());
+  io::write_wav16(dir / "spliced.wav", spliced, 4, 48000);
+  const std::string spliced_path = (dir / "spliced.wav").string();
+  const CliRun spliced_raw = run_cli("localize --method srp-phat " + spliced_path, dir);
+  const CliRun spliced_averaged =
+      run_cli("localize --method srp-phat --average-frames 3 " + spliced_path, dir);
+  ASSERT_EQ(spliced_raw.exit_code, 0) << spliced_raw.err;
+  ASSERT_EQ(spliced_averaged.exit_code, 0) << spliced_averaged.err;
+  EXPECT_THAT(spliced_averaged.err, HasSubstr("the signal gate kept 1 quiet frames"));
+  const std::vector<Row> r = parse_rows(spliced_raw.out), a = parse_rows(spliced_averaged.out);
+  // The gated frame lies wholly in the silence, the next one ends past it.
+  const std::size_t gated = (audio.frames + hop - 1) / hop;
+  ASSERT_LE(gated * hop + window, audio.frames + silent);
+  ASSERT_GT((gated + 1) * hop + window, audio.frames + silent);
+  EXPECT_TRUE(rows_of(r, "spliced", gated).empty());
+  EXPECT_FALSE(rows_of(r, "spliced", gated + 1).empty());
+  EXPECT_TRUE(same_rows(rows_of(a, "spliced", gated + 1), rows_of(r, "spliced", gated + 1)));
+  // Before the silence, the frame that ends in it is still averaged with the clip's.
+  EXPECT_FALSE(same_rows(rows_of(a, "spliced", gated - 1), rows_of(r, "spliced", gated - 1)));
+
+  for (const std::string bad : {"0", "17", "two"}) {
+    const CliRun refused =
+        run_cli("localize --method srp-phat --average-frames " + bad + " " + spliced_path, dir);
+    EXPECT_NE(refused.exit_code, 0) << bad;
+    EXPECT_THAT(refused.err, HasSubstr("--average-frames")) << bad;
+  }
+}
+
 TEST(LocalizeCli, BadInputsFailCleanly) {
   testing::TempDir dir;
   const std::string clip = testing::test_data("ref_one_speaker.wav").string();

@@ -24,6 +24,7 @@
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/feature_config.hpp"
 #include "earshot/core/head_pose.hpp"
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/core/localizer.hpp"
 #include "earshot/core/signal_gate.hpp"
 #include "earshot/core/speaker_tracker.hpp"
@@ -35,6 +36,8 @@ struct FrameResult {
   std::uint64_t last_sample_index = 0;  // the frame's time is its last sample's
   std::size_t count = 0;                // predictions[0..count), best first
   std::array<Prediction, 10> predictions{};
+  // The map the predictions were decoded from: the method's, averaged with the frames
+  // before it when the pipeline averages (likelihood_average.hpp).
   std::array<float, kAzimuthBins> likelihood{};
   GateResult gate;  // not open: the method did not run, the likelihood is all zero
   // Whether the predictions and tracks are in the robot's base frame (process() was given
@@ -73,13 +76,15 @@ class FramePipeline {
   FramePipeline(std::unique_ptr<Localizer> localizer, std::size_t channels,
                 const FeatureConfig& framing = {}, const DecodeOptions& decode = {},
                 const SignalGateOptions& gate = {},
-                const std::optional<TrackerOptions>& tracking = std::nullopt);
+                const std::optional<TrackerOptions>& tracking = std::nullopt,
+                std::size_t average_frames = 1);
 
   std::size_t channels() const { return channels_; }
   std::size_t hop_frames() const { return framing_.hop; }
   std::size_t window_frames() const { return framing_.window; }
   const Localizer& localizer() const { return *localizer_; }
   const DecodeOptions& decode_options() const { return decode_; }
+  std::size_t average_frames() const { return average_.frames(); }
 
   // Takes interleaved frames from the start of `chunk`, whose first frame has stream
   // index `first_frame`, until the chunk ends or a window is complete; returns how many
@@ -92,8 +97,10 @@ class FramePipeline {
   // The ready window's last frame: where in the appended chunk the frame ends.
   std::uint64_t ready_last_frame() const { return window_end_ - 1; }
 
-  // Runs the signal gate, and unless it closes, the method and the decoding on the ready
-  // window into `out`, then the tracker (if on) with the frame's peaks at its last
+  // Runs the signal gate, and unless it closes, the method, the average over the frames
+  // before (with average_frames > 1; emptied by a closed gate, a restart and reset(), and
+  // turned by the head's `pose`) and the decoding on the ready window into `out`, then
+  // the tracker (if on) with the frame's peaks at its last
   // sample's stream time (a closed gate: no peaks, the tracks coast); then slides the
   // window by one hop. With the head's `pose` at the frame's time, the peaks are turned
   // into the robot's base frame before tracking (head_pose.hpp), so tracks stay put while
@@ -109,9 +116,12 @@ class FramePipeline {
     return started_ ? framing_.hop - filled_ % framing_.hop : 1;
   }
 
-  // Forget the window (the next chunk starts a new one, wherever it is). The tracks are
-  // kept: the stream goes on.
-  void reset() { started_ = false; }
+  // Forget the window and the maps averaged (the next chunk starts a new one, wherever it
+  // is). The tracks are kept: the stream goes on.
+  void reset() {
+    started_ = false;
+    average_.clear();
+  }
   // Windows restarted because a chunk did not follow the previous one.
   std::uint64_t restarts() const { return restarts_; }
 
@@ -124,6 +134,7 @@ class FramePipeline {
   DecodeOptions decode_;
   SignalGateOptions gate_;
   std::optional<SpeakerTracker> tracker_;
+  LikelihoodAverage average_;
   std::vector<float> window_;     // window * channels, oldest frame first
   std::size_t filled_ = 0;        // frames in window_
   std::uint64_t window_end_ = 0;  // stream index one past window_'s last filled frame

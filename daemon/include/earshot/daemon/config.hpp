@@ -42,6 +42,9 @@ struct DaemonConfig {
   // this far below the others, are not localized.
   double min_level_dbfs = -85.0;
   double dead_channel_db = 40.0;
+  // Each frame's map averaged with this many frames in all (core/likelihood_average.hpp;
+  // 1: none).
+  int average_frames = 1;
   // [health]: channel faults (core/channel_health.hpp) begin after onset_s, end after
   // release_s; a channel clips when this fraction of its samples reach full scale.
   double health_onset_s = 1.0;
