@@ -84,6 +84,7 @@ for target in $targets; do
       # The benchmarks must run; their times are for docs/PERFORMANCE.md, not a verdict.
       build/host/tests/earshot_features_bench --benchmark_min_time=0.05 || status=1
       build/host/tests/earshot_baselines_bench --benchmark_min_time=0.05 || status=1
+      build/host/tests/earshot_average_bench --benchmark_min_time=0.05 || status=1
       build/host/tests/earshot_networks_bench --benchmark_min_time=0.05 || status=1
       build/host/tests/earshot_peak_bench --benchmark_min_time=0.05 || status=1
       ;;

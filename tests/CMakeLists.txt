@@ -210,7 +210,7 @@ endif()
 
 if(EARSHOT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  foreach(bench features baselines)
+  foreach(bench features baselines average)
     add_executable(earshot_${bench}_bench bench/${bench}_bench.cpp)
     target_link_libraries(earshot_${bench}_bench PRIVATE earshot::core benchmark::benchmark)
     earshot_target_defaults(earshot_${bench}_bench)

@@ -38,7 +38,8 @@ const char* average_frames_error(std::size_t frames) {
   return nullptr;
 }
 
-LikelihoodAverage::LikelihoodAverage(std::size_t frames) : frames_(frames), sum_(kAzimuthBins) {
+LikelihoodAverage::LikelihoodAverage(std::size_t frames)
+    : frames_(frames), sum_(kAzimuthBins), base_of_bin_(kAzimuthBins) {
   if (const char* error = average_frames_error(frames)) throw std::invalid_argument(error);
   maps_.resize((frames_ - 1) * kAzimuthBins);
   poses_.resize(frames_ - 1);
@@ -56,6 +57,7 @@ void LikelihoodAverage::add(std::span<float> likelihood, const std::optional<Hea
   const HeadPose now = pose.value_or(HeadPose{});
 
   std::copy(likelihood.begin(), likelihood.end(), sum_.begin());
+  bool base_known = false;  // base_of_bin_ holds the pose now's (computed once a frame)
   for (std::size_t k = 0; k < count_; ++k) {
     // The held maps, oldest first (the order fixes the float sums).
     const std::size_t slot = (next_ + (frames_ - 1) - count_ + k) % (frames_ - 1);
@@ -73,11 +75,16 @@ void LikelihoodAverage::add(std::span<float> likelihood, const std::optional<Hea
       }
       continue;
     }
-    // Bin b of the head now looks at a level speaker at this base azimuth, which the head
-    // then heard at base_to_head_azimuth_deg(base, then).
+    // Bin b of the head now looks at a level speaker at base_of_bin_[b], which the head
+    // then heard at base_to_head_azimuth_deg(base_of_bin_[b], then).
+    if (!base_known) {
+      for (std::size_t b = 0; b < kAzimuthBins; ++b) {
+        base_of_bin_[b] = head_to_base_azimuth_deg(static_cast<double>(b) * kDegreesPerBin, now);
+      }
+      base_known = true;
+    }
     for (std::size_t b = 0; b < kAzimuthBins; ++b) {
-      const double base = head_to_base_azimuth_deg(static_cast<double>(b) * kDegreesPerBin, now);
-      sum_[b] += value_at(map, base_to_head_azimuth_deg(base, then));
+      sum_[b] += value_at(map, base_to_head_azimuth_deg(base_of_bin_[b], then));
     }
   }
 

@@ -46,12 +46,13 @@ class LikelihoodAverage {
 
  private:
   std::size_t frames_;
-  std::vector<float> maps_;      // (frames_ - 1) maps of kAzimuthBins, a ring
-  std::vector<HeadPose> poses_;  // the pose each map was heard at
-  std::vector<double> sum_;      // kAzimuthBins, the scratch of add()
-  std::size_t next_ = 0;         // the ring slot the next map goes to
-  std::size_t count_ = 0;        // maps held
-  bool posed_ = false;           // whether the held maps came with poses
+  std::vector<float> maps_;          // (frames_ - 1) maps of kAzimuthBins, a ring
+  std::vector<HeadPose> poses_;      // the pose each map was heard at
+  std::vector<double> sum_;          // kAzimuthBins, the scratch of add()
+  std::vector<double> base_of_bin_;  // kAzimuthBins: where each bin looks now, in the base
+  std::size_t next_ = 0;             // the ring slot the next map goes to
+  std::size_t count_ = 0;            // maps held
+  bool posed_ = false;               // whether the held maps came with poses
 };
 
 }  // namespace earshot
