@@ -1,6 +1,8 @@
 #!/usr/bin/python3
-"""What averaging a network's likelihood over the last K frames would buy (measured; not
-built into earshot). docs/TRAINING.md, "Averaging the likelihood over past frames".
+"""What averaging a network's likelihood over the last K frames buys, measured outside
+earshot before it was built in (`earshot localize --average-frames K`, earshotd's
+localization.average_frames), and kept as an independent check of it (float, PyTorch) and
+for the --peaks proxy. docs/TRAINING.md, "Averaging the likelihood over past frames".
 
 The networks see one 170 ms frame at a time (the paper), so every frame's likelihood is
 decided alone, and a speaker who stays put is located anew 12 times a second. This runs
