@@ -38,6 +38,7 @@ FLOAT_NETWORKS = [f"{m}-float" for m in NETWORKS]  # the float reference of the 
 MODEL_FILES = report_cache.MODEL_FILES
 BASELINES = ["srp-phat", "srp-nonlin", "mvdr-snr", "sevd-music", "gevd-music"]
 THRESHOLDS = {}  # method -> its detection threshold (detection_thresholds(), set by main)
+AVERAGE_FRAMES = 1  # frames every method's maps are averaged over (--average-frames, set by main)
 TITLES = {"tsnn": "TSNN-GCCFB", "cnn": "CNN-GCCFB", "mlp": "MLP-GCC", "srp-phat": "SRP-PHAT",
           "srp-nonlin": "SRP-NONLIN", "mvdr-snr": "MVDR-SNR", "sevd-music": "SEVD-MUSIC",
           "gevd-music": "GEVD-MUSIC", "tsnn-float": "TSNN-GCCFB (float)",
@@ -84,7 +85,7 @@ def localize_command(earshot, method, audio, noise):
     """`earshot localize` of one method over the audio, and the files its output depends on
     (the binary, the audio, the model of a network, the noise recording of GEVD-MUSIC)."""
     network = method[:-len("-float")] if method.endswith("-float") else method
-    command = [earshot, "localize", "--method", network]
+    command = [earshot, "localize", "--method", network, "--average-frames", str(AVERAGE_FRAMES)]
     if method.endswith("-float"):
         command += ["--precision", "float"]
     inputs = report_cache.localize_inputs(earshot, method, audio)
@@ -115,9 +116,14 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--force", action="store_true", help="recompute every method")
     parser.add_argument("--methods", default=",".join(NETWORKS + FLOAT_NETWORKS + BASELINES))
+    parser.add_argument("--average-frames", type=int, choices=range(1, 17), metavar="K",
+                        help="average every method's maps over K frames, baselines included "
+                             "(default: what earshotd does for the shipped TSNN-GCCFB, its "
+                             "model's own)")
     args = parser.parse_args()
-    global THRESHOLDS
+    global THRESHOLDS, AVERAGE_FRAMES
     THRESHOLDS = detection_thresholds()
+    AVERAGE_FRAMES = args.average_frames or report_cache.average_frames("tsnn")
     # The binary's path is part of every cache stamp: resolved, so that `--earshot
     # build/host/tools/earshot` and the default reuse the same CSVs.
     args.earshot = earshot = str(pathlib.Path(args.earshot).resolve())
@@ -149,7 +155,8 @@ def main():
             tracks = work / f"{m}-tracks.csv"
             audio = sorted((test_dir / "audio").glob("*.wav"))
             command = [earshot, "localize", "--method", m, "--threshold", str(THRESHOLDS[m]),
-                       "--track", *[str(p) for p in audio]]
+                       "--average-frames", str(AVERAGE_FRAMES), "--track",
+                       *[str(p) for p in audio]]
             inputs = report_cache.localize_inputs(earshot, m, audio)
             run_unless_fresh(args, command, inputs, tracks)
             phantoms[f"{m}-tracks"] = phantom_shares([m], test_dir, work, suffix="-tracks")[m]

@@ -35,6 +35,15 @@ def detection_threshold(network):
         sys.exit(f"{pathlib.Path(sys.argv[0]).stem}: {e}")
 
 
+def average_frames(network):
+    """The frames the shipped model's threshold was chosen for, averaged (what earshotd
+    averages for it by default); a damaged model ends the report naming the file."""
+    try:
+        return model_file.average_frames(ROOT / "models" / MODEL_FILES[network])
+    except ValueError as e:
+        sys.exit(f"{pathlib.Path(sys.argv[0]).stem}: {e}")
+
+
 class Program(str):
     """An executable input (a path): its digest leaves out the revision its `--version`
     prints ("earshot 0.1.0 (git a67fe46cc74b)"), which every commit changes."""

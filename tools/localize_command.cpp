@@ -43,7 +43,8 @@ struct LocalizeOptions {
   std::string precision = "int8";
   std::string isa = "auto";
   SignalGateOptions gate;
-  std::size_t average_frames = 1;  // each map averaged with the frames before (earshotd's)
+  // Each map averaged with the frames before (earshotd's); none: the model's, else 1.
+  std::optional<std::size_t> average_frames;
   std::vector<std::string> inputs;
   std::string out;     // empty: stdout
   bool track = false;  // rows are tracks (with a track_id column), not raw peaks
@@ -125,7 +126,8 @@ void localize_file(io::AudioWindows& windows, const std::string& clip, Localizer
     if (!out) throw_output_failure(output, errno);
   };
   if (tracker != nullptr) tracker->reset();
-  LikelihoodAverage average(options.average_frames);
+  LikelihoodAverage average(
+      options.average_frames.value_or(localizer.average_frames().value_or(1)));
   for (std::size_t f = 0; f < windows.frames(); ++f) {
     const std::span<const float> window = windows.next().first(localizer.input_size());
     // As earshotd: frames the signal gate closes on have no prediction.
@@ -274,9 +276,9 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("--average-frames", options->average_frames,
                   "Decode each frame's map averaged with the K - 1 frames before it (1: none; "
                   "restarted at each file and after each gated frame; earshotd's "
-                  "[localization] average_frames)")
-      ->check(CLI::Range(std::size_t{1}, kMaxAverageFrames))
-      ->capture_default_str();
+                  "[localization] average_frames; default: the network model's own, as its "
+                  "threshold, else 1)")
+      ->check(CLI::Range(std::size_t{1}, kMaxAverageFrames));
   cmd->add_flag("--track", options->track,
                 "Rows are speakers tracked across frames (earshotd's [tracking] defaults, "
                 "reset at each file), with a fifth column track_id");

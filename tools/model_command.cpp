@@ -33,8 +33,15 @@ struct ModelOptions {
   std::size_t max_frames = 0;
   std::optional<double> set_threshold;  // --set-threshold: write the model with it to --out
   std::string chosen_on;
+  std::optional<std::size_t> average_frames;  // with --set-threshold: the frames it was chosen for
   std::string out;
 };
+
+// " for maps averaged over K frames" when the threshold was chosen for them, else "".
+std::string averaged_text(const io::ModelFile& model) {
+  if (!model.average_frames || *model.average_frames == 1) return "";
+  return ", for maps averaged over " + std::to_string(*model.average_frames) + " frames";
+}
 
 // The model with its detection threshold set, written to options.out.
 void write_with_threshold(io::ModelFile model, const ModelOptions& options) {
@@ -42,10 +49,16 @@ void write_with_threshold(io::ModelFile model, const ModelOptions& options) {
     throw CLI::ValidationError("--set-threshold",
                                "needs --chosen-on (the validation split) and --out");
   }
-  io::set_detection_threshold(model, *options.set_threshold, options.chosen_on);
+  try {
+    io::set_detection_threshold(model, *options.set_threshold, options.chosen_on,
+                                options.average_frames);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--set-threshold", e.what());
+  }
   io::write_model_file(options.out, model);
-  std::printf("%s: detection threshold %.4g (chosen on %s)\n", options.out.c_str(),
-              *model.detection_threshold, model.threshold_chosen_on.c_str());
+  std::printf("%s: detection threshold %.4g (chosen on %s%s)\n", options.out.c_str(),
+              *model.detection_threshold, model.threshold_chosen_on.c_str(),
+              averaged_text(model).c_str());
 }
 
 // The largest and mean |int8 - float| likelihood over every frame of the recordings.
@@ -109,8 +122,9 @@ int run_model(const ModelOptions& options) {
                                           : "no (float only: `earshot quantize` adds them)");
   if (model.detection_threshold) {
     std::printf(
-        "  detection threshold: %.4g (chosen on %s)\n", *model.detection_threshold,
-        model.threshold_chosen_on.empty() ? "an unnamed split" : model.threshold_chosen_on.c_str());
+        "  detection threshold: %.4g (chosen on %s%s)\n", *model.detection_threshold,
+        model.threshold_chosen_on.empty() ? "an unnamed split" : model.threshold_chosen_on.c_str(),
+        averaged_text(model).c_str());
   } else {
     std::printf("  detection threshold: none (earshotd and localize --track use %.1f)\n",
                 kDefaultDetectionThreshold);
@@ -168,6 +182,10 @@ void add_model_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--chosen-on", options->chosen_on,
                   "With --set-threshold: the validation split the threshold was chosen on");
+  cmd->add_option("--average-frames", options->average_frames,
+                  "With --set-threshold: the threshold was chosen for likelihood maps averaged "
+                  "over this many frames (localize --average-frames); earshotd and localize then "
+                  "average as many by default (omitted: each frame alone)");
   cmd->add_option("--out", options->out, "With --set-threshold: the model file to write");
   cmd->callback([options] {
     if (const int code = run_model(*options); code != 0) throw CLI::RuntimeError(code);

@@ -33,8 +33,9 @@ bool same_pose(const HeadPose& a, const HeadPose& b) {
 }  // namespace
 
 const char* average_frames_error(std::size_t frames) {
-  if (frames < 1 || frames > kMaxAverageFrames)
-    return "average frames: a whole number from 1 to 16";
+  static const std::string error =
+      "average frames: a whole number from 1 to " + std::to_string(kMaxAverageFrames);
+  if (frames < 1 || frames > kMaxAverageFrames) return error.c_str();
   return nullptr;
 }
 

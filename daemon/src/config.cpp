@@ -7,6 +7,7 @@
 #include <utility>
 #include <variant>
 
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/io/dds_topics.hpp"
 #include "earshot/io/error.hpp"
 #include "earshot/io/localization_methods.hpp"
@@ -17,7 +18,8 @@ namespace {
 
 // Text keys are plain strings or one of the enums they are parsed into.
 using Field = std::variant<std::string DaemonConfig::*, int DaemonConfig::*, double DaemonConfig::*,
-                           std::optional<double> DaemonConfig::*, bool DaemonConfig::*,
+                           std::optional<double> DaemonConfig::*,
+                           std::optional<int> DaemonConfig::*, bool DaemonConfig::*,
                            Precision DaemonConfig::*, std::optional<Isa> DaemonConfig::*,
                            std::optional<io::SampleFormat> DaemonConfig::*>;
 
@@ -25,13 +27,29 @@ bool is_text(const Field& field) {
   return !std::holds_alternative<int DaemonConfig::*>(field) &&
          !std::holds_alternative<double DaemonConfig::*>(field) &&
          !std::holds_alternative<std::optional<double> DaemonConfig::*>(field) &&
+         !std::holds_alternative<std::optional<int> DaemonConfig::*>(field) &&
          !std::holds_alternative<bool DaemonConfig::*>(field);
+}
+
+bool is_integer(const Field& field) {
+  return std::holds_alternative<int DaemonConfig::*>(field) ||
+         std::holds_alternative<std::optional<int> DaemonConfig::*>(field);
 }
 
 // A number that may also be the text "model" (the model's own value: none here).
 constexpr const char* kModelValue = "model";
 bool takes_model_value(const Field& field) {
-  return std::holds_alternative<std::optional<double> DaemonConfig::*>(field);
+  return std::holds_alternative<std::optional<double> DaemonConfig::*>(field) ||
+         std::holds_alternative<std::optional<int> DaemonConfig::*>(field);
+}
+
+// "model": the key takes the model's own value (none here).
+void set_model_value(const Field& field, DaemonConfig& config) {
+  if (const auto* real = std::get_if<std::optional<double> DaemonConfig::*>(&field)) {
+    config.*(*real) = std::nullopt;
+  } else {
+    config.*std::get<std::optional<int> DaemonConfig::*>(field) = std::nullopt;
+  }
 }
 
 struct Key {
@@ -67,8 +85,10 @@ const std::vector<Key>& keys() {
        "level (dBFS RMS) below which frames detect nobody"},
       {"localization", "dead_channel_db", &DaemonConfig::dead_channel_db, 0.0, 200.0,
        "a microphone this many dB below the loudest is dead (0: never)"},
-      {"localization", "average_frames", &DaemonConfig::average_frames, 1, 16,
-       "frames each likelihood map is averaged over, this one and those before (1: none)"},
+      {"localization", "average_frames", &DaemonConfig::average_frames, 1,
+       static_cast<double>(kMaxAverageFrames),
+       "frames each likelihood map is averaged over, this one and those before (1: none), "
+       "or \"model\": the network model's own (else 1)"},
       {"health", "onset_s", &DaemonConfig::health_onset_s, 0.0, 60.0,
        "seconds a channel fault must last before it is reported"},
       {"health", "release_s", &DaemonConfig::health_release_s, 0.0, 600.0,
@@ -131,7 +151,7 @@ const std::vector<Key>& keys() {
 std::string full_name(const Key& key) { return std::string(key.section) + "." + key.name; }
 
 std::string range_text(const Key& key) {
-  const bool integer = std::holds_alternative<int DaemonConfig::*>(key.field);
+  const bool integer = is_integer(key.field);
   auto number = [&](double v) {
     return integer ? std::to_string(static_cast<long long>(v)) : std::to_string(v);
   };
@@ -184,8 +204,9 @@ void set_text(const Key& key, const std::string& value, DaemonConfig& config,
 }
 
 void set_real(const Key& key, double value, DaemonConfig& config, const std::string& where) {
-  if (std::holds_alternative<int DaemonConfig::*>(key.field)) {
-    throw ConfigError(where + "key '" + full_name(key) + "': expected an integer");
+  if (is_integer(key.field)) {
+    throw ConfigError(where + "key '" + full_name(key) + "': expected an integer" +
+                      (takes_model_value(key.field) ? " or \"model\"" : ""));
   }
   if (!std::isfinite(value) || value < key.min || value > key.max) {
     throw ConfigError(where + "key '" + full_name(key) + "': " + std::to_string(value) +
@@ -201,8 +222,7 @@ void set_real(const Key& key, double value, DaemonConfig& config, const std::str
 // Kept as an integer until range-checked, so that the message quotes the value given
 // (through a double, 2^63 - 1 came back as -2^63).
 void set_integer(const Key& key, long long value, DaemonConfig& config, const std::string& where) {
-  const auto* int_member = std::get_if<int DaemonConfig::*>(&key.field);
-  if (int_member == nullptr) {
+  if (!is_integer(key.field)) {
     set_real(key, static_cast<double>(value), config, where);
     return;
   }
@@ -210,7 +230,11 @@ void set_integer(const Key& key, long long value, DaemonConfig& config, const st
     throw ConfigError(where + "key '" + full_name(key) + "': " + std::to_string(value) +
                       " out of range " + range_text(key));
   }
-  config.*(*int_member) = static_cast<int>(value);
+  if (const auto* int_member = std::get_if<int DaemonConfig::*>(&key.field)) {
+    config.*(*int_member) = static_cast<int>(value);
+  } else {
+    config.*std::get<std::optional<int> DaemonConfig::*>(key.field) = static_cast<int>(value);
+  }
 }
 
 const Key* find_key(std::string_view section, std::string_view name) {
@@ -282,7 +306,7 @@ void load_config_file(const std::filesystem::path& path, DaemonConfig& config) {
           throw ConfigError(where + "key '" + full_name(*key) + "': '" + **value.as_string() +
                             "', expected a number or \"model\"");
         }
-        config.*std::get<std::optional<double> DaemonConfig::*>(key->field) = std::nullopt;
+        set_model_value(key->field, config);
       } else if (value.is_integer()) {
         set_integer(*key, **value.as_integer(), config, where);
       } else if (value.is_floating_point()) {
@@ -324,7 +348,7 @@ void ConfigOverrides::apply(DaemonConfig& config) const {
       continue;
     }
     if (takes_model_value(key.field) && text == kModelValue) {
-      config.*std::get<std::optional<double> DaemonConfig::*>(key.field) = std::nullopt;
+      set_model_value(key.field, config);
       continue;
     }
     long long integer = 0;

@@ -39,8 +39,11 @@ FramePipeline make_pipeline(const DaemonConfig& config, const ArrayGeometry& arr
   decode.threshold = config.threshold
                          ? static_cast<float>(*config.threshold)
                          : localizer->detection_threshold().value_or(kDefaultDetectionThreshold);
+  const std::size_t average_frames = config.average_frames
+                                         ? static_cast<std::size_t>(*config.average_frames)
+                                         : localizer->average_frames().value_or(1);
   return FramePipeline(std::move(localizer), array.size(), framing, decode, gate, tracking,
-                       static_cast<std::size_t>(config.average_frames));
+                       average_frames);
 }
 
 // "earshotd@<host>:<pid>": who publishes, in the writers' user data and the status topic.
@@ -433,11 +436,18 @@ void Daemon::print_start_line() const {
   const char* whose = config_.threshold                             ? ""
                       : pipeline_.localizer().detection_threshold() ? " (the model's)"
                                                                     : " (the default)";
-  std::fprintf(stderr, "earshotd %s: %s%s%s on %s, array '%s'%s, kernels %s, threshold %.3g%s%s\n",
-               kVersion, config_.method.c_str(), model.c_str(), precision.c_str(),
-               input_->description().c_str(), array_.name().c_str(), pace,
-               to_string(config_.kernels()),
-               static_cast<double>(pipeline_.decode_options().threshold), whose, dds.c_str());
+  // The frames averaged, when more than one: the model's, or the configuration's.
+  std::string averaged;
+  if (pipeline_.average_frames() > 1) {
+    averaged = ", maps averaged over " + std::to_string(pipeline_.average_frames()) + " frames" +
+               (config_.average_frames ? "" : " (the model's)");
+  }
+  std::fprintf(
+      stderr, "earshotd %s: %s%s%s on %s, array '%s'%s, kernels %s, threshold %.3g%s%s%s\n",
+      kVersion, config_.method.c_str(), model.c_str(), precision.c_str(),
+      input_->description().c_str(), array_.name().c_str(), pace, to_string(config_.kernels()),
+      static_cast<double>(pipeline_.decode_options().threshold), whose, averaged.c_str(),
+      dds.c_str());
 }
 
 void Daemon::print_final_report() const {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/core/network_localizer.hpp"
 #include "earshot/core/quantization.hpp"
 #include "earshot/core/quantized_networks.hpp"
@@ -173,6 +174,16 @@ void parse_detection(const toml::table& root, ModelFile& model, const std::files
     }
     model.threshold_chosen_on = **chosen_on->as_string();
   }
+  if (const toml::node* frames = root.at_path("detection.average_frames").node()) {
+    const std::optional<std::int64_t> value = frames->value_exact<std::int64_t>();
+    if (!value || *value < 1 || static_cast<std::uint64_t>(*value) > kMaxAverageFrames) {
+      throw FileError(quoted(path) + ": model metadata: 'detection.average_frames' is " +
+                      (value ? std::to_string(*value) : std::string("not an integer")) +
+                      ", expected a whole number of frames from 1 to " +
+                      std::to_string(kMaxAverageFrames));
+    }
+    model.average_frames = static_cast<std::size_t>(*value);
+  }
 }
 
 void parse_metadata(ModelFile& model, const std::filesystem::path& path) {
@@ -234,10 +245,16 @@ std::string position_text(const Vec3& p) {
 
 }  // namespace
 
-void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on) {
+void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on,
+                             std::optional<std::size_t> average_frames) {
   if (!(threshold > 0.0 && threshold < 1.0)) {
     throw std::invalid_argument("detection threshold " + std::to_string(threshold) +
                                 ": expected a likelihood between 0 and 1");
+  }
+  if (average_frames) {
+    if (const char* error = average_frames_error(*average_frames)) {
+      throw std::invalid_argument(std::to_string(*average_frames) + " " + error);
+    }
   }
   // The text as train/ and `earshot quantize` wrote it, less any [detection] table (a
   // second one would not parse), plus the new one: the rest keeps its layout and numbers.
@@ -256,6 +273,7 @@ void set_detection_threshold(ModelFile& model, double threshold, const std::stri
   std::ostringstream table;
   table << "\n\n[detection]\nthreshold = " << std::string(number, written.ptr)
         << "\nchosen_on = " << toml::value<std::string>(chosen_on) << '\n';
+  if (average_frames) table << "average_frames = " << *average_frames << '\n';
   text += table.str();
   try {
     (void)toml::parse(text);
@@ -266,6 +284,7 @@ void set_detection_threshold(ModelFile& model, double threshold, const std::stri
   model.metadata = text;
   model.detection_threshold = threshold;
   model.threshold_chosen_on = chosen_on;
+  model.average_frames = average_frames;
 }
 
 std::uint32_t crc32_update(std::uint32_t crc, const unsigned char* data, std::size_t size) {
@@ -514,6 +533,7 @@ std::unique_ptr<Localizer> load_network_localizer(const std::filesystem::path& p
     if (model.detection_threshold) {
       localizer->set_detection_threshold(static_cast<float>(*model.detection_threshold));
     }
+    localizer->set_average_frames(model.average_frames);
     return localizer;
   } catch (const std::invalid_argument& e) {
     throw FileError(quoted(path) + ": " + e.what());

@@ -170,6 +170,23 @@ def detection_threshold(path):
     return float(threshold)
 
 
+# Frames an average may span (core/likelihood_average.hpp's kMaxAverageFrames).
+MAX_AVERAGE_FRAMES = 16
+
+
+def average_frames(path):
+    """How many frames' likelihood maps the model's threshold was chosen for, averaged
+    ([detection] average_frames, `earshot model --set-threshold --average-frames`): what
+    earshotd and `earshot localize` average by default; 1 for a model without one."""
+    detection = read_metadata(path).get("detection")
+    frames = detection.get("average_frames", 1) if isinstance(detection, dict) else 1
+    if isinstance(frames, bool) or not isinstance(frames, int) or \
+            not 1 <= frames <= MAX_AVERAGE_FRAMES:
+        raise ValueError(f"{path}: model metadata: 'detection.average_frames' is {frames!r}, "
+                         f"expected a whole number of frames from 1 to {MAX_AVERAGE_FRAMES}")
+    return frames
+
+
 def read_positions(geometry_toml):
     """(name, [[x, y, z], ...]) of an array geometry file (data/arrays/*.toml)."""
     with open(geometry_toml, "rb") as f:

@@ -21,6 +21,9 @@ class Localizer {
   // The detection threshold chosen for these scores when the method was made (a network's
   // model file holds one chosen on its validation split); none: kDefaultDetectionThreshold.
   virtual std::optional<float> detection_threshold() const { return std::nullopt; }
+  // How many frames' maps that threshold was chosen for, averaged (core/likelihood_average
+  // .hpp; the model file's, as its threshold); none: 1, each frame alone.
+  virtual std::optional<std::size_t> average_frames() const { return std::nullopt; }
 };
 
 }  // namespace earshot

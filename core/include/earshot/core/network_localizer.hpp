@@ -28,6 +28,8 @@ class NetworkLocalizer final : public Localizer {
   void localize(std::span<const float> interleaved_window, std::span<float> scores) override;
   std::optional<float> detection_threshold() const override { return detection_threshold_; }
   void set_detection_threshold(std::optional<float> threshold) { detection_threshold_ = threshold; }
+  std::optional<std::size_t> average_frames() const override { return average_frames_; }
+  void set_average_frames(std::optional<std::size_t> frames) { average_frames_ = frames; }
 
   const Network& network() const { return *network_; }
   const FeatureExtractor& extractor() const { return extractor_; }
@@ -37,6 +39,7 @@ class NetworkLocalizer final : public Localizer {
   FeatureExtractor extractor_;
   std::vector<float> features_;
   std::optional<float> detection_threshold_;
+  std::optional<std::size_t> average_frames_;
 };
 
 }  // namespace earshot

@@ -43,8 +43,8 @@ struct DaemonConfig {
   double min_level_dbfs = -85.0;
   double dead_channel_db = 40.0;
   // Each frame's map averaged with this many frames in all (core/likelihood_average.hpp;
-  // 1: none).
-  int average_frames = 1;
+  // 1: none); none ("model"): the network model's own (chosen with its threshold), else 1.
+  std::optional<int> average_frames;
   // [health]: channel faults (core/channel_health.hpp) begin after onset_s, end after
   // release_s; a channel clips when this fraction of its samples reach full scale.
   double health_onset_s = 1.0;

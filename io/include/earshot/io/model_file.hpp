@@ -31,15 +31,20 @@ struct ModelFile {
   std::string metadata;         // the TOML text as stored (training details included)
   TensorMap tensors;
   // [detection]: the likelihood threshold xi chosen for this model on a validation split
-  // (`earshot model --set-threshold`), and which split; none in older models.
+  // (`earshot model --set-threshold`), and which split; none in older models. With it,
+  // how many frames' maps it was chosen for, averaged (core/likelihood_average.hpp); none:
+  // each frame alone, as models made before the average.
   std::optional<double> detection_threshold;
   std::string threshold_chosen_on;
+  std::optional<std::size_t> average_frames;
 };
 
-// Stores `threshold` (within (0, 1), else std::invalid_argument) and where it was chosen
-// in the model's [detection] metadata, replacing any there was; the rest of the metadata
-// text is kept as it is.
-void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on);
+// Stores `threshold` (within (0, 1)), the frames averaged when it was chosen (none: each
+// frame alone; else 1..kMaxAverageFrames) and where it was chosen in the model's
+// [detection] metadata, replacing any there was (std::invalid_argument for a value out of
+// range); the rest of the metadata text is kept as it is.
+void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on,
+                             std::optional<std::size_t> average_frames = std::nullopt);
 
 // Which tensors to keep: every one (to rewrite or inspect a model), or only those a float
 // or an int8 network reads (a daemon then never holds the weights it does not run).
