@@ -19,8 +19,14 @@ threshold is the one that makes the best of what earshotd publishes:
       the extra tracks by a score earshotd never applies.
   --for peaks (earshotd with tracking off): the threshold of best F1 of the raw peaks.
 
+With --average-frames K the maps are averaged over K frames as they are scored
+(`localize --average-frames`), and K is stored with the threshold: earshotd and
+`localize` then average as many by default (an average peaks lower than one frame, so a
+threshold chosen for one does not suit the other). Without it: single frames, and the
+model's K, if it had one, is dropped with its old threshold.
+
   scripts/choose_threshold.py --model models/tsnn-gccfb.eshm --method tsnn \\
-      --set out/sim/valid-mixed-noise --out models/tsnn-gccfb.eshm
+      --set out/sim/valid-mixed-noise --average-frames 3 --out models/tsnn-gccfb.eshm
 
 Never choose it on the test split: the reports score the model there.
 """
@@ -74,7 +80,8 @@ def best_for_peaks(args, truth, audio, work):
     """(threshold, F1, precision, recall) of the raw peaks' best F1."""
     predictions = work / f"{args.method}.csv"
     run([args.earshot, "localize", "--method", args.method, "--model", args.model,
-         "--precision", args.precision, "--out", predictions, *audio])
+         "--precision", args.precision, "--average-frames", args.average_frames,
+         "--out", predictions, *audio])
     f1, p, r, threshold = unknown_row(args.earshot, truth, predictions, args.method)[1:5]
     if not 0.0 < threshold < 1.0:
         fail(f"the best-F1 threshold on {args.set} is {threshold}: not a likelihood in (0, 1); "
@@ -111,8 +118,8 @@ def best_for_tracks(args, truth, audio, work):
     for k, threshold in enumerate(args.grid):
         tracks, predictions = work / "tracks.csv", work / f"{args.method}.csv"
         run([args.earshot, "localize", "--method", args.method, "--model", args.model,
-             "--precision", args.precision, "--threshold", threshold, "--track",
-             "--out", tracks, *audio])
+             "--precision", args.precision, "--average-frames", args.average_frames,
+             "--threshold", threshold, "--track", "--out", tracks, *audio])
         phantoms = every_track_counts(tracks, predictions, no_speaker)
         f1, p, r = unknown_row(args.earshot, truth, predictions, args.method)[1:4]
         print(f"[{k + 1}/{len(args.grid)}] threshold {threshold:.4g}: F1 of every track {f1:.4f} "
@@ -145,6 +152,10 @@ def main():
     parser.add_argument("--tolerance", type=float, default=0.005,
                         help="with --for tracks: the highest threshold within this much F1 of "
                              "the best wins (default 0.005; 0: the best)")
+    parser.add_argument("--average-frames", type=int, default=1, choices=range(1, 17),
+                        metavar="K", help="average the maps over K frames (1..16) as they are "
+                                          "scored, and store K with the threshold (default 1: "
+                                          "each frame alone)")
     parser.add_argument("--set", required=True, type=pathlib.Path,
                         help="validation split (`earshot sim` output)")
     parser.add_argument("--chosen-on", help="the split's name in the model (default: the "
@@ -163,11 +174,14 @@ def main():
         threshold, f1, p, r = choose(args, truth, audio, pathlib.Path(work))
     chosen_on = args.chosen_on or args.set.resolve().name
     what = "F1 of every track" if args.output == "tracks" else "best F1 of the peaks"
+    averaged = f", maps averaged over {args.average_frames} frames" if args.average_frames > 1 else ""
     print(f"{args.model} on {args.set}: {what} {f1:.4f} (precision {p:.4f}, recall {r:.4f}) "
-          f"at threshold {threshold:.4g}")
+          f"at threshold {threshold:.4g}{averaged}")
     # Four decimals at most, as eval prints its thresholds.
+    frames = ["--average-frames", args.average_frames] if args.average_frames > 1 else []
     written = run([args.earshot, "model", args.model, "--set-threshold", f"{threshold:.4g}",
-                   "--chosen-on", f"{chosen_on} ({what}, {args.precision})", "--out", args.out])
+                   *frames, "--chosen-on", f"{chosen_on} ({what}, {args.precision})",
+                   "--out", args.out])
     print(written.strip().splitlines()[-1])  # "OUT: detection threshold ... (chosen on ...)"
 
 

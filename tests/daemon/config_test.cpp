@@ -267,6 +267,48 @@ TEST(DaemonConfig, TheThresholdIsANumberOrTheModels) {
   }
 }
 
+TEST(DaemonConfig, TheAverageFramesAreAWholeNumberOrTheModels) {
+  // "model" (the default) takes the frames the model's threshold was chosen for.
+  EXPECT_FALSE(DaemonConfig{}.average_frames.has_value());
+  DaemonConfig config;
+  testing::TempDir dir;
+  const std::filesystem::path file = dir / "average.toml";
+  testing::write_text(file, "[localization]\naverage_frames = 4\n");
+  load_config_file(file, config);
+  EXPECT_EQ(config.average_frames, std::optional<int>(4));
+  testing::write_text(file, "[localization]\naverage_frames = \"model\"\n");
+  load_config_file(file, config);
+  EXPECT_FALSE(config.average_frames.has_value());
+  EXPECT_THAT(error_of("[localization]\naverage_frames = \"three\"\n"),
+              HasSubstr("key 'localization.average_frames': 'three', expected a number or "
+                        "\"model\""));
+  EXPECT_THAT(error_of("[localization]\naverage_frames = 3.0\n"),
+              HasSubstr("key 'localization.average_frames': expected an integer or \"model\""));
+  EXPECT_THAT(error_of("[localization]\naverage_frames = 17\n"),
+              HasSubstr("key 'localization.average_frames': 17 out of range [1, 16]"));
+
+  for (const auto& [given, expected] :
+       std::vector<std::pair<std::string, std::optional<int>>>{{"2", 2}, {"model", std::nullopt}}) {
+    CLI::App app;
+    ConfigOverrides overrides;
+    overrides.add_to(app);
+    app.parse(std::vector<std::string>{given, "--localization.average_frames"});
+    config.average_frames = 5;
+    overrides.apply(config);
+    EXPECT_EQ(config.average_frames, expected) << given;
+  }
+  CLI::App bad;
+  ConfigOverrides bad_overrides;
+  bad_overrides.add_to(bad);
+  bad.parse(std::vector<std::string>{"2.5", "--localization.average_frames"});
+  try {
+    bad_overrides.apply(config);
+    ADD_FAILURE() << "'2.5' was taken as a number of frames";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("expected an integer or \"model\""));
+  }
+}
+
 TEST(DaemonConfig, CommandLineOverridesEveryKey) {
   CLI::App app;
   ConfigOverrides overrides;

@@ -350,6 +350,40 @@ TEST(Earshotd, AveragedFramesGiveThePeaksOfLocalizeWithTheSameAverage) {
 }
 #endif
 
+// localization.average_frames = "model" (the default): a network averages as many frames
+// as its model's threshold was chosen for; a baseline, which has no model, none.
+TEST(Earshotd, TheModelsAverageFramesAreTheDefault) {
+  testing::TempDir dir;
+  io::ModelFile model = io::read_model_file(io::shipped_model_path(NetworkArchitecture::mlp_gcc));
+  io::set_detection_threshold(model, 0.3, "a test", 3);
+  io::write_model_file(dir / "mlp-k3.eshm", model);
+  const std::string clip = testing::test_data("ref_one_speaker.wav").string();
+  const auto run_with = [&](const std::string& arguments) {
+    const CliRun run = run_earshotd(
+        "--replay " + clip + " --pace fast --tracking.enabled false " + arguments, dir);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    std::vector<std::vector<double>> peaks;
+    for (const JsonFrame& frame : parse_jsonl(run.out)) peaks.push_back(frame.azimuths);
+    return std::pair(peaks, run.err);
+  };
+  const std::string mlp =
+      "--localization.method mlp --localization.threshold model --localization.model " +
+      (dir / "mlp-k3.eshm").string() + " ";
+  const auto [by_model, by_model_log] = run_with(mlp);
+  const auto [three, three_log] = run_with(mlp + "--localization.average_frames 3");
+  const auto [one, one_log] = run_with(mlp + "--localization.average_frames 1");
+  EXPECT_THAT(by_model_log, HasSubstr("threshold 0.3 (the model's), maps averaged over 3 frames "
+                                      "(the model's)"));
+  EXPECT_THAT(three_log, HasSubstr("maps averaged over 3 frames,"));
+  EXPECT_THAT(one_log, Not(HasSubstr("averaged")));
+  ASSERT_GT(by_model.size(), 30u);
+  EXPECT_EQ(by_model, three);
+  EXPECT_NE(by_model, one);
+  // SRP-PHAT (the tests' configuration) with "model": each frame alone.
+  EXPECT_EQ(run_with("").first, run_with("--localization.average_frames 1").first);
+  EXPECT_THAT(run_with("").second, Not(HasSubstr("averaged")));
+}
+
 TEST(Earshotd, ASlowWorkerDropsHopsAndKeepsLatencyBounded) {
   testing::TempDir dir;
   const auto clip = write_source_clip(dir);

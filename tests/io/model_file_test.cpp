@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "earshot/core/doa_coding.hpp"
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/core/networks.hpp"
 #include "earshot/io/model_file.hpp"
 #include "earshot/io/npy_file.hpp"
@@ -20,6 +21,7 @@
 namespace earshot {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 std::vector<unsigned char> file_bytes(const std::filesystem::path& path) {
@@ -222,6 +224,44 @@ TEST(ModelFile, TheDetectionThresholdIsStoredReadAndReplaced) {
   write_bytes(dir / "flat.eshm", model_bytes("detection = 0.5\n" + pepper_metadata(),
                                              testing::uniform_mlp(0.01f, 0.0f)));
   EXPECT_THAT(error_of(dir / "flat.eshm"), HasSubstr("'detection' is not a table"));
+}
+
+TEST(ModelFile, TheThresholdsAverageFramesAreStoredReadAndDroppedWithIt) {
+  testing::TempDir dir;
+  write_bytes(dir / "m.eshm", model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f)));
+  io::ModelFile model = io::read_model_file(dir / "m.eshm");
+  EXPECT_FALSE(model.average_frames.has_value());
+  io::set_detection_threshold(model, 0.3, "valid", 3);
+  io::write_model_file(dir / "a.eshm", model);
+  const io::ModelFile back = io::read_model_file(dir / "a.eshm");
+  EXPECT_EQ(back.average_frames, std::optional<std::size_t>(3));
+  EXPECT_EQ(back.metadata.substr(pepper_metadata().size()),
+            "\n[detection]\nthreshold = 0.3\nchosen_on = 'valid'\naverage_frames = 3\n");
+  const auto localizer = io::load_network_localizer(dir / "a.eshm", ArrayGeometry::pepper(),
+                                                    io::NetworkOptions{Precision::float32});
+  EXPECT_EQ(localizer->average_frames(), std::optional<std::size_t>(3));
+  // A threshold chosen again without frames was chosen for single frames: K goes with it.
+  io::set_detection_threshold(model, 0.4, "valid");
+  EXPECT_FALSE(model.average_frames.has_value());
+  EXPECT_EQ(model.metadata.find("average_frames"), std::string::npos);
+  EXPECT_THROW(io::set_detection_threshold(model, 0.3, "valid", 0), std::invalid_argument);
+  EXPECT_THROW(io::set_detection_threshold(model, 0.3, "valid", kMaxAverageFrames + 1),
+               std::invalid_argument);
+  EXPECT_EQ(model.detection_threshold,
+            std::optional<double>(0.4));  // a refused call changes nothing
+  io::set_detection_threshold(model, 0.3, "valid", kMaxAverageFrames);
+  EXPECT_EQ(model.average_frames, std::optional<std::size_t>(kMaxAverageFrames));
+
+  for (const char* bad : {"0", "17", "2.5", "\"3\"", "-1"}) {
+    write_bytes(dir / "bad.eshm",
+                model_bytes(pepper_metadata() +
+                                "[detection]\nthreshold = 0.3\naverage_frames = " + bad + "\n",
+                            testing::uniform_mlp(0.01f, 0.0f)));
+    EXPECT_THAT(error_of(dir / "bad.eshm"),
+                AllOf(HasSubstr("bad.eshm"), HasSubstr("'detection.average_frames' is "),
+                      HasSubstr("expected a whole number of frames from 1 to 16")))
+        << bad;
+  }
 }
 
 // The shipped models against PyTorch's eval-mode output for the same frames, exported

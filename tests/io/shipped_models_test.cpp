@@ -1,8 +1,9 @@
 // The shipped networks on the reference clips (made by another simulator, not ours):
 // each must find the labelled speakers and stay quiet on noise.
 //
-// Criterion, at each model's own detection threshold xi (earshotd's default; chosen on the
-// model's validation split and stored in it, docs/DESIGN.md): of all (frame, true
+// Criterion, at each model's own detection threshold xi and with its maps averaged over
+// the frames xi was chosen for (earshotd's defaults; chosen on the model's validation
+// split and stored in it, docs/DESIGN.md): of all (frame, true
 // source) pairs of the speech clips, more than half have a prediction within 5 degrees;
 // every frame of the noise-only clip has no prediction at all (no phantom speaker).
 
@@ -14,6 +15,7 @@
 
 #include "earshot/core/doa_coding.hpp"
 #include "earshot/core/framing.hpp"
+#include "earshot/core/likelihood_average.hpp"
 #include "earshot/io/audio_file.hpp"
 #include "earshot/io/evaluation_files.hpp"
 #include "earshot/io/model_file.hpp"
@@ -35,13 +37,16 @@ ClipScore score_clip(Localizer& localizer, const std::string& clip, const io::Gr
   std::array<Prediction, 10> found{};
   DecodeOptions decode;
   decode.threshold = localizer.detection_threshold().value_or(kDefaultDetectionThreshold);
+  // Every frame in order, labelled or not, so that the average spans the frames before.
+  LikelihoodAverage average(localizer.average_frames().value_or(1));
   ClipScore s;
   for (std::size_t f = 0; f < frame_count(audio.frames, framing); ++f) {
-    const auto t = truth.frames.find({clip, f});
-    if (t == truth.frames.end()) continue;
     localizer.localize({audio.interleaved.data() + frame_start(f, framing) * audio.channels,
                         localizer.input_size()},
                        scores);
+    average.add(scores, std::nullopt);
+    const auto t = truth.frames.find({clip, f});
+    if (t == truth.frames.end()) continue;
     const std::size_t n = decode_likelihood(scores, decode, found);
     ++s.frames;
     s.silent += n == 0 ? 1 : 0;
@@ -67,6 +72,8 @@ TEST_P(ShippedModelOnReference, FindsTheSpeakersAndIsQuietOnNoise) {
   ASSERT_TRUE(localizer->detection_threshold().has_value());
   EXPECT_GT(*localizer->detection_threshold(), 0.2f);
   EXPECT_LT(*localizer->detection_threshold(), 0.8f);
+  // ... and the frames it was chosen for (docs/TRAINING.md: three).
+  EXPECT_EQ(localizer->average_frames(), std::optional<std::size_t>(3));
   const io::GroundTruth truth = io::read_ground_truth(testing::test_data("gt_frames.csv"));
   ClipScore speech;
   for (const char* clip : {"ref_one_speaker", "ref_two_speakers"}) {

@@ -187,10 +187,18 @@ TEST(LocalizeCli, TrackUsesTheModelsThresholdUnlessGivenOne) {
   EXPECT_THAT(run.out, HasSubstr("detection threshold: 0.9 (chosen on test)"));
   const CliRun own = run_cli(
       "localize --method tsnn --track --model " + (dir / "high.eshm").string() + " " + clip, dir);
+  // A threshold set without --average-frames was chosen for single frames: high.eshm
+  // averages none, whatever the shipped model it came from does.
   const CliRun given = run_cli(
-      "localize --method tsnn --track --threshold 0.9 --model " + shipped + " " + clip, dir);
+      "localize --method tsnn --track --threshold 0.9 --average-frames 1 "
+      "--model " +
+          shipped + " " + clip,
+      dir);
   const CliRun half = run_cli(
-      "localize --method tsnn --track --threshold 0.5 --model " + shipped + " " + clip, dir);
+      "localize --method tsnn --track --threshold 0.5 --average-frames 1 "
+      "--model " +
+          shipped + " " + clip,
+      dir);
   ASSERT_EQ(own.exit_code, 0) << own.err;
   EXPECT_EQ(own.out, given.out);
   EXPECT_NE(own.out, half.out);
@@ -210,6 +218,43 @@ TEST(LocalizeCli, TrackUsesTheModelsThresholdUnlessGivenOne) {
   EXPECT_EQ(run.exit_code, 1) << run.err;
   EXPECT_THAT(run.err, HasSubstr("differs from PyTorch's by more than 0"));
   EXPECT_FALSE(std::filesystem::exists(dir / "y.eshm"));
+}
+
+// A model whose threshold was chosen for averaged maps (`model --set-threshold
+// --average-frames`) is averaged so by default; --average-frames still decides.
+TEST(LocalizeCli, TheModelsAverageFramesAreTheDefault) {
+  testing::TempDir dir;
+  const std::string shipped = testing::source_tree("models/mlp-gcc.eshm").string();
+  const std::string model = (dir / "mlp-k4.eshm").string();
+  const std::string clip = testing::test_data("ref_two_speakers.wav").string();
+  CliRun run = run_cli("model " + shipped + " --set-threshold 0.35 --chosen-on test " +
+                           "--average-frames 4 --out " + model,
+                       dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("mlp-k4.eshm: detection threshold 0.35 (chosen on test, for "
+                                 "maps averaged over 4 frames)"));
+  run = run_cli("model " + model, dir);
+  EXPECT_THAT(run.out, HasSubstr("detection threshold: 0.35 (chosen on test, for maps averaged "
+                                 "over 4 frames)"));
+  const auto localize = [&](const std::string& arguments) {
+    const CliRun r = run_cli("localize --method mlp " + arguments + " " + clip, dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.out;
+  };
+  const std::string by_model = localize("--model " + model);
+  EXPECT_EQ(by_model, localize("--model " + shipped + " --average-frames 4"));
+  EXPECT_NE(by_model, localize("--model " + model + " --average-frames 1"));
+  EXPECT_EQ(localize("--model " + model + " --average-frames 1"),
+            localize("--model " + shipped + " --average-frames 1"));
+  // Tracks too (the model's threshold and its frames, as earshotd).
+  EXPECT_EQ(localize("--track --model " + model),
+            localize("--track --threshold 0.35 --average-frames 4 --model " + shipped));
+  run = run_cli("model " + shipped + " --set-threshold 0.35 --chosen-on test --average-frames 17 " +
+                    "--out " + (dir / "x.eshm").string(),
+                dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_THAT(run.err, HasSubstr("17 average frames: a whole number from 1 to 16"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.eshm"));
 }
 
 // --joints turns every peak into the robot's base frame by the head's pose at the frame's

@@ -68,12 +68,13 @@ test -n "$expected"
   "detection threshold: $(printf '%.4g' "$expected") (chosen on smoke (best F1 of the peaks, int8))"
 # --for tracks: of the grid's thresholds without a track in a speaker-free clip, the one
 # whose tracks, every one counted, have the best F1; recomputed here with awk and eval, for
-# the shipped TSNN (the smoke one finds nobody: refused below).
+# the shipped TSNN (the smoke one finds nobody: refused below), its maps averaged over 3
+# frames (--average-frames, stored with the threshold).
 free_clips=$(awk -F, 'NR > 1 && $8 == 0 { print $1 }' "$tmp/set/clips.csv")
 test -n "$free_clips"
 best="" best_f1=-1
 for t in 0.3 0.5 0.7; do
-  "$earshot" localize --method tsnn --threshold "$t" --track "$tmp"/set/audio/*.wav \
+  "$earshot" localize --method tsnn --threshold "$t" --average-frames 3 --track "$tmp"/set/audio/*.wav \
     >"$tmp/tracks-$t.csv"
   if tail -n +2 "$tmp/tracks-$t.csv" | cut -d, -f1 | grep -xFf <(printf '%s\n' $free_clips) >/dev/null; then
     continue  # a phantom track: not a candidate
@@ -86,10 +87,10 @@ done
 echo "threshold of the shipped TSNN's best tracks on the smoke set: $best (F1 $best_f1)"
 test -n "$best"
 "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$src/models/tsnn-gccfb.eshm" \
-  --method tsnn --set "$tmp/set" --grid 0.3:0.7:0.2 --tolerance 0 --chosen-on smoke \
-  --out "$tmp/tsnn-tracks.eshm"
-"$earshot" model "$tmp/tsnn-tracks.eshm" |
-  grep -F "detection threshold: $best (chosen on smoke (F1 of every track, int8))"
+  --method tsnn --set "$tmp/set" --grid 0.3:0.7:0.2 --tolerance 0 --average-frames 3 \
+  --chosen-on smoke --out "$tmp/tsnn-tracks.eshm"
+"$earshot" model "$tmp/tsnn-tracks.eshm" | grep -F \
+  "detection threshold: $best (chosen on smoke (F1 of every track, int8), for maps averaged over 3 frames)"
 if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
   --method tsnn --set "$tmp/set" --grid 0.3:0.9:0.2 --out "$tmp/never.eshm" 2>"$tmp/tracks.log"; then
   exit 1
