@@ -338,6 +338,25 @@ def table(methods, known, unknown, quiet):
     return "\n".join(rows)
 
 
+def averaging_text():
+    """What the report's maps are averaged over, and how that stands to earshotd's defaults."""
+    if AVERAGE_FRAMES == 1:
+        return "Each frame's map is decoded alone (`localize --average-frames 1`), every method."
+    own = {m: report_cache.average_frames(m) for m in NETWORKS}
+    same = all(k == AVERAGE_FRAMES for k in own.values())
+    return (f"Every method's likelihood map, baselines included, is averaged with the maps of "
+            f"the frames before it, {AVERAGE_FRAMES} in all (`localize --average-frames "
+            f"{AVERAGE_FRAMES}`, the causal average of `core/likelihood_average.hpp`), so that "
+            f"all are compared alike; "
+            + ("that is what earshotd does for the shipped networks, whose ξ was chosen for it "
+               "(their models hold K beside ξ), " if same else
+               "the shipped networks' own K: " +
+               ", ".join(f"{TITLES[m]} {k}" for m, k in own.items()) + "; ")
+            + "while its default for a baseline, which has no model, is 1 (`localization."
+              "average_frames`; `docs/TRAINING.md`, \"Averaging the likelihood over past "
+              "frames\", has every method at K = 1 and 3).")
+
+
 def write_report(args, methods, test, real, differences, phantoms, noise):
     known, unknown, quiet, evaluation, plot = test
     real_known, real_unknown, real_quiet, real_evaluation, real_plot = real
@@ -360,7 +379,7 @@ E_a = 5°; the networks are the shipped models in `models/`, in int8 (the defaul
 `docs/QUANTIZATION.md`) and as the float reference; thresholds are swept by
 `earshot eval`, so no number below is tuned on the test split. GEVD-MUSIC's noise recording
 is the first noise-only clip of the validation split (`{noise.name}`: the fan and the room,
-not one of its clips of silence).
+not one of its clips of silence). {averaging_text()}
 
 ## Simulated test split: known number of sources (frames with N ≥ 1) and unknown (all frames)
 

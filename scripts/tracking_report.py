@@ -38,6 +38,12 @@ def threshold_of(method):
     return str(report_cache.detection_threshold(method))
 
 
+def average_of(method):
+    """earshotd's frames averaged for a method: a network model's own (the frames its
+    threshold was chosen for), 1 for a baseline."""
+    return report_cache.average_frames(method) if method in report_cache.MODEL_FILES else 1
+
+
 def run(command):
     result = subprocess.run([str(c) for c in command], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -55,8 +61,10 @@ def data_set(earshot, spec, out):
 
 def localize(earshot, method, clips, out, extra):
     """out, remade unless its stamp says it came from this binary (its revision aside),
-    these clips, this model and these joint states (scripts/report_cache.py)."""
-    command = [earshot, "localize", "--method", method, *extra, "--out", out, *clips]
+    these clips, this model and these joint states (scripts/report_cache.py). The maps are
+    averaged as earshotd averages them for the method, given explicitly for the stamp."""
+    command = [earshot, "localize", "--method", method, "--average-frames",
+               str(average_of(method)), *extra, "--out", out, *clips]
     inputs = report_cache.localize_inputs(earshot, method, clips)
     if "--joints" in extra:
         inputs += sorted(pathlib.Path(extra[extra.index("--joints") + 1]).glob("*.csv"))
@@ -189,7 +197,10 @@ def main():
         "set (`data/specs/moving.toml`: the test split's speakers and rooms, 60 % of speakers "
         "walking at 0.3-1.5 m/s, the head turning at 20-60 deg/s in 60 % of clips). Tracks: "
         "`earshot localize --track` (earshotd's `[tracking]` defaults, reset at each clip) "
-        "at the method's detection threshold; raw: every peak, the threshold swept. On the "
+        "at the method's detection threshold xi, each frame's map averaged with the frames "
+        "before it, K in all, as earshotd does for the method (a network's model holds the K "
+        "its xi was chosen for; a baseline: 1); raw: every peak of the same maps, the "
+        "threshold swept. On the "
         "moving set `base` takes the head's turns out with the clip's joint states "
         "(`--joints`, as earshotd's `output.frame = \"base\"`), `array` leaves them in. A track "
         "and a speaker correspond within 20 deg (`earshot eval --tracks`).",
@@ -204,7 +215,7 @@ def main():
     ]
     for name, method, frame, ap, raw_f1, tracked_f1, t, threshold in rows:
         lines.append(
-            f"| {name} | {method} (xi {threshold}) | {frame} | {ap:.3f} | {raw_f1:.3f} | "
+            f"| {name} | {method} (xi {threshold}, K {average_of(method)}) | {frame} | {ap:.3f} | {raw_f1:.3f} | "
             f"{tracked_f1:.3f} | {'yes' if tracked_f1 >= raw_f1 else 'no'} | {t['MOTA']:.3f} | "
             f"{t['MOTP']:.2f} | {t['IDF1']:.3f} | {t['IDSW']} | {t['FM']} | "
             f"{t['tracks']} / {t['speakers']} | {t['false']} | {t['missed']} of {t['speakers']} | "
