@@ -9,7 +9,9 @@ threshold is the one that makes the best of what earshotd publishes:
   --for tracks (the default: earshotd publishes tracks): every threshold of --grid is
       tried with `localize --track` (earshotd's [tracking] defaults); of those that publish
       no track in any frame of the split's speaker-free clips (issue 16's "no phantom
-      speakers", kept on the validation split), the highest whose tracks, all of them, have
+      speakers", kept on the validation split), and whose --margin (1) neighbours below
+      publish none either (a threshold next to one with phantoms is on the edge: the MLP-GCC
+      at 0.25, K = 3, had a phantom track on the test split), the highest whose tracks, all of them, have
       an F1 within --tolerance (0.005) of the best: F1 is flat near its peak (its
       differences there are within the split's noise), and a higher threshold keeps fewer
       phantoms in the raw peaks (earshotd with tracking off). All of them:
@@ -111,7 +113,7 @@ def every_track_counts(tracks, out, no_speaker):
 
 def best_for_tracks(args, truth, audio, work):
     """(threshold, F1, precision, recall) of the grid's threshold whose tracks score best."""
-    results = []  # (threshold, F1, precision, recall) of the thresholds without phantoms
+    rows = []  # (threshold, F1, precision, recall, phantom frames), in the grid's order
     no_speaker = speaker_free_clips(args.set)
     if not no_speaker:
         fail(f"{args.set / 'clips.csv'}: no clip without a speaker to check phantoms on")
@@ -125,14 +127,29 @@ def best_for_tracks(args, truth, audio, work):
         print(f"[{k + 1}/{len(args.grid)}] threshold {threshold:.4g}: F1 of every track {f1:.4f} "
               f"(precision {p:.4f}, recall {r:.4f}), {phantoms} speaker-free frames with a "
               f"track", file=sys.stderr, flush=True)
-        if phantoms == 0:
-            results.append((threshold, f1, p, r))
-    if not results:
-        fail(f"every threshold of the grid publishes tracks in {args.set}'s speaker-free clips")
-    best_f1 = max(f1 for _, f1, _, _ in results)
+        rows.append((threshold, f1, p, r, phantoms))
+    try:
+        return pick_for_tracks(rows, args.tolerance, args.margin)
+    except ValueError as e:
+        fail(f"{args.set}: {e}")
+
+
+def pick_for_tracks(rows, tolerance, margin):
+    """(threshold, F1, precision, recall) chosen from rows (threshold, F1, precision, recall,
+    phantom frames) in the grid's order: a threshold is a candidate when neither it nor the
+    `margin` thresholds just below it publish a track in a speaker-free clip (one next to a
+    threshold with phantoms is on the edge, and another split's noise crosses it); of the
+    candidates, the highest whose F1 is within `tolerance` of their best. ValueError when
+    none is."""
+    candidates = [row[:4] for k, row in enumerate(rows)
+                  if all(below[4] == 0 for below in rows[max(0, k - margin):k + 1])]
+    if not candidates:
+        raise ValueError("every threshold of the grid publishes tracks in the speaker-free "
+                         f"clips, or is within {margin} of the grid's steps of one that does")
+    best_f1 = max(f1 for _, f1, _, _ in candidates)
     if best_f1 <= 0.0:
-        fail(f"no threshold of the grid without phantom tracks finds a speaker in {args.set}")
-    return max((r for r in results if r[1] >= best_f1 - args.tolerance), key=lambda r: r[0])
+        raise ValueError("no threshold of the grid without phantom tracks finds a speaker")
+    return max((r for r in candidates if r[1] >= best_f1 - tolerance), key=lambda r: r[0])
 
 
 def main():
@@ -152,6 +169,10 @@ def main():
     parser.add_argument("--tolerance", type=float, default=0.005,
                         help="with --for tracks: the highest threshold within this much F1 of "
                              "the best wins (default 0.005; 0: the best)")
+    parser.add_argument("--margin", type=int, default=1,
+                        help="with --for tracks: this many thresholds of the grid just below "
+                             "the chosen one must publish no phantom track either (default 1; "
+                             "0: the chosen one alone)")
     parser.add_argument("--average-frames", type=int, default=1, choices=range(1, 17),
                         metavar="K", help="average the maps over K frames (1..16) as they are "
                                           "scored, and store K with the threshold (default 1: "

@@ -87,7 +87,7 @@ done
 echo "threshold of the shipped TSNN's best tracks on the smoke set: $best (F1 $best_f1)"
 test -n "$best"
 "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$src/models/tsnn-gccfb.eshm" \
-  --method tsnn --set "$tmp/set" --grid 0.3:0.7:0.2 --tolerance 0 --average-frames 3 \
+  --method tsnn --set "$tmp/set" --grid 0.3:0.7:0.2 --tolerance 0 --margin 0 --average-frames 3 \
   --chosen-on smoke --out "$tmp/tsnn-tracks.eshm"
 "$earshot" model "$tmp/tsnn-tracks.eshm" | grep -F \
   "detection threshold: $best (chosen on smoke (F1 of every track, int8), for maps averaged over 3 frames)"
@@ -97,6 +97,21 @@ if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$t
 fi
 grep -E "no threshold of the grid without phantom tracks finds a speaker|every threshold of the grid publishes tracks" \
   "$tmp/tracks.log"
+# --margin: a threshold just above one with phantom tracks is no candidate (hand-made rows:
+# threshold, F1, precision, recall, phantom frames).
+(cd "$src/scripts" && "$python" - <<'PY'
+import choose_threshold as c
+rows = [(0.1, 0.50, 0, 0, 3), (0.2, 0.70, 0, 0, 0), (0.3, 0.69, 0, 0, 0), (0.4, 0.60, 0, 0, 0)]
+assert c.pick_for_tracks(rows, 0.005, 0)[0] == 0.2, "margin 0: the best without phantoms"
+assert c.pick_for_tracks(rows, 0.005, 1)[0] == 0.3, "margin 1: 0.2 is next to 0.1's phantoms"
+assert c.pick_for_tracks(rows, 0.1, 1)[0] == 0.4, "the highest within the tolerance"
+try:
+    c.pick_for_tracks(rows, 0.005, 3)
+    raise AssertionError("margin 3 leaves no candidate")
+except ValueError as e:
+    assert "within 3 of the grid's steps" in str(e), e
+PY
+)
 # ... and refuses a test split by name, writing nothing.
 mkdir -p "$tmp/test"
 if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
