@@ -388,7 +388,8 @@ not one of its clips of silence). {averaging_text()}
 Precision and recall are taken at the threshold of best F1. ξ is the detection threshold
 earshotd uses: a network's own, stored in its model file, where `scripts/choose_threshold.py`
 put the one that serves the model's tracks best on its validation split, never the test
-split (`docs/TRAINING.md`, "A wider noise mix"); 0.5 for the baselines, whose scores have
+split, for maps averaged over the frames stored beside it (`docs/TRAINING.md`, "A wider
+noise mix" and "The average turned on"); 0.5 for the baselines, whose scores have
 their own scale (earshotd's default). The last column
 is the share of frames without a source (silence, noise only) in which the method reports
 a speaker, at ξ and at the method's best-F1 threshold on this split. (The `earshot eval`
