@@ -176,16 +176,18 @@ void add_model_command(CLI::App& app) {
                   "With --int8-vs-float: at most this many frames, spread evenly (0: all)")
       ->check(io::kCount)
       ->capture_default_str();
-  cmd->add_option("--set-threshold", options->set_threshold,
-                  "Write the model, with this detection threshold (xi, between 0 and 1) in its "
-                  "metadata, to --out; earshotd and localize --track then use it by default")
-      ->check(CLI::Range(0.0, 1.0));
+  CLI::Option* set_threshold =
+      cmd->add_option("--set-threshold", options->set_threshold,
+                      "Write the model, with this detection threshold (xi, between 0 and 1) in its "
+                      "metadata, to --out; earshotd and localize --track then use it by default")
+          ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--chosen-on", options->chosen_on,
                   "With --set-threshold: the validation split the threshold was chosen on");
   cmd->add_option("--average-frames", options->average_frames,
                   "With --set-threshold: the threshold was chosen for likelihood maps averaged "
                   "over this many frames (localize --average-frames); earshotd and localize then "
-                  "average as many by default (omitted: each frame alone)");
+                  "average as many by default (omitted: each frame alone)")
+      ->needs(set_threshold);  // alone it would be dropped without a word
   cmd->add_option("--out", options->out, "With --set-threshold: the model file to write");
   cmd->callback([options] {
     if (const int code = run_model(*options); code != 0) throw CLI::RuntimeError(code);

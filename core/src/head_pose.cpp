@@ -12,7 +12,6 @@ namespace earshot {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDegreesPerRadian = 180.0 / kPi;
 
 // a - b wrapped to (-pi, pi]: yaw interpolated the shorter way round.
 double angle_difference_rad(double a, double b) {

@@ -13,7 +13,6 @@ namespace earshot {
 namespace {
 
 constexpr double kDegreesPerBin = 360.0 / kAzimuthBins;
-constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 
 // `map` read at `azimuth_deg` on the circle, linearly between the two bins around it.
 double value_at(std::span<const float> map, double azimuth_deg) {

@@ -255,6 +255,11 @@ TEST(LocalizeCli, TheModelsAverageFramesAreTheDefault) {
   EXPECT_NE(run.exit_code, 0);
   EXPECT_THAT(run.err, HasSubstr("17 average frames: a whole number from 1 to 16"));
   EXPECT_FALSE(std::filesystem::exists(dir / "x.eshm"));
+  // Frames belong to a threshold: without one they are refused, not dropped.
+  run = run_cli("model " + shipped + " --average-frames 3 --out " + (dir / "x.eshm").string(), dir);
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_THAT(run.err, HasSubstr("--average-frames requires --set-threshold"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.eshm"));
 }
 
 // --joints turns every peak into the robot's base frame by the head's pose at the frame's

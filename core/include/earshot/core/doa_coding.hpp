@@ -4,11 +4,13 @@
 // any per-azimuth score) into predictions, best first. No allocation.
 
 #include <cstddef>
+#include <numbers>
 #include <span>
 
 namespace earshot {
 
 inline constexpr std::size_t kAzimuthBins = 360;  // bin i is azimuth i * 360/n degrees
+inline constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
 
 // Absolute wrapped difference of two azimuths, in [0, 180] degrees.
 double angular_distance_deg(double a_deg, double b_deg);
