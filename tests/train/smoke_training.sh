@@ -91,6 +91,14 @@ test -n "$best"
   --chosen-on smoke --out "$tmp/tsnn-tracks.eshm"
 "$earshot" model "$tmp/tsnn-tracks.eshm" | grep -F \
   "detection threshold: $best (chosen on smoke (F1 of every track, int8), for maps averaged over 3 frames)"
+# train/'s reader of the model files (the reports' source of each model's K) agrees.
+"$python" - "$src/train" "$tmp/tsnn-tracks.eshm" "$tmp/tsnn-threshold.eshm" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[1])
+from earshot_train import model_file
+assert model_file.average_frames(sys.argv[2]) == 3, model_file.average_frames(sys.argv[2])
+assert model_file.average_frames(sys.argv[3]) == 1, "a threshold set without K: single frames"
+PY
 if "$python" "$src/scripts/choose_threshold.py" --earshot "$earshot" --model "$tmp/tsnn-int8.eshm" \
   --method tsnn --set "$tmp/set" --grid 0.3:0.9:0.2 --out "$tmp/never.eshm" 2>"$tmp/tracks.log"; then
   exit 1
