@@ -11,9 +11,9 @@ threshold is the one that makes the best of what earshotd publishes:
       no track in any frame of the split's speaker-free clips (issue 16's "no phantom
       speakers", kept on the validation split), and whose --margin (1) neighbours below
       publish none either (a threshold next to one with phantoms is on the edge: the MLP-GCC
-      at 0.25, K = 3, had a phantom track on the test split), the highest whose tracks, all of them, have
-      an F1 within --tolerance (0.005) of the best: F1 is flat near its peak (its
-      differences there are within the split's noise), and a higher threshold keeps fewer
+      at 0.25, K = 3, had a phantom track on the test split), the highest whose tracks,
+      all of them, have an F1 within --tolerance (0.005) of the best: F1 is flat near its
+      peak (its differences there are within the split's noise), and a higher threshold keeps fewer
       phantoms in the raw peaks (earshotd with tracking off). All of them:
       earshotd publishes every track it hears, whatever its score, so the F1 is taken with
       every track's score set to 1 before `earshot eval` (one point, no sweep). The swept
@@ -195,7 +195,8 @@ def main():
         threshold, f1, p, r = choose(args, truth, audio, pathlib.Path(work))
     chosen_on = args.chosen_on or args.set.resolve().name
     what = "F1 of every track" if args.output == "tracks" else "best F1 of the peaks"
-    averaged = f", maps averaged over {args.average_frames} frames" if args.average_frames > 1 else ""
+    averaged = (f", maps averaged over {args.average_frames} frames"
+                if args.average_frames > 1 else "")
     print(f"{args.model} on {args.set}: {what} {f1:.4f} (precision {p:.4f}, recall {r:.4f}) "
           f"at threshold {threshold:.4g}{averaged}")
     # Four decimals at most, as eval prints its thresholds.

@@ -215,7 +215,8 @@ def main():
     ]
     for name, method, frame, ap, raw_f1, tracked_f1, t, threshold in rows:
         lines.append(
-            f"| {name} | {method} (xi {threshold}, K {average_of(method)}) | {frame} | {ap:.3f} | {raw_f1:.3f} | "
+            f"| {name} | {method} (xi {threshold}, K {average_of(method)}) | {frame} | "
+            f"{ap:.3f} | {raw_f1:.3f} | "
             f"{tracked_f1:.3f} | {'yes' if tracked_f1 >= raw_f1 else 'no'} | {t['MOTA']:.3f} | "
             f"{t['MOTP']:.2f} | {t['IDF1']:.3f} | {t['IDSW']} | {t['FM']} | "
             f"{t['tracks']} / {t['speakers']} | {t['false']} | {t['missed']} of {t['speakers']} | "
