@@ -24,6 +24,21 @@ std::string error_of(const std::string& toml_text) {
   return "(no error)";
 }
 
+// `--KEY VALUE` on the command line, applied over `config`: the ConfigError's message, or
+// "(no error)".
+std::string override_error(DaemonConfig& config, const std::string& key, const std::string& value) {
+  CLI::App app;
+  ConfigOverrides overrides;
+  overrides.add_to(app);
+  app.parse(std::vector<std::string>{value, "--" + key});  // CLI11 takes them reversed
+  try {
+    overrides.apply(config);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 TEST(DaemonConfig, ShippedFileHoldsTheDefaults) {
   DaemonConfig config;
   config.device = "changed";
@@ -248,23 +263,11 @@ TEST(DaemonConfig, TheThresholdIsANumberOrTheModels) {
   EXPECT_THAT(error_of("[localization]\nthreshold = true\n"),
               HasSubstr("key 'localization.threshold': expected a number or \"model\""));
 
-  CLI::App app;
-  ConfigOverrides overrides;
-  overrides.add_to(app);
-  app.parse(std::vector<std::string>{"model", "--localization.threshold"});
   config.threshold = 0.3;
-  overrides.apply(config);
+  EXPECT_EQ(override_error(config, "localization.threshold", "model"), "(no error)");
   EXPECT_FALSE(config.threshold.has_value());
-  CLI::App bad;
-  ConfigOverrides bad_overrides;
-  bad_overrides.add_to(bad);
-  bad.parse(std::vector<std::string>{"half", "--localization.threshold"});
-  try {
-    bad_overrides.apply(config);
-    ADD_FAILURE() << "'half' was taken as a threshold";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("'half' is not a number or \"model\""));
-  }
+  EXPECT_THAT(override_error(config, "localization.threshold", "half"),
+              HasSubstr("'half' is not a number or \"model\""));
 }
 
 TEST(DaemonConfig, TheAverageFramesAreAWholeNumberOrTheModels) {
@@ -289,24 +292,12 @@ TEST(DaemonConfig, TheAverageFramesAreAWholeNumberOrTheModels) {
 
   for (const auto& [given, expected] :
        std::vector<std::pair<std::string, std::optional<int>>>{{"2", 2}, {"model", std::nullopt}}) {
-    CLI::App app;
-    ConfigOverrides overrides;
-    overrides.add_to(app);
-    app.parse(std::vector<std::string>{given, "--localization.average_frames"});
     config.average_frames = 5;
-    overrides.apply(config);
+    EXPECT_EQ(override_error(config, "localization.average_frames", given), "(no error)");
     EXPECT_EQ(config.average_frames, expected) << given;
   }
-  CLI::App bad;
-  ConfigOverrides bad_overrides;
-  bad_overrides.add_to(bad);
-  bad.parse(std::vector<std::string>{"2.5", "--localization.average_frames"});
-  try {
-    bad_overrides.apply(config);
-    ADD_FAILURE() << "'2.5' was taken as a number of frames";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("expected an integer or \"model\""));
-  }
+  EXPECT_THAT(override_error(config, "localization.average_frames", "2.5"),
+              HasSubstr("expected an integer or \"model\""));
 }
 
 TEST(DaemonConfig, CommandLineOverridesEveryKey) {
@@ -325,19 +316,10 @@ TEST(DaemonConfig, CommandLineOverridesEveryKey) {
   ASSERT_TRUE(config.threshold.has_value());
   EXPECT_DOUBLE_EQ(*config.threshold, 0.25);
 
-  CLI::App bad;
-  ConfigOverrides bad_overrides;
-  bad_overrides.add_to(bad);
-  bad.parse(std::vector<std::string>{"lots", "--realtime.worker_priority"});
-  try {
-    bad_overrides.apply(config);
-    FAIL() << "expected a ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(
-        std::string(e.what()),
-        HasSubstr(
-            "--realtime.worker_priority: key 'realtime.worker_priority': 'lots' is not a number"));
-  }
+  EXPECT_THAT(
+      override_error(config, "realtime.worker_priority", "lots"),
+      HasSubstr(
+          "--realtime.worker_priority: key 'realtime.worker_priority': 'lots' is not a number"));
 }
 
 }  // namespace
