@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -50,10 +51,20 @@ std::string toml_string(const std::string& text) {
   return out + "\"";
 }
 
-// The metadata without a [quantization] table an earlier run appended.
+// The metadata without the [quantization] table an earlier run appended; the tables after
+// it (a [detection] threshold set since) are kept.
 std::string without_quantization(const std::string& metadata) {
-  const std::string::size_type at = metadata.find("\n[quantization]");
-  return at == std::string::npos ? metadata : metadata.substr(0, at + 1);
+  std::istringstream in(metadata);
+  std::string text, line;
+  for (bool in_quantization = false; std::getline(in, line);) {
+    const std::string::size_type first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line[first] == '[') {
+      in_quantization = line.compare(first, 14, "[quantization]") == 0;
+    }
+    if (!in_quantization) text += line + '\n';
+  }
+  text.erase(text.find_last_not_of(" \t\n") + 1);
+  return text + '\n';
 }
 
 void run_quantize(const QuantizeOptions& options) {
@@ -105,15 +116,27 @@ void run_quantize(const QuantizeOptions& options) {
                 "calibration_frames = %zu\nlargest_likelihood_difference = %.6f\n"
                 "mean_likelihood_difference = %.6f\n",
                 frames.size(), difference.largest, difference.mean);
+  // MLP-GCC's plain GCC-PHAT input takes two bytes (int8_kernels.hpp).
+  const char* input =
+      model.architecture == NetworkArchitecture::mlp_gcc ? ", the input in two bytes" : "";
   const std::string text =
       "\n[quantization]\n"
-      "scheme = \"int8 weights per output channel, 7-bit activations per tensor, int32 sums "
+      "scheme = \"int8 weights per output channel, 7-bit activations per tensor" +
+      std::string(input) +
+      ", int32 sums "
       "(docs/QUANTIZATION.md)\"\n"
       "statistic = \"largest magnitude, over the frames the signal gate lets through\"\n"
       "calibration = [" +
       sets + "]\n" + numbers;
   model.metadata = without_quantization(model.metadata) + text;
   io::write_model_file(options.out, model);
+  if (model.detection_threshold) {
+    // Kept, but it was chosen on the int8 arithmetic of the tensors just replaced.
+    std::fprintf(stderr,
+                 "earshot quantize: %s keeps its detection threshold %.4g, chosen with the int8 "
+                 "tensors it had before: check it again (scripts/choose_threshold.py)\n",
+                 options.out.c_str(), *model.detection_threshold);
+  }
   std::printf(
       "%s: %s quantized on %zu frames of %zu file(s) (%zu left out by the signal gate); int8 vs "
       "float likelihood: largest difference %.4f, mean %.5f\n",

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdint>
@@ -187,6 +188,42 @@ TEST(ScalarInt8Kernels, HandComputedRequantization) {
   k.dequantize(c.data(), offset.data(), scale.data(), bias.data(), 2, y.data());
   EXPECT_EQ(y[0], 5.0f);
   EXPECT_EQ(y[1], 3.0f);
+}
+
+TEST(ScalarInt8Kernels, TheInputInTwoBytes) {
+  // Inverse scale 1: x in steps. coarse = 64 + round(x) within +-63, fine = 64 +
+  // round(126 (x - round(x))), nearest even both: 2.3 -> 66 and 64 + 37.8 -> 102; 0.5 -> 0
+  // and 63 -> 127; -0.5 -> 0 and -63 -> 1; 1.5 -> 2 and -63 -> 1; 2.5 -> 2 and 63 -> 127;
+  // 100 and -63.7 are clamped to +-63 first: 127 / 1 and a fine byte of 64 each.
+  const std::vector<float> x = {2.3f, 0.5f, -0.5f, 1.5f, 2.5f, 100.0f, -63.7f};
+  std::vector<std::uint8_t> coarse(x.size()), fine(x.size());
+  quantize_input_two_steps(x.data(), x.size(), 1.0f, coarse.data(), fine.data());
+  EXPECT_EQ(std::vector<int>(coarse.begin(), coarse.end()),
+            (std::vector<int>{66, 64, 64, 66, 66, 127, 1}));
+  EXPECT_EQ(std::vector<int>(fine.begin(), fine.end()),
+            (std::vector<int>{102, 127, 1, 1, 127, 64, 64}));
+
+  // The coarse byte is quantize_input's on every ISA, and the two bytes together hold x
+  // within half a step of s / 126 (the fine step), over the whole +-63 range.
+  std::mt19937 random(29);
+  std::uniform_real_distribution<float> value(-70.0f, 70.0f);
+  std::vector<float> many(1000);
+  for (float& v : many) v = value(random);
+  const float inverse_scale = 1.0f / 0.75f;
+  coarse.resize(many.size());
+  fine.resize(many.size());
+  quantize_input_two_steps(many.data(), many.size(), inverse_scale, coarse.data(), fine.data());
+  std::vector<std::uint8_t> one_byte(many.size());
+  for (Isa isa : usable_isas()) {
+    int8_kernels(isa).quantize_input(many.data(), many.size(), inverse_scale, one_byte.data());
+    EXPECT_EQ(one_byte, coarse) << to_string(isa);
+  }
+  for (std::size_t i = 0; i < many.size(); ++i) {
+    const double steps = std::clamp(static_cast<double>(many[i]) / 0.75, -63.0, 63.0);
+    const int fine_steps = kFineInputSteps * (coarse[i] - kInputZeroPoint) + (fine[i] - 64);
+    ASSERT_LE(std::abs(fine_steps - steps * kFineInputSteps), 0.5 + 1e-3)
+        << many[i] << ": coarse " << int{coarse[i]} << ", fine " << int{fine[i]};
+  }
 }
 
 TEST_P(SimdKernels, Int8GemmIsBitIdenticalToTheReference) {

@@ -221,17 +221,11 @@ TEST(QuantizedModelFile, Int8NeedsAQuantizedModel) {
 }
 
 // Documented in docs/QUANTIZATION.md: the largest |int8 - float| likelihood on the 16
-// golden frames of each shipped model (measured 0.276, 0.045, 0.051 for the models of
-// 2026-12-18; TSNN's 0.041 with its epoch 5, 0.051 with epoch 8, 0.034 for the mixed-noise
-// fine-tune shipped on 2026-12-23, 0.035 for the varied-voices fine-tune shipped on
-// 2026-12-24, 0.037 for its epoch 20; 0.048 for the CNN trained on the mixed noise, shipped on
-// 2026-12-23, 0.043 for its epoch 16, shipped on 2026-12-24, 0.042 for its varied-voices fine-tune,
-// shipped on 2026-12-24, 0.0385 for that fine-tune's epoch 14; 0.138 for the MLP-GCC fine-tuned on
-// the fan mix, shipped on 2026-12-24). MLP-GCC's is the loosest: its plain GCC-PHAT input is
-// heavy-tailed (median |x| about one step of the 6-bit signed input), so one bin of one frame can
-// move by a quarter; on the whole test split its MAE and ACC stay within 0.23 deg and 0.007 of
-// float (the fan-mix model; 0.15 deg for the one before).
-double int8_bound(const std::string& arch) { return arch == "mlp-gcc" ? 0.30 : 0.06; }
+// golden frames of each shipped model, 0.06 for all three (measured 0.0368 TSNN-GCCFB,
+// 0.0385 CNN-GCCFB, 0.0207 MLP-GCC). MLP-GCC's bound was 0.30 (measured 0.138) until its
+// heavy-tailed GCC-PHAT input took two bytes (int8_kernels.hpp, quantize_input_two_steps):
+// one 6-bit byte, about the median |x|, moved single bins by up to a quarter.
+constexpr double kInt8Bound = 0.06;
 
 class ShippedInt8 : public ::testing::TestWithParam<std::string> {};
 
@@ -260,7 +254,7 @@ TEST_P(ShippedInt8, AgreesWithFloatAndIsTheSameOnEveryIsa) {
                              << " differs from the scalar int8 path";
     }
   }
-  EXPECT_LE(worst, int8_bound(arch)) << arch;
+  EXPECT_LE(worst, kInt8Bound) << arch;
   RecordProperty("largest_int8_float_difference", std::to_string(worst));
   std::printf("%s: largest |int8 - float| on %zu golden frames: %.4f\n", arch.c_str(), frames,
               worst);

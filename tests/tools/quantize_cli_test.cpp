@@ -95,6 +95,46 @@ TEST(QuantizeCli, CalibrationPathsWithQuotesAndBackslashesKeepTheMetadataValid) 
   EXPECT_THAT(described.out, HasSubstr("cal \\\"x\\\\y\\\".wav"));  // TOML-escaped in the metadata
 }
 
+// Quantizing again replaces the [quantization] table and keeps what follows it: a
+// [detection] table set after quantizing, as the shipped models' are (before: cut off with
+// it, the threshold lost without a word), with a warning that the threshold was chosen on
+// the int8 tensors just replaced.
+TEST(QuantizeCli, QuantizingAgainKeepsTheThresholdAndSaysToCheckIt) {
+  testing::TempDir dir;
+  const std::string clip = testing::test_data("ref_noise_only.wav").string();
+  std::string from = (dir / "with-threshold.eshm").string();
+  const CliRun set = run_cli("model " + testing::source_tree("models/mlp-gcc.eshm").string() +
+                                 " --set-threshold 0.41 --chosen-on here --average-frames 2 "
+                                 "--out " +
+                                 from,
+                             dir);
+  ASSERT_EQ(set.exit_code, 0) << set.err;
+  for (const char* out : {"once.eshm", "twice.eshm"}) {
+    const std::string to = (dir / out).string();
+    const CliRun quantize = run_cli(
+        "quantize " + from + " --calibration " + clip + " --max-frames 20 --out " + to, dir);
+    ASSERT_EQ(quantize.exit_code, 0) << quantize.err;
+    EXPECT_THAT(quantize.err, HasSubstr("keeps its detection threshold 0.41, chosen with the "
+                                        "int8 tensors it had before"));
+    const CliRun described = run_cli("model " + to, dir);
+    ASSERT_EQ(described.exit_code, 0) << described.err;
+    EXPECT_THAT(described.out,
+                HasSubstr("detection threshold: 0.41 (chosen on here, for maps averaged over 2 "
+                          "frames)"));
+    EXPECT_THAT(described.out, HasSubstr("calibration_frames = 20"));
+    // One [quantization] table, which says MLP-GCC's input takes two bytes.
+    const std::string& text = described.out;
+    std::size_t tables = 0;
+    for (auto at = text.find("[quantization]"); at != std::string::npos;
+         at = text.find("[quantization]", at + 1)) {
+      ++tables;
+    }
+    EXPECT_EQ(tables, 1u) << text;
+    EXPECT_THAT(text, HasSubstr("7-bit activations per tensor, the input in two bytes"));
+    from = to;
+  }
+}
+
 TEST(QuantizeCli, BadInputIsNamed) {
   testing::TempDir dir;
   const std::string model = testing::source_tree("models/cnn-gccfb.eshm").string();

@@ -55,6 +55,15 @@ void quantize_input_scalar(const float* x, std::size_t n, float inverse_scale, s
 
 }  // namespace
 
+// Scalar on every ISA: 306 values a frame, next to a GEMM of 306 x 1000.
+void quantize_input_two_steps(const float* x, std::size_t n, float inverse_scale,
+                              std::uint8_t* coarse, std::uint8_t* fine) {
+  for (std::size_t i = 0; i < n; ++i) {
+    coarse[i] = kernels::quantize_input_one(x[i], inverse_scale);
+    fine[i] = kernels::quantize_input_fine_one(x[i], inverse_scale);
+  }
+}
+
 const Int8Kernels& scalar_int8_kernels() {
   static const Int8Kernels kernels{"scalar",
                                    1,

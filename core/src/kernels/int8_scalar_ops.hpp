@@ -37,5 +37,15 @@ inline std::uint8_t quantize_input_one(float x, float inverse_scale) {
   return static_cast<std::uint8_t>(static_cast<int>(rounded) + kInputZeroPoint);
 }
 
+// The fine byte of quantize_input_two_steps (int8_kernels.hpp): the part of x that its
+// coarse byte rounded away, in 126ths of a step.
+inline std::uint8_t quantize_input_fine_one(float x, float inverse_scale) {
+  constexpr float kLimit = static_cast<float>(kActivationMax - kInputZeroPoint);  // 63
+  const float steps = clamp(x * inverse_scale, -kLimit, kLimit);
+  const float residual = steps - nearbyintf(steps);  // exact: |residual| <= 0.5
+  const float fine = nearbyintf(residual * static_cast<float>(kFineInputSteps));
+  return static_cast<std::uint8_t>(static_cast<int>(fine) + kInputZeroPoint);
+}
+
 }  // namespace
 }  // namespace earshot::kernels

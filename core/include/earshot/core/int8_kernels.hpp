@@ -49,6 +49,15 @@ struct Int8Kernels {
   void (*quantize_input)(const float* x, std::size_t n, float inverse_scale, std::uint8_t* q);
 };
 
+// A network input whose values mostly lie far below its largest (MLP-GCC's plain GCC-PHAT:
+// the median about one 6-bit step) is quantized in two bytes: with u = clamp(x * inverse_scale,
+// -63, 63), coarse = nearbyint(u) + 64 (quantize_input's byte) and fine =
+// nearbyint((u - nearbyint(u)) * 126) + 64, so that 126 * (coarse - 64) + (fine - 64) is x in
+// steps of s / 126 (about 14 bits). Two GEMM columns of the same weights, summed in int32.
+inline constexpr int kFineInputSteps = 126;
+void quantize_input_two_steps(const float* x, std::size_t n, float inverse_scale,
+                              std::uint8_t* coarse, std::uint8_t* fine);
+
 inline std::size_t round_up(std::size_t n, std::size_t multiple) {
   return (n + multiple - 1) / multiple * multiple;
 }
