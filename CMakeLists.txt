@@ -50,10 +50,17 @@ configure_file(tools/version.hpp.in ${PROJECT_BINARY_DIR}/generated/earshot/vers
 set(EARSHOT_REVISION "" CACHE STRING "Revision for --version (empty: ask git at build time)")
 add_custom_target(earshot_revision
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DOUTPUT=${PROJECT_BINARY_DIR}/generated/earshot/revision.hpp
+          -DOUTPUT=${PROJECT_BINARY_DIR}/generated/earshot/revision.cpp
           -DREVISION=${EARSHOT_REVISION} -P ${PROJECT_SOURCE_DIR}/cmake/WriteRevision.cmake
-  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/earshot/revision.hpp
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/earshot/revision.cpp
   COMMENT "Looking up the git revision for --version" VERBATIM)
+configure_file(tools/revision.hpp ${PROJECT_BINARY_DIR}/generated/earshot/revision.hpp COPYONLY)
+# kRevision in a library of its own (tools/revision.hpp says why), linked by earshot and
+# earshotd.
+add_library(earshot_revision_definition STATIC
+            ${PROJECT_BINARY_DIR}/generated/earshot/revision.cpp)
+target_include_directories(earshot_revision_definition PUBLIC ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(earshot_revision_definition earshot_revision)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 include(EarshotFindEigen)
 

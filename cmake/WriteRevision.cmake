@@ -1,6 +1,7 @@
-# Writes OUTPUT (a header defining earshot::kRevision) from the git revision of
-# SOURCE_DIR, at build time so that --version follows every commit. The file is
-# rewritten only when the revision changes, so an unchanged tree rebuilds nothing.
+# Writes OUTPUT (a source file defining earshot::kRevision, declared in
+# tools/revision.hpp) from the git revision of SOURCE_DIR, at build time so that --version
+# follows every commit. The file is rewritten only when the revision changes, so an
+# unchanged tree rebuilds nothing.
 #
 #   cmake -DSOURCE_DIR=... -DOUTPUT=... [-DREVISION=...] -P WriteRevision.cmake
 #
@@ -30,8 +31,13 @@ endif()
 if(NOT REVISION)
   set(REVISION unknown)
 endif()
-set(content "#pragma once\n// Generated at build time by cmake/WriteRevision.cmake; do not edit.\n")
-string(APPEND content "namespace earshot {\ninline constexpr const char* kRevision = \"${REVISION}\";\n}\n")
+string(LENGTH "${REVISION}" length)
+if(length GREATER 63 OR NOT REVISION MATCHES "^[A-Za-z0-9._+~-]+$")
+  message(FATAL_ERROR "revision '${REVISION}': expected at most 63 letters, digits or ._+~-")
+endif()
+set(content "// Generated at build time by cmake/WriteRevision.cmake; do not edit.\n")
+string(APPEND content "#include \"earshot/revision.hpp\"\n\nnamespace earshot {\n")
+string(APPEND content "const char kRevision[kRevisionCapacity] = \"${REVISION}\";\n}\n")
 if(EXISTS ${OUTPUT})
   file(READ ${OUTPUT} previous)
 endif()

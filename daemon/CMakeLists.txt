@@ -14,9 +14,8 @@ target_include_directories(earshot_daemon PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(earshot_daemon PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(earshot_daemon
-  PUBLIC earshot::core earshot::io CLI11::CLI11
+  PUBLIC earshot::core earshot::io CLI11::CLI11 earshot_revision_definition
   PRIVATE tomlplusplus::tomlplusplus)
-add_dependencies(earshot_daemon earshot_revision)
 earshot_target_defaults(earshot_daemon)
 
 add_executable(earshotd src/main.cpp)

@@ -14,8 +14,8 @@ add_executable(earshot
   progress_bar.cpp)
 target_include_directories(earshot PRIVATE ${PROJECT_BINARY_DIR}/generated
                                            ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(earshot PRIVATE earshot::core earshot::io earshot::sim CLI11::CLI11)
-add_dependencies(earshot earshot_revision)
+target_link_libraries(earshot PRIVATE earshot::core earshot::io earshot::sim CLI11::CLI11
+                                      earshot_revision_definition)
 earshot_target_defaults(earshot)
 install(TARGETS earshot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/man/earshot.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
