@@ -7,8 +7,10 @@ Contents, not modification times: rebuilding earshot after a commit that changed
 must not re-run every baseline (about 75 CPU-minutes for ACCURACY.md). The binary's
 `--version` names the git commit it was built from, so that revision (and the build id,
 which hashes it) is left out of the binary's digest (Program); anything else that differs
-in the binary makes it new: a revision of another length ("-dirty") moves what follows it
-and so makes a new binary too."""
+in the binary makes it new. The revision lives in a fixed-size array of its own
+(tools/revision.hpp), so a revision of another length ("-dirty", then committed) moves
+nothing else: a report made from an uncommitted tree stays cached once it is committed
+(before 2026-12-25 it did not)."""
 
 import hashlib
 import os
