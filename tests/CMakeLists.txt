@@ -281,6 +281,10 @@ if(EARSHOT_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND NOT CMAKE_CXX_FLAGS MATC
   earshot_python_test(EvalOutput.ReadsEveryTable train test_eval_output train)
   # scripts/tracking_report.py names what of a tracks row is missing.
   earshot_python_test(TrackingReport.NamesWhatIsMissing train test_tracking_report train)
+  # scripts/tune_tracker.py through earshotd on two reference clips, against localize --track.
+  earshot_python_test(TuneTracker.ScoresWhatEarshotdPublishes train test_tune_tracker train)
+  set_tests_properties(TuneTracker.ScoresWhatEarshotdPublishes PROPERTIES
+                       ENVIRONMENT "EARSHOT=$<TARGET_FILE:earshot>;EARSHOTD=$<TARGET_FILE:earshotd>")
   # scripts/report_cache.py's stamps: contents and absolute paths, not the revision.
   earshot_python_test(ReportCache.StampsFollowContents train test_report_cache train)
   # scripts/noise_floor_gate.py's floor and frame levels on hand-computed cases.
