@@ -79,7 +79,10 @@ def replay(args, clip, overrides):
                "--localization.method", args.method, *overrides]
     if args.model:
         command += ["--localization.model", str(args.model)]
-    result = subprocess.run(command, capture_output=True, text=True)
+    try:
+        result = subprocess.run(command, capture_output=True, text=True)
+    except OSError as e:
+        fail(f"cannot run {args.earshotd}: {e}")
     if result.returncode != 0:
         fail(f"{' '.join(command)} failed:\n{result.stderr}")
     rows = []
@@ -119,8 +122,12 @@ def measure(args, audio, overrides, work, quiet):
         writer.writerow(["clip", "frame", "azimuth_deg", "score", "track_id"])
         for clip, frame, azimuth, track in rows:
             writer.writerow([clip, frame, f"{azimuth:.1f}", 1, track])
-    result = subprocess.run([str(args.earshot), "eval", "--gt", str(args.set / "frames.csv"),
-                             "--tracks", str(predictions)], capture_output=True, text=True)
+    try:
+        result = subprocess.run([str(args.earshot), "eval", "--gt",
+                                 str(args.set / "frames.csv"), "--tracks", str(predictions)],
+                                capture_output=True, text=True)
+    except OSError as e:
+        fail(f"cannot run {args.earshot}: {e}")
     if result.returncode != 0:
         fail(f"earshot eval on {predictions} failed:\n{result.stderr}")
     unknown = eval_output.parse(result.stdout, {NAME})[1].get(NAME)
