@@ -1,6 +1,8 @@
 """data/specs/*-mixed-noise.toml are copies of train.toml and valid.toml (TOML has no
-include) that may differ only in their name and the diffuse-to-fan range: a change to a
-split's spec that is not made to its copy fails here."""
+include) that may differ only in their name and the diffuse-to-fan range, and the moving
+sets (moving.toml, valid-moving.toml) copies of test.toml and valid.toml with a [motion]
+table, the same in both, and their own name, seed and clip count: a change to a split's spec
+that is not made to its copy fails here."""
 
 import tomllib
 import unittest
@@ -23,6 +25,22 @@ class MixedNoiseSpecs(unittest.TestCase):
             self.assertEqual(base["noise"].pop("diffuse_to_fan_db"), [-10.0, 0.0])
             base["dataset"].pop("name")
             self.assertEqual(mixed, base, split)
+
+
+class MovingSpecs(unittest.TestCase):
+    def test_each_is_its_split_with_the_same_motion(self):
+        motions = []
+        for split, moving, name, seed in (("test", "moving", "moving", 8),
+                                          ("valid", "valid-moving", "valid-moving", 9)):
+            base, walks = load(f"{split}.toml"), load(f"{moving}.toml")
+            motions.append(walks.pop("motion"))
+            self.assertEqual(walks["dataset"].pop("name"), name)
+            self.assertEqual(walks["dataset"].pop("seed"), seed)
+            self.assertEqual(walks["dataset"].pop("clips"), 120)
+            for key in ("name", "seed", "clips"):
+                base["dataset"].pop(key)
+            self.assertEqual(walks, base, moving)
+        self.assertEqual(motions[0], motions[1])
 
 
 if __name__ == "__main__":
