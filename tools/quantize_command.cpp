@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -49,22 +48,6 @@ std::string toml_string(const std::string& text) {
     }
   }
   return out + "\"";
-}
-
-// The metadata without the [quantization] table an earlier run appended; the tables after
-// it (a [detection] threshold set since) are kept.
-std::string without_quantization(const std::string& metadata) {
-  std::istringstream in(metadata);
-  std::string text, line;
-  for (bool in_quantization = false; std::getline(in, line);) {
-    const std::string::size_type first = line.find_first_not_of(" \t");
-    if (first != std::string::npos && line[first] == '[') {
-      in_quantization = line.compare(first, 14, "[quantization]") == 0;
-    }
-    if (!in_quantization) text += line + '\n';
-  }
-  text.erase(text.find_last_not_of(" \t\n") + 1);
-  return text + '\n';
 }
 
 void run_quantize(const QuantizeOptions& options) {
@@ -128,7 +111,9 @@ void run_quantize(const QuantizeOptions& options) {
       "statistic = \"largest magnitude, over the frames the signal gate lets through\"\n"
       "calibration = [" +
       sets + "]\n" + numbers;
-  model.metadata = without_quantization(model.metadata) + text;
+  // An earlier run's [quantization] table replaced; the tables after it (a [detection]
+  // threshold set since) are kept.
+  model.metadata = io::metadata_without_table(model.metadata, "[quantization]") + "\n" + text;
   io::write_model_file(options.out, model);
   if (model.detection_threshold) {
     // Kept, but it was chosen on the int8 arithmetic of the tensors just replaced.

@@ -245,6 +245,20 @@ std::string position_text(const Vec3& p) {
 
 }  // namespace
 
+std::string metadata_without_table(const std::string& metadata, std::string_view header) {
+  std::istringstream in(metadata);
+  std::string text, line;
+  for (bool in_table = false; std::getline(in, line);) {
+    const std::string::size_type first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line[first] == '[') {
+      in_table = line.compare(first, header.size(), header) == 0;
+    }
+    if (!in_table) text += line + '\n';
+  }
+  text.erase(text.find_last_not_of(" \t\n") + 1);
+  return text;
+}
+
 void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on,
                              std::optional<std::size_t> average_frames) {
   if (!(threshold > 0.0 && threshold < 1.0)) {
@@ -256,18 +270,9 @@ void set_detection_threshold(ModelFile& model, double threshold, const std::stri
       throw std::invalid_argument(std::to_string(*average_frames) + " " + error);
     }
   }
-  // The text as train/ and `earshot quantize` wrote it, less any [detection] table (a
-  // second one would not parse), plus the new one: the rest keeps its layout and numbers.
-  std::istringstream in(model.metadata);
-  std::string text, line;
-  for (bool in_detection = false; std::getline(in, line);) {
-    const std::string::size_type first = line.find_first_not_of(" \t");
-    if (first != std::string::npos && line[first] == '[') {
-      in_detection = line.compare(first, 11, "[detection]") == 0;
-    }
-    if (!in_detection) text += line + '\n';
-  }
-  text.erase(text.find_last_not_of(" \t\n") + 1);  // one blank line before the table, always
+  // The text less any [detection] table (a second one would not parse), plus the new one
+  // after one blank line: the rest keeps its layout and numbers.
+  std::string text = metadata_without_table(model.metadata, "[detection]");
   char number[32];
   const auto written = std::to_chars(number, number + sizeof number, threshold);  // shortest
   std::ostringstream table;

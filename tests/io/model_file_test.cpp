@@ -186,6 +186,23 @@ TEST(ModelFile, RefusesEachBadFileByName) {
   EXPECT_THAT(error_of(dir / "arch.eshm"), HasSubstr("unknown network architecture 'rnn'"));
 }
 
+// One table out, from its header to the next table, whatever its place; the other lines
+// stay byte for byte (comments, spacing), and only trailing blank lines go.
+TEST(ModelFile, MetadataWithoutATableKeepsEveryOtherLine) {
+  const std::string metadata =
+      "[training]\nepochs = 8  # kept\n\n[quantization]\nscheme = \"x\"\n\n"
+      "  [detection]\nthreshold = 0.3\n\n[quantization_notes]\nsee = 1\n\n\n";
+  EXPECT_EQ(io::metadata_without_table(metadata, "[quantization]"),
+            "[training]\nepochs = 8  # kept\n\n  [detection]\nthreshold = 0.3\n\n"
+            "[quantization_notes]\nsee = 1");
+  EXPECT_EQ(io::metadata_without_table(metadata, "[detection]"),
+            "[training]\nepochs = 8  # kept\n\n[quantization]\nscheme = \"x\"\n\n"
+            "[quantization_notes]\nsee = 1");
+  EXPECT_EQ(io::metadata_without_table(metadata, "[absent]"),
+            metadata.substr(0, metadata.size() - 3));
+  EXPECT_EQ(io::metadata_without_table("", "[detection]"), "");
+}
+
 TEST(ModelFile, TheDetectionThresholdIsStoredReadAndReplaced) {
   testing::TempDir dir;
   write_bytes(dir / "m.eshm", model_bytes(pepper_metadata(), testing::uniform_mlp(0.01f, 0.0f)));

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "earshot/core/array_geometry.hpp"
@@ -45,6 +46,11 @@ struct ModelFile {
 // range); the rest of the metadata text is kept as it is.
 void set_detection_threshold(ModelFile& model, double threshold, const std::string& chosen_on,
                              std::optional<std::size_t> average_frames = std::nullopt);
+
+// Model metadata text without its table `header` ("[quantization]": the header line and
+// the lines up to the next table), trailing blank lines dropped; every other line is kept
+// as it is (train/ and `earshot quantize` wrote them, so their layout stays).
+std::string metadata_without_table(const std::string& metadata, std::string_view header);
 
 // Which tensors to keep: every one (to rewrite or inspect a model), or only those a float
 // or an int8 network reads (a daemon then never holds the weights it does not run).
