@@ -222,7 +222,7 @@ TEST(QuantizedModelFile, Int8NeedsAQuantizedModel) {
 
 // Documented in docs/QUANTIZATION.md: the largest |int8 - float| likelihood on the 16
 // golden frames of each shipped model, 0.06 for all three (measured 0.0368 TSNN-GCCFB,
-// 0.0385 CNN-GCCFB, 0.0207 MLP-GCC). MLP-GCC's bound was 0.30 (measured 0.138) until its
+// 0.0386 CNN-GCCFB, 0.0207 MLP-GCC). MLP-GCC's bound was 0.30 (measured 0.138) until its
 // heavy-tailed GCC-PHAT input took two bytes (int8_kernels.hpp, quantize_input_two_steps):
 // one 6-bit byte, about the median |x|, moved single bins by up to a quarter.
 constexpr double kInt8Bound = 0.06;
