@@ -49,6 +49,16 @@ def number_list(kind):
     return parse
 
 
+def positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"'{text}': expected a whole number of at least 1")
+    return value
+
+
 def confirm_list(text):
     """"3/4,2/3" -> [(3, 4), (2, 3)]: heard in HITS of the first FRAMES frames."""
     pairs = []
@@ -165,7 +175,8 @@ def main():
     parser.add_argument("--earshotd", type=pathlib.Path,
                         default=ROOT / "build/host/daemon/earshotd")
     parser.add_argument("--earshot", type=pathlib.Path, default=ROOT / "build/host/tools/earshot")
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--jobs", type=positive_int, default=2,
+                        help="earshotd processes at a time (default 2)")
     parser.add_argument("--out", type=pathlib.Path, help="also write the table (Markdown) here")
     args = parser.parse_args()
     if args.set.resolve().name == "test":

@@ -98,7 +98,8 @@ class TuneTracker(unittest.TestCase):
     def test_bad_settings_are_refused_naming_them(self):
         for option, value, message in (("--confirm", "4/3", "'4/3': expected 1 <= HITS"),
                                        ("--confirm", "3", "'3': expected HITS/FRAMES"),
-                                       ("--sigma", "0,2", "'0,2': expected positive numbers")):
+                                       ("--sigma", "0,2", "'0,2': expected positive numbers"),
+                                       ("--jobs", "0", "'0': expected a whole number of at least 1")):
             result = run_script("--set", self.split, option, value)
             self.assertNotEqual(result.returncode, 0)
             self.assertIn(message, result.stderr)
