@@ -109,10 +109,9 @@ class Int8MlpGcc final : public Network {
     }
     layers_.push_back(Int8Dense::from(tensors, "out", {kAzimuthBins, layers_.back().out}, 0, k));
     chain({&layers_[0], &layers_[1], &layers_[2], &layers_[3]});
-    // fc1 sums its coarse and fine input columns itself (fine_sum): no zero point left to
-    // undo, and a step 126 times finer.
+    // fc1 sums its coarse and fine input columns itself (fine_sum), in a step 126 times
+    // finer.
     const Int8Dense& fc1 = layers_[0];
-    fine_offset_.assign(fc1.out, 0);
     fine_scale_.resize(fc1.out);
     for (std::size_t o = 0; o < fc1.out; ++o) {
       fine_scale_[o] = fc1.scale[o] / static_cast<float>(kFineInputSteps);
@@ -144,8 +143,8 @@ class Int8MlpGcc final : public Network {
                              a_.data() + column_);
     fc1.gemm(a_.data(), column_, 2, c_.data());
     fine_sum(c_.data(), fc1.offset.data(), fc1.out);
-    kernels_->requantize(c_.data(), fine_offset_.data(), fine_scale_.data(), fc1.bias.data(),
-                         fc1.out, fc1.output_inverse_scale, b_.data());
+    kernels_->requantize(c_.data(), fc1.offset.data(), fine_scale_.data(), fc1.bias.data(), fc1.out,
+                         fc1.output_inverse_scale, b_.data());
     std::uint8_t* x = b_.data();
     for (std::size_t l = 1; l + 1 < layers_.size(); ++l) {
       std::uint8_t* y = (l % 2 == 0 ? b_ : a_).data();
@@ -161,20 +160,18 @@ class Int8MlpGcc final : public Network {
   }
 
  private:
-  // c[o] = 126 * (coarse sum - offset) + (fine sum - offset): x W in fine steps, exact in
-  // int32 (|coarse sum - offset| <= 306 * 63 * 127, times 126: 3.1e8).
+  // c[o] = 126 * (coarse sum - offset) + fine sum: requantize then takes the offset off
+  // once more, leaving x W in fine steps, exact in int32 (|coarse sum - offset| <=
+  // 306 * 63 * 127, times 126: 3.1e8).
   static void fine_sum(std::int32_t* c, const std::int32_t* offset, std::size_t out) {
-    for (std::size_t o = 0; o < out; ++o) {
-      c[o] = kFineInputSteps * (c[o] - offset[o]) + (c[out + o] - offset[o]);
-    }
+    for (std::size_t o = 0; o < out; ++o) c[o] = kFineInputSteps * (c[o] - offset[o]) + c[out + o];
   }
 
   const Int8Kernels* kernels_;
   std::size_t input_;
   std::size_t column_ = 0;  // the fine column's start: the input rounded up to 4 bytes
   std::vector<Int8Dense> layers_;
-  std::vector<std::int32_t> fine_offset_;  // zeros: fine_sum undid the zero point
-  std::vector<float> fine_scale_;          // fc1's scale in fine input steps
+  std::vector<float> fine_scale_;  // fc1's scale in fine input steps
   std::vector<std::uint8_t> a_, b_;
   std::vector<std::int32_t> c_;
 };
