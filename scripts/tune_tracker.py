@@ -27,6 +27,7 @@ import tempfile
 import tomllib
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import choose_threshold  # noqa: E402  scripts/choose_threshold.py: the clips without a speaker
 import eval_output  # noqa: E402  scripts/eval_output.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -109,8 +110,7 @@ def replay(args, clip, overrides):
 
 def quiet_frames(split):
     """(speaker-free clips' frames, pause frames of speech clips), as (clip, frame) sets."""
-    with open(split / "clips.csv", newline="") as f:
-        no_speaker = {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
+    no_speaker = choose_threshold.speaker_free_clips(split)
     with open(split / "frames.csv", newline="") as f:
         quiet = {(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
                  if int(r["n_sources"]) == 0}

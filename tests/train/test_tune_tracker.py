@@ -15,6 +15,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
+import choose_threshold  # noqa: E402
 import eval_output  # noqa: E402
 
 EARSHOT = os.environ.get("EARSHOT", str(ROOT / "build/host/tools/earshot"))
@@ -62,11 +63,7 @@ class TuneTracker(unittest.TestCase):
         subprocess.run([EARSHOT, "localize", "--method", "tsnn", "--track", "--out", tracks,
                         *sorted((self.split / "audio").glob("*.wav"))], check=True,
                        capture_output=True)
-        with open(tracks, newline="") as f, open(scored, "w", newline="") as g:
-            reader, writer = csv.reader(f), csv.writer(g, lineterminator="\n")
-            writer.writerow(next(reader))
-            for row in reader:
-                writer.writerow(row[:3] + ["1"] + row[4:])
+        choose_threshold.every_track_counts(tracks, scored, set())  # every score set to 1
         text = subprocess.run([EARSHOT, "eval", "--gt", self.split / "frames.csv", scored],
                               check=True, capture_output=True, text=True).stdout
         return eval_output.parse(text, {"localize"})[1]["localize"][1]
