@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace earshot {
@@ -40,8 +41,8 @@ TEST(SpeakerTracker, AStaticSpeakerIsOneTrackSmootherThanItsPeaks) {
   for (int f = 0; f < 120; ++f) {
     const Prediction p = peak(truth + scatter(rng));
     const auto tracks = tracker.update({&p, 1}, f * kHopS);
-    if (f < 2) {
-      EXPECT_TRUE(tracks.empty()) << "confirmed after " << f + 1 << " frames, not 3";
+    if (f < 1) {
+      EXPECT_TRUE(tracks.empty()) << "confirmed after " << f + 1 << " frame, not 2";
       continue;
     }
     ASSERT_EQ(tracks.size(), 1u) << "frame " << f;
@@ -119,20 +120,19 @@ TEST(SpeakerTracker, APauseShorterThanTheSilenceKeepsTheIdentityALongerOneDoesNo
   EXPECT_EQ(resumed[0].state, TrackState::active);
 
   EXPECT_TRUE(pause(2.5).empty()) << "kept through a silence longer than silence_s";
-  ASSERT_TRUE(talk(2).empty()) << "a new speaker needs 3 frames";
+  ASSERT_TRUE(talk(1).empty()) << "a new speaker needs 2 frames";
   const auto again = talk(1);
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].id, 2u) << "a speaker after a long silence gets a new identity";
 }
 
-TEST(SpeakerTracker, SpuriousPeaksRarelyMakeASpeaker) {
-  SpeakerTracker tracker;
+// 2000 frames with a stray peak in a quarter of them, anywhere on the circle: how many
+// strays, and how many false speakers the tracker made of them.
+std::pair<std::size_t, std::uint32_t> strays_and_false_speakers(const TrackerOptions& options) {
+  SpeakerTracker tracker(options);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> anywhere(-180.0, 180.0);
   std::bernoulli_distribution stray(0.25);
-  // A stray peak in a quarter of the frames, anywhere on the circle. A candidate is
-  // confirmed when two more strays fall in its gate (about +-18 deg, p = 0.1 * 0.25 per
-  // frame) in the next 3 frames: 3 * 0.026^2 = 0.2 % of the strays, about 1 in 500.
   std::uint32_t last_id = 0;
   std::size_t strays = 0;
   for (int f = 0; f < 2000; ++f) {
@@ -143,23 +143,47 @@ TEST(SpeakerTracker, SpuriousPeaksRarelyMakeASpeaker) {
       last_id = std::max(last_id, s.id);
     }
   }
-  EXPECT_GT(strays, 400u);
-  EXPECT_LE(last_id, 5u) << last_id << " false speakers from " << strays << " stray peaks";
+  return {strays, last_id};
+}
 
-  // Heard twice in its first frames, then gone: a candidate, never a speaker.
-  tracker.reset();
-  const Prediction twice = peak(60.0);
-  EXPECT_TRUE(tracker.update({&twice, 1}, 0.0).empty());
-  EXPECT_TRUE(tracker.update({&twice, 1}, kHopS).empty());
-  for (int f = 2; f < 12; ++f) EXPECT_TRUE(tracker.update({}, f * kHopS).empty());
+TEST(SpeakerTracker, SpuriousPeaksRarelyMakeASpeaker) {
+  // 3 of 4: a candidate is confirmed when two more strays fall in its gate (about +-18
+  // deg at the shipped 20-degree gate, p = 0.1 * 0.25 per frame) in the next 3 frames:
+  // 3 * 0.026^2 = 0.2 % of the strays, about 1 in 500.
+  TrackerOptions three_of_four;
+  three_of_four.confirm_hits = 3;
+  three_of_four.confirm_frames = 4;
+  three_of_four.gate_deg = 20.0;
+  const auto [strays, false_speakers] = strays_and_false_speakers(three_of_four);
+  EXPECT_GT(strays, 400u);
+  EXPECT_LE(false_speakers, 5u) << false_speakers << " false speakers from " << strays;
+
+  // The defaults, 2 of 3: one more stray in its gate in the next 2 frames confirms it. A
+  // new candidate's gate is 4 innovation deviations (sqrt(4^2 + 4^2 + (30 deg/s * dt)^2):
+  // +-25 deg one hop on, +-30 deg two), under gate_deg's 40: p <= 2 * 0.25 * 60 / 360, at
+  // most 8.4 % of the strays. The averaged network output has no such strays: no
+  // setting put a track in a validation split's speaker-free clip (docs/TRAINING.md).
+  const auto [strays_again, default_false_speakers] = strays_and_false_speakers(TrackerOptions{});
+  EXPECT_EQ(strays_again, strays);
+  EXPECT_LE(default_false_speakers, strays * 84 / 1000)
+      << default_false_speakers << " false speakers from " << strays;
+
+  // Heard once in its first frames, then gone: a candidate, never a speaker.
+  SpeakerTracker tracker;
+  const Prediction once = peak(60.0);
+  EXPECT_TRUE(tracker.update({&once, 1}, 0.0).empty());
+  for (int f = 1; f < 12; ++f) EXPECT_TRUE(tracker.update({}, f * kHopS).empty());
 }
 
 TEST(SpeakerTracker, ConfirmationCountsFramesNotSeconds) {
   // 3 of the first 4 frames: hit, miss, hit, hit confirms on the fourth frame; hit, miss,
   // miss, hit, hit never does (the candidate is gone after its fourth frame).
   const Prediction p = peak(70.0);
+  TrackerOptions options;
+  options.confirm_hits = 3;
+  options.confirm_frames = 4;
   const auto run = [&](const std::vector<bool>& heard, double frame_s) {
-    SpeakerTracker tracker;
+    SpeakerTracker tracker(options);
     std::vector<std::size_t> counts;
     for (std::size_t f = 0; f < heard.size(); ++f) {
       counts.push_back(
@@ -173,6 +197,12 @@ TEST(SpeakerTracker, ConfirmationCountsFramesNotSeconds) {
   // A worker that keeps only every fourth hop (a slow machine): frames 0.34 s apart still
   // confirm the speaker on the third.
   EXPECT_EQ(run({true, true, true, true}, 4 * kHopS), (std::vector<std::size_t>{0, 0, 1, 1}));
+  // The defaults, 2 of the first 3: hit, miss, hit confirms on the third; hit, miss, miss,
+  // hit never does.
+  options = {};
+  EXPECT_EQ(run({true, false, true}, kHopS), (std::vector<std::size_t>{0, 0, 1}));
+  EXPECT_EQ(run({true, false, false, true}, kHopS), (std::vector<std::size_t>{0, 0, 0, 0}));
+  EXPECT_EQ(run({true, true}, 4 * kHopS), (std::vector<std::size_t>{0, 1}));
 }
 
 TEST(SpeakerTracker, TwoSpeakersGetTwoIdentitiesAndKeepThemWhenTheyCross) {
@@ -250,7 +280,7 @@ TEST(SpeakerTracker, RefusesBadOptionsAndTimeGoingBackNamingThem) {
   bad.confirm_hits = 0;
   EXPECT_NE(tracker_options_error(bad), nullptr);
   bad = {};
-  bad.confirm_frames = 2;  // fewer than the 3 hits
+  bad.confirm_frames = 1;  // fewer than the 2 hits
   EXPECT_NE(tracker_options_error(bad), nullptr);
   EXPECT_EQ(tracker_options_error(TrackerOptions{}), nullptr);
 

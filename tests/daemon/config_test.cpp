@@ -123,14 +123,14 @@ TEST(DaemonConfig, TrackingKeysAreCheckedAndAConfirmationThatCannotHappenIsRefus
   EXPECT_THAT(error_of("[tracking]\nconfirm_hits = 1.5\n"), HasSubstr("tracking.confirm_hits"));
   // Five hits cannot be found among the default 4 frames.
   const std::string error = error_of("[tracking]\nconfirm_hits = 5\n");
-  EXPECT_THAT(error, HasSubstr(":2: key 'tracking.confirm_hits': 5 frames cannot be found in 4"));
+  EXPECT_THAT(error, HasSubstr(":2: key 'tracking.confirm_hits': 5 frames cannot be found in 3"));
   EXPECT_THAT(error, HasSubstr("key 'tracking.confirm_frames'"));
   EXPECT_EQ(error_of("[tracking]\nconfirm_hits = 5\nconfirm_frames = 6\n"), "(no error)");
   // ... unless tracking is off.
   EXPECT_EQ(error_of("[tracking]\nenabled = false\nconfirm_hits = 5\n"), "(no error)");
   const DaemonConfig defaults;
   const TrackerOptions t = defaults.tracker_options();
-  EXPECT_EQ(t.confirm_hits, 3u);
+  EXPECT_EQ(t.confirm_hits, 2u);
   EXPECT_EQ(t.silence_s, TrackerOptions{}.silence_s);
   EXPECT_EQ(tracker_options_error(t), nullptr);
 }

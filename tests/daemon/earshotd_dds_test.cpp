@@ -82,7 +82,7 @@ TEST(EarshotdDds, ListenReceivesEveryFrameOfAReplay) {
       // Tracking is on by default: the first source is the strongest speaker, track 1.
       EXPECT_THAT(sources, HasSubstr("\"track_id\": 1, \"state\": \"active\"")) << line;
     } else {
-      EXPECT_LT(expected_index, 2u) << "only the frames before a speaker is confirmed are empty";
+      EXPECT_LT(expected_index, 1u) << "only the frames before a speaker is confirmed are empty";
     }
     ++expected_index;
   }

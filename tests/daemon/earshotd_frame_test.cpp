@@ -116,9 +116,9 @@ TEST(EarshotdFrame, WithTheHeadTurnedTheDetectionsAreInTheBaseFrame) {
     ++on_target;
     EXPECT_EQ(d.header.frame_id, "base_link") << "frame " << d.frame_index;
   }
-  // All but the frames before a speaker is confirmed (two, and two more after a change of
+  // All but the frames before a speaker is confirmed (one, and one more after a change of
   // frame) and those still in the head frame.
-  EXPECT_GE(on_target + 4 + (frames - in_base), frames)
+  EXPECT_GE(on_target + 2 + (frames - in_base), frames)
       << "expected " << expected << " deg in the base frame";
   EXPECT_GE(on_target, frames / 2);
   EXPECT_EQ(got.detections.back().header.frame_id, "base_link");

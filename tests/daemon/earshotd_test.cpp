@@ -272,8 +272,8 @@ TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
   }
   ASSERT_GE(tracked_lines.size(), 34u);
   ASSERT_GE(raw_lines.size(), 34u);
-  // Tracked: the first two frames hold candidates, not yet speakers (confirm_hits = 3).
-  // From the third on, every frame has as many tracks as the raw frame has peaks (this
+  // Tracked: the first frame holds candidates, not yet speakers (confirm_hits = 2).
+  // From the second on, every frame has as many tracks as the raw frame has peaks (this
   // clip's network output has two weaker, steady side peaks besides the source), and
   // each keeps its identity: no id is ever added; the source, the strongest, is track 1.
   const std::regex track_id("\"track_id\": ([0-9]+), \"state\": \"active\"");
@@ -284,7 +284,7 @@ TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
   std::size_t ids_at_start = 0;
   for (std::size_t k = 0; k < 34; ++k) {
     const std::string& line = tracked_lines[k];
-    if (k < 2) {
+    if (k < 1) {
       EXPECT_THAT(line, HasSubstr("\"sources\": []")) << "frame " << k;
       continue;
     }
@@ -293,7 +293,7 @@ TEST(Earshotd, EachSteadyPeakIsOneTrackAndTrackingOffGivesTheRawPeaks) {
       ids.push_back(static_cast<unsigned>(std::stoul((*m)[1].str())));
     }
     ASSERT_EQ(ids.size(), raw_frames[k].azimuths.size()) << line;
-    if (k == 2) ids_at_start = ids.size();
+    if (k == 1) ids_at_start = ids.size();
     for (std::size_t i = 0; i < ids.size(); ++i) {
       EXPECT_EQ(ids[i], i + 1) << "frame " << k << ": identities are stable";
     }
@@ -525,8 +525,8 @@ TEST(Earshotd, LiveCaptureThroughAlsaFindsTheSource) {
       ++on_target;
     }
   }
-  // The tracker publishes the speaker from the third frame it is given (confirm_hits).
-  EXPECT_GE(on_target, (frames.size() - 2) * 8 / 10) << err;
+  // The tracker publishes the speaker from the second frame it is given (confirm_hits).
+  EXPECT_GE(on_target, (frames.size() - 1) * 8 / 10) << err;
 }
 
 TEST(Earshotd, SystemdAcceptsTheUnit) {

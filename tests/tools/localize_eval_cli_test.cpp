@@ -142,7 +142,7 @@ TEST(LocalizeCli, TrackGivesTheSpeakerOneIdentityPerFileAndEvalReadsIt) {
     std::getline(fields, id, ',');
     // gt_sources.csv: one speaker at 38.668 deg from frame 3; it is track 1 in both files.
     EXPECT_EQ(id, "1") << line;
-    EXPECT_GE(std::stoul(frame), 3u + 2u) << "confirmed on its third frame at the earliest";
+    EXPECT_GE(std::stoul(frame), 3u + 1u) << "confirmed on its second frame at the earliest";
     errors.push_back(angular_distance_deg(std::stod(azimuth), 38.668));
   }
   ASSERT_GE(first.size(), 20u);

@@ -29,8 +29,10 @@ struct TrackerOptions {
   // walking at 1.5 m/s one metre away sweeps up to 86 deg/s.
   double acceleration_sigma_deg_s2 = 60.0;
   // A peak farther than this from a track's predicted azimuth is never that track's; nor
-  // is one more than 4 standard deviations of the innovation away.
-  double gate_deg = 20.0;
+  // is one more than 4 standard deviations of the innovation away. 40, not 20: with the
+  // likelihood averaged over frames a speaker's peak can jump farther between frames, and
+  // a narrower gate gives it a new identity (docs/TRAINING.md, the tracker's settings).
+  double gate_deg = 40.0;
   // A peak within this distance of a confirmed track starts no new track (the peak
   // decoding's own neighbourhood is 8 degrees).
   double min_separation_deg = 10.0;
@@ -38,9 +40,11 @@ struct TrackerOptions {
   float min_score = 0.0f;
   // Birth: heard in this many of the first `confirm_frames` frames the tracker is given
   // from the first peak on (the first included). Counted in frames, not seconds, so that
-  // a worker that drops hops (a slow machine) confirms speakers as readily.
-  std::size_t confirm_hits = 3;
-  std::size_t confirm_frames = 4;
+  // a worker that drops hops (a slow machine) confirms speakers as readily. 2 of 3: the
+  // averaged likelihood already smooths over 3 frames; 3 of 4 on top of it confirmed each
+  // speaker a frame later and kept out no phantom that 2 of 3 lets in (none for either).
+  std::size_t confirm_hits = 2;
+  std::size_t confirm_frames = 3;
   // Death: a confirmed track without a peak for this long is deleted; its speaker, when
   // heard again, gets a new identity.
   double silence_s = 3.0;
