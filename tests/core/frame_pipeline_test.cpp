@@ -238,7 +238,7 @@ TEST(FramePipeline, TheSignalGateStopsSilenceAndADeadMicrophoneBeforeTheMethod) 
 TEST(FramePipeline, TrackingGivesTheSourceOneIdentityThroughASilence) {
   // SRP-PHAT on a plane wave from 50 deg for 8 hops, 1 s of digital silence (the gate
   // closes: no peaks, the track coasts), then the wave again: one track, id 1, confirmed
-  // on the third frame, coasting through the silence, active again at once after it.
+  // on the second frame, coasting through the silence, active again at once after it.
   const ArrayGeometry pepper = ArrayGeometry::pepper();
   const double azimuth = 50.0;
   const std::vector<float> wave = testing::plane_wave(
@@ -270,12 +270,11 @@ TEST(FramePipeline, TrackingGivesTheSourceOneIdentityThroughASilence) {
     EXPECT_LE(angular_distance_deg(result.tracks[0].azimuth_deg, azimuth), 2.0);
     states.push_back(result.tracks[0].state);
   }
-  // Frames 0, 1: a candidate; then active, but for the frames whose whole two-hop window
+  // Frame 0: a candidate; then active, but for the frames whose whole two-hop window
   // is silent (the gate closes on them): coasting.
   ASSERT_EQ(counts.size(), 8 + silent_hops + 8 - 1);
   EXPECT_EQ(counts[0], 0u);
-  EXPECT_EQ(counts[1], 0u);
-  for (std::size_t f = 2; f < counts.size(); ++f) EXPECT_EQ(counts[f], 1u) << "frame " << f;
+  for (std::size_t f = 1; f < counts.size(); ++f) EXPECT_EQ(counts[f], 1u) << "frame " << f;
   EXPECT_EQ(states.front(), TrackState::active);
   EXPECT_EQ(std::count(states.begin(), states.end(), TrackState::coasting), silent_hops - 1)
       << "the frames whose window is all silence";
@@ -322,7 +321,7 @@ TEST(FramePipeline, TheHeadsPoseTurnsPeaksAndTracksIntoTheBaseFrame) {
     ASSERT_EQ(result.count, 1u);
     EXPECT_NEAR(result.predictions[0].azimuth_deg, 70.0, 1e-9) << "yaw " << yaw_deg;
     EXPECT_EQ(result.predictions[0].bin, steer.bin) << "the bin stays the array's";
-    if (frames < 3) continue;  // confirmed on its third frame
+    if (frames < 2) continue;  // confirmed on its second frame
     ASSERT_EQ(result.track_count, 1u) << "frame " << result.frame_index;
     EXPECT_EQ(result.tracks[0].id, 1u);
     EXPECT_NEAR(result.tracks[0].azimuth_deg, 70.0, 1e-6);
@@ -338,7 +337,7 @@ TEST(FramePipeline, TheHeadsPoseTurnsPeaksAndTracksIntoTheBaseFrame) {
     EXPECT_NEAR(result.predictions[0].azimuth_deg, 40.0, 1e-9);
     track_counts.push_back(result.track_count);
   }
-  EXPECT_EQ(track_counts, (std::vector<std::size_t>{0, 0, 1, 1, 1}));
+  EXPECT_EQ(track_counts, (std::vector<std::size_t>{0, 1, 1, 1, 1}));
   EXPECT_EQ(result.tracks[0].id, 2u);
   EXPECT_NEAR(result.tracks[0].azimuth_deg, 40.0, 1e-6);
 }
