@@ -148,7 +148,7 @@ std::pair<std::size_t, std::uint32_t> strays_and_false_speakers(const TrackerOpt
 
 TEST(SpeakerTracker, SpuriousPeaksRarelyMakeASpeaker) {
   // 3 of 4: a candidate is confirmed when two more strays fall in its gate (about +-18
-  // deg at the shipped 20-degree gate, p = 0.1 * 0.25 per frame) in the next 3 frames:
+  // deg at a 20-degree gate, p = 0.1 * 0.25 per frame) in the next 3 frames:
   // 3 * 0.026^2 = 0.2 % of the strays, about 1 in 500.
   TrackerOptions three_of_four;
   three_of_four.confirm_hits = 3;
@@ -159,13 +159,14 @@ TEST(SpeakerTracker, SpuriousPeaksRarelyMakeASpeaker) {
   EXPECT_LE(false_speakers, 5u) << false_speakers << " false speakers from " << strays;
 
   // The defaults, 2 of 3: one more stray in its gate in the next 2 frames confirms it. A
-  // new candidate's gate is 4 innovation deviations (sqrt(4^2 + 4^2 + (30 deg/s * dt)^2):
-  // +-25 deg one hop on, +-30 deg two), under gate_deg's 40: p <= 2 * 0.25 * 60 / 360, at
-  // most 8.4 % of the strays. The averaged network output has no such strays: no
-  // setting put a track in a validation split's speaker-free clip (docs/TRAINING.md).
+  // new candidate's gate is 4 innovation deviations, sqrt(4^2 + 4^2 + (30 deg/s * dt)^2)
+  // and a little process noise: +-25 deg one hop on, +-31 deg two, under gate_deg's 40;
+  // p <= 0.25 * (50 + 62) / 360, at most 7.8 % of the strays. The averaged network output
+  // has no such strays: no setting put a track in a validation split's speaker-free clip
+  // (docs/TRAINING.md).
   const auto [strays_again, default_false_speakers] = strays_and_false_speakers(TrackerOptions{});
   EXPECT_EQ(strays_again, strays);
-  EXPECT_LE(default_false_speakers, strays * 84 / 1000)
+  EXPECT_LE(default_false_speakers, strays * 78 / 1000)
       << default_false_speakers << " false speakers from " << strays;
 
   // Heard once in its first frames, then gone: a candidate, never a speaker.
