@@ -28,6 +28,7 @@ import subprocess
 import sys
 import time
 
+import choose_threshold  # scripts/choose_threshold.py: the clips without a speaker
 import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
@@ -212,8 +213,7 @@ def phantom_shares(methods, test_dir, work, suffix=""):
     """method -> (share of frames of noise-only clips, share of the source-free frames of
     speech clips (pauses), with a prediction scoring at least the method's threshold, or
     with a track), from the CSVs work/<method><suffix>.csv."""
-    with open(test_dir / "clips.csv", newline="") as f:
-        noise_only = {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
+    noise_only = choose_threshold.speaker_free_clips(test_dir)
     with open(test_dir / "frames.csv", newline="") as f:
         quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f) if int(r["n_sources"]) == 0]
     shares = {}

@@ -20,6 +20,7 @@ import pathlib
 import subprocess
 import sys
 
+import choose_threshold  # scripts/choose_threshold.py: the clips without a speaker
 import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
@@ -110,12 +111,11 @@ def phantom_rows(earshot, static, clips, work):
     """Source-free frames of the static test split with a detection, raw peaks at the
     method's threshold against its tracks (what earshotd publishes by default): in the
     clips without a speaker, and in the pauses of clips with speakers."""
-    with open(static / "clips.csv", newline="") as f:
-        kind = {r["clip"]: r["kind"] for r in csv.DictReader(f)}
+    speaker_free = choose_threshold.speaker_free_clips(static)
     with open(static / "frames.csv", newline="") as f:
         quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
                  if int(r["n_sources"]) == 0]
-    no_speaker = {k for k in quiet if kind[k[0]] != "speech"}
+    no_speaker = {k for k in quiet if k[0] in speaker_free}
     pauses = set(quiet) - no_speaker
     rows = []
     for method in ("tsnn", "cnn", "mlp", "srp-phat"):
