@@ -29,9 +29,9 @@ struct TrackerOptions {
   // walking at 1.5 m/s one metre away sweeps up to 86 deg/s.
   double acceleration_sigma_deg_s2 = 60.0;
   // A peak farther than this from a track's predicted azimuth is never that track's; nor
-  // is one more than 4 standard deviations of the innovation away. 40, not 20: with the
-  // likelihood averaged over frames a speaker's peak can jump farther between frames, and
-  // a narrower gate gives it a new identity (docs/TRAINING.md, the tracker's settings).
+  // is one more than 4 standard deviations of the innovation away. 40, not 20: measured on
+  // the averaged maps, it wins back part of the identity switches that 2 of 3 costs (TSNN
+  // 66 -> 48) at the same F1 (docs/TRAINING.md, "The tracker's settings for averaged peaks").
   double gate_deg = 40.0;
   // A peak within this distance of a confirmed track starts no new track (the peak
   // decoding's own neighbourhood is 8 degrees).
