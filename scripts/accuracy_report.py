@@ -28,7 +28,7 @@ import subprocess
 import sys
 import time
 
-import choose_threshold  # scripts/choose_threshold.py: the clips without a speaker
+import choose_threshold  # scripts/choose_threshold.py: the frames without a speaker
 import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
@@ -213,9 +213,7 @@ def phantom_shares(methods, test_dir, work, suffix=""):
     """method -> (share of frames of noise-only clips, share of the source-free frames of
     speech clips (pauses), with a prediction scoring at least the method's threshold, or
     with a track), from the CSVs work/<method><suffix>.csv."""
-    noise_only = choose_threshold.speaker_free_clips(test_dir)
-    with open(test_dir / "frames.csv", newline="") as f:
-        quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f) if int(r["n_sources"]) == 0]
+    noise_only, pauses = choose_threshold.quiet_frames(test_dir)
     shares = {}
     for m in methods:
         # Every track row is published; raw peaks count from the method's threshold, >= as
@@ -226,13 +224,8 @@ def phantom_shares(methods, test_dir, work, suffix=""):
             for r in csv.DictReader(f):
                 if float(r["score"]) >= at:
                     detected.add((r["clip"], int(r["frame"])))
-        counts = {True: [0, 0], False: [0, 0]}  # noise-only clip? -> [frames, with a detection]
-        for key in quiet:
-            c = counts[key[0] in noise_only]
-            c[0] += 1
-            c[1] += key in detected
-        shares[m] = tuple(c[1] / c[0] if c[0] else 0.0 for c in (counts[True], counts[False])) + \
-            (counts[True][0], counts[False][0])
+        shares[m] = tuple(len(frames & detected) / len(frames) if frames else 0.0
+                          for frames in (noise_only, pauses)) + (len(noise_only), len(pauses))
     return shares
 
 

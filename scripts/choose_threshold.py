@@ -97,6 +97,17 @@ def speaker_free_clips(split):
         return {r["clip"] for r in csv.DictReader(f) if int(r["n_sources"]) == 0}
 
 
+def quiet_frames(split):
+    """The split's frames without an active speaker (frames.csv n_sources 0), as (clip,
+    frame) sets: (those of its speaker-free clips, those in the pauses of its speech clips)."""
+    no_speaker = speaker_free_clips(split)
+    with open(split / "frames.csv", newline="") as f:
+        quiet = {(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
+                 if int(r["n_sources"]) == 0}
+    speaker_free = {k for k in quiet if k[0] in no_speaker}
+    return speaker_free, quiet - speaker_free
+
+
 def every_track_counts(tracks, out, no_speaker):
     """`localize --track`'s CSV with every score 1, so that `earshot eval` scores them all;
     returns the frames of the clips in no_speaker that have a track (phantoms)."""

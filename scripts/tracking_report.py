@@ -20,7 +20,7 @@ import pathlib
 import subprocess
 import sys
 
-import choose_threshold  # scripts/choose_threshold.py: the clips without a speaker
+import choose_threshold  # scripts/choose_threshold.py: the frames without a speaker
 import eval_output  # scripts/eval_output.py
 import report_cache  # scripts/report_cache.py
 
@@ -111,12 +111,7 @@ def phantom_rows(earshot, static, clips, work):
     """Source-free frames of the static test split with a detection, raw peaks at the
     method's threshold against its tracks (what earshotd publishes by default): in the
     clips without a speaker, and in the pauses of clips with speakers."""
-    speaker_free = choose_threshold.speaker_free_clips(static)
-    with open(static / "frames.csv", newline="") as f:
-        quiet = [(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
-                 if int(r["n_sources"]) == 0]
-    no_speaker = {k for k in quiet if k[0] in speaker_free}
-    pauses = set(quiet) - no_speaker
+    no_speaker, pauses = choose_threshold.quiet_frames(static)
     rows = []
     for method in ("tsnn", "cnn", "mlp", "srp-phat"):
         threshold = threshold_of(method)

@@ -27,7 +27,7 @@ import tempfile
 import tomllib
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import choose_threshold  # noqa: E402  scripts/choose_threshold.py: the clips without a speaker
+import choose_threshold  # noqa: E402  scripts/choose_threshold.py: the frames without a speaker
 import eval_output  # noqa: E402  scripts/eval_output.py
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -110,14 +110,10 @@ def replay(args, clip, overrides):
 
 def quiet_frames(split):
     """(speaker-free clips' frames, pause frames of speech clips), as (clip, frame) sets."""
-    no_speaker = choose_threshold.speaker_free_clips(split)
-    with open(split / "frames.csv", newline="") as f:
-        quiet = {(r["clip"], int(r["frame"])) for r in csv.DictReader(f)
-                 if int(r["n_sources"]) == 0}
-    phantom = {k for k in quiet if k[0] in no_speaker}
+    phantom, pauses = choose_threshold.quiet_frames(split)
     if not phantom:
         fail(f"{split / 'clips.csv'}: no clip without a speaker to check phantoms on")
-    return phantom, quiet - phantom
+    return phantom, pauses
 
 
 def measure(args, audio, overrides, work, quiet):
